@@ -1,0 +1,257 @@
+//! AGITSMC baseline: a **reconstruction** of the adaptive global integral
+//! terminal sliding mode controller the paper compares against (its reference
+//! [22], not available; only its parameters are printed). SPEC section 5.
+//!
+//! Per joint, element-wise, at the sample `t_k`:
+//!
+//! ```text
+//! gv    = 2 gamma4 / (1 + gamma4)                 (= 3/4 for gamma4 = 3/5)
+//! w     = k2 (sig^gamma3(e1) + sig^gamma4(e1)) + k3 sig^gv(e2)
+//! sigma = e2 + I,   I_k = sum_{j<k} Ts w_j        (explicit Euler, value before this step's update)
+//! s     = sigma - sigma(0) exp(-beta t),   sigma(0) = e2(0)   (so s(0) = 0: no reaching phase)
+//! u     = C q' + G + Fv q' + H (qd'' - w - beta sigma(0) exp(-beta t)) - k1 s - K_hat sat(s/phi)
+//! K_hat_{k+1} = clamp(K_hat_k + Ts gamma_k |s_k|, 0, K_max),  K_hat_0 = 0
+//! ```
+//!
+//! On `s = 0` the error obeys
+//! `e1'' = -k2 (sig^gamma3(e1) + sig^gamma4(e1)) - k3 sig^gv(e1') - beta sigma(0) exp(-beta t)`,
+//! which tends to the unforced, finite-time stable form. The time `t` of the
+//! global term is measured from the first valid step. The optional torque
+//! limit freezes the adaptation of a clipped joint (and its integral `I`), as
+//! in [`Ofastsmc`](crate::Ofastsmc).
+
+use nalgebra::SVector;
+
+use crate::controller::{limit_torque, Controller, StepInput, StepOutput, Status, Terms};
+use crate::error::{check, ParamError};
+use crate::model::Manipulator;
+use crate::real::{sat, sig};
+use crate::Real;
+
+/// AGITSMC parameters. [`Default`] gives the paper's values, plus SPEC's
+/// choices for those it does not print (`phi`, `gamma_k`, `k_max`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
+pub struct AgitsmcParams<T> {
+    /// Sample time `Ts` (s), > 0.
+    pub ts: T,
+    /// Decay rate `beta` of the global term, > 0.
+    pub beta: T,
+    /// Linear reaching gain `k1`, > 0.
+    pub k1: T,
+    /// Position gain `k2` of the integral surface, > 0.
+    pub k2: T,
+    /// Velocity gain `k3` of the integral surface, > 0.
+    pub k3: T,
+    /// Exponent `gamma3` of the fast term, > 1.
+    pub gamma3: T,
+    /// Exponent `gamma4` of the terminal term, in (0, 1).
+    pub gamma4: T,
+    /// Boundary-layer width `phi`, > 0.
+    pub phi: T,
+    /// Adaptation rate `gamma_k` of `K_hat`, >= 0.
+    pub gamma_k: T,
+    /// Upper limit of `K_hat`, > 0.
+    pub k_max: T,
+    /// Optional symmetric torque limit per joint (N m), > 0 when set.
+    pub torque_limit: Option<T>,
+}
+
+impl<T: Real> Default for AgitsmcParams<T> {
+    fn default() -> Self {
+        Self {
+            ts: T::c(1e-3),
+            beta: T::c(3.0),
+            k1: T::c(10.0),
+            k2: T::c(4.0),
+            k3: T::c(2.0),
+            gamma3: T::c(5.0 / 3.0),
+            gamma4: T::c(3.0 / 5.0),
+            phi: T::c(0.05),
+            gamma_k: T::c(5.0),
+            k_max: T::c(100.0),
+            torque_limit: None,
+        }
+    }
+}
+
+impl<T: Real> AgitsmcParams<T> {
+    /// Checks every field; the error names the first invalid one and its range.
+    ///
+    /// ```
+    /// use controller_core::AgitsmcParams;
+    /// let p = AgitsmcParams::<f64> { gamma3: 0.9, ..Default::default() };
+    /// assert_eq!(p.validate().unwrap_err().field(), "gamma3");
+    /// ```
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check::positive("ts", self.ts)?;
+        check::positive("beta", self.beta)?;
+        check::positive("k1", self.k1)?;
+        check::positive("k2", self.k2)?;
+        check::positive("k3", self.k3)?;
+        check::open("gamma3", self.gamma3, 1.0, f64::INFINITY, "(1, inf)")?;
+        check::open("gamma4", self.gamma4, 0.0, 1.0, "(0, 1)")?;
+        check::positive("phi", self.phi)?;
+        check::non_negative("gamma_k", self.gamma_k)?;
+        check::positive("k_max", self.k_max)?;
+        if let Some(lim) = self.torque_limit {
+            check::positive("torque_limit", lim)?;
+        }
+        Ok(())
+    }
+}
+
+/// The mutable state of [`Agitsmc`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct AgitsmcState<T: Real, const N: usize> {
+    /// Integral `I` of `w`, before this step's update.
+    pub integral: SVector<T, N>,
+    /// `sigma(0) = e2(0)`, fixed at the first valid step.
+    pub sigma0: SVector<T, N>,
+    /// Time of the first valid step (the origin of `exp(-beta t)`).
+    pub t0: T,
+    /// Adaptive gain `K_hat` to be used at the next step.
+    pub k_hat: SVector<T, N>,
+    /// `false` until the first valid step.
+    pub started: bool,
+}
+
+/// The AGITSMC controller (reconstruction) for an `N`-joint model `M`.
+#[derive(Debug, Clone)]
+pub struct Agitsmc<T: Real, M, const N: usize> {
+    params: AgitsmcParams<T>,
+    model: M,
+    state: AgitsmcState<T, N>,
+}
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> Agitsmc<T, M, N> {
+    /// Validates the parameters and the nominal model and builds the
+    /// controller in its initial state.
+    pub fn new(params: AgitsmcParams<T>, model: M) -> Result<Self, ParamError> {
+        params.validate()?;
+        model.validate()?;
+        Ok(Self {
+            params,
+            model,
+            state: Self::initial_state(),
+        })
+    }
+
+    fn initial_state() -> AgitsmcState<T, N> {
+        AgitsmcState {
+            integral: SVector::zeros(),
+            sigma0: SVector::zeros(),
+            t0: T::zero(),
+            k_hat: SVector::zeros(),
+            started: false,
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &AgitsmcParams<T> {
+        &self.params
+    }
+
+    /// The nominal model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &AgitsmcState<T, N> {
+        &self.state
+    }
+}
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc<T, M, N> {
+    fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {
+        if !inp.is_finite() {
+            return StepOutput::safe(Status::NONFINITE_INPUT);
+        }
+        let p = &self.params;
+        let st = &self.state;
+        let one = T::one();
+
+        let e1 = inp.q - inp.qd;
+        let e2 = inp.dq - inp.dqd;
+        let gv = T::c(2.0) * p.gamma4 / (one + p.gamma4);
+        let w = e1.map(|e| (sig(e, p.gamma3) + sig(e, p.gamma4)) * p.k2)
+            + e2.map(|v| sig(v, gv) * p.k3);
+
+        let (sigma0, t0) = if st.started {
+            (st.sigma0, st.t0)
+        } else {
+            (e2, inp.t)
+        };
+        let decay = (-p.beta * (inp.t - t0)).exp();
+        let sigma = e2 + st.integral;
+        let s = sigma - sigma0 * decay;
+
+        let d = self.model.dynamics(&inp.q, &inp.dq);
+        let accel = inp.ddqd - w - sigma0 * (p.beta * decay);
+        let terms = Terms {
+            equivalent: d.bias(&inp.dq) + d.h * accel,
+            linear: -s * p.k1,
+            switching: st.k_hat.zip_map(&s, |k, x| -k * sat(x / p.phi)),
+            observer: SVector::zeros(),
+        };
+        let mut torque = terms.sum();
+        if !torque.iter().all(|u| u.is_finite()) {
+            return StepOutput::safe(Status::NONFINITE_OUTPUT);
+        }
+        let clipped = limit_torque(&mut torque, p.torque_limit);
+        let mut status = Status::OK;
+        if clipped.iter().any(|&c| c) {
+            status.insert(Status::SATURATED);
+        }
+        let zero = SVector::zeros();
+        let mut out = StepOutput {
+            torque,
+            terms,
+            e1,
+            e2,
+            s,
+            gain1: st.k_hat,
+            gain2: zero,
+            tau_hat: zero,
+            p1: zero,
+            p2: zero,
+            status,
+        };
+
+        let mut integral = st.integral;
+        let mut k_hat = st.k_hat;
+        let joints = integral.iter_mut().zip(k_hat.iter_mut());
+        for ((i, k), ((&wi, &si), &clip)) in joints.zip(w.iter().zip(s.iter()).zip(clipped.iter())) {
+            if !clip {
+                *i += p.ts * wi;
+                *k = (*k + p.ts * p.gamma_k * si.abs()).clamp(T::zero(), p.k_max);
+            }
+        }
+        if k_hat.iter().any(|&k| k >= p.k_max) {
+            out.status.insert(Status::GAIN_LIMIT);
+        }
+        self.state = AgitsmcState {
+            integral,
+            sigma0,
+            t0,
+            k_hat,
+            started: true,
+        };
+        out
+    }
+
+    fn reset(&mut self) {
+        self.state = Self::initial_state();
+    }
+
+    fn sample_time(&self) -> T {
+        self.params.ts
+    }
+}

@@ -1,0 +1,200 @@
+//! The interface every controller of this crate implements: one step at a
+//! fixed sample time, a plain input struct in and a plain output struct out.
+
+use nalgebra::SVector;
+
+use crate::Real;
+
+/// What the controller sees at one sample `t_k`: the measured joint state and
+/// the reference at the same instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct StepInput<T: Real, const N: usize> {
+    /// Sample time `t_k` (s) since the start of the trajectory.
+    pub t: T,
+    /// Measured joint positions `q` (rad).
+    pub q: SVector<T, N>,
+    /// Measured joint velocities `q'` (rad/s).
+    pub dq: SVector<T, N>,
+    /// Reference positions `qd` (rad).
+    pub qd: SVector<T, N>,
+    /// Reference velocities `qd'` (rad/s).
+    pub dqd: SVector<T, N>,
+    /// Reference accelerations `qd''` (rad/s^2).
+    pub ddqd: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> StepInput<T, N> {
+    /// `true` when every field is finite.
+    pub fn is_finite(&self) -> bool {
+        let all = |v: &SVector<T, N>| v.iter().all(|x| x.is_finite());
+        self.t.is_finite()
+            && all(&self.q)
+            && all(&self.dq)
+            && all(&self.qd)
+            && all(&self.dqd)
+            && all(&self.ddqd)
+    }
+}
+
+/// Status flags of one step, a bit set that fits a wire protocol byte.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Status(u8);
+
+impl Status {
+    /// No flag set: a normal step.
+    pub const OK: Status = Status(0);
+    /// A measurement or reference was NaN or infinite. The torque is zero and
+    /// the controller state was left untouched.
+    pub const NONFINITE_INPUT: Status = Status(1 << 0);
+    /// The computed torque was not finite (overflow on an absurd but finite
+    /// state). The torque is zero and the controller state was left untouched.
+    pub const NONFINITE_OUTPUT: Status = Status(1 << 1);
+    /// At least one joint's torque was clipped to the torque limit; that
+    /// joint's adaptation was frozen for this step.
+    pub const SATURATED: Status = Status(1 << 2);
+    /// At least one adaptive gain is at its upper limit `K_max`.
+    pub const GAIN_LIMIT: Status = Status(1 << 3);
+
+    /// The raw bits.
+    pub const fn bits(self) -> u8 {
+        self.0
+    }
+    /// Builds a status from raw bits (unknown bits are kept).
+    pub const fn from_bits(bits: u8) -> Status {
+        Status(bits)
+    }
+    /// `true` when every flag of `other` is set in `self`.
+    pub const fn contains(self, other: Status) -> bool {
+        self.0 & other.0 == other.0
+    }
+    /// `true` when the step returned the safe (zero) torque because of bad
+    /// input or output.
+    pub const fn is_fault(self) -> bool {
+        self.0 & (Self::NONFINITE_INPUT.0 | Self::NONFINITE_OUTPUT.0) != 0
+    }
+    /// Sets the flags of `other`.
+    pub fn insert(&mut self, other: Status) {
+        self.0 |= other.0;
+    }
+}
+
+/// The control torque split into the terms of its law, for telemetry.
+///
+/// Before saturation, `torque = equivalent + linear + switching + observer`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Terms<T: Real, const N: usize> {
+    /// Model-based equivalent control (cancels `C q' + G + Fv q'` and shapes
+    /// the reference acceleration).
+    pub equivalent: SVector<T, N>,
+    /// Linear reaching term (`-(lambda + K1) s` for OFASTSMC, `-k1 s` for
+    /// AGITSMC).
+    pub linear: SVector<T, N>,
+    /// Smoothed switching term (`-K2 |s|^rho sat(s/phi)` for OFASTSMC,
+    /// `-K_hat sat(s/phi)` for AGITSMC).
+    pub switching: SVector<T, N>,
+    /// Disturbance compensation `-tau_hat` (zero without an observer).
+    pub observer: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> Terms<T, N> {
+    /// All terms zero.
+    pub fn zeros() -> Self {
+        Self {
+            equivalent: SVector::zeros(),
+            linear: SVector::zeros(),
+            switching: SVector::zeros(),
+            observer: SVector::zeros(),
+        }
+    }
+    /// The sum of the terms: the unsaturated torque.
+    pub fn sum(&self) -> SVector<T, N> {
+        self.equivalent + self.linear + self.switching + self.observer
+    }
+}
+
+/// The result of one step: the torque to hold until the next sample, and
+/// diagnostics. Fields that a controller does not have are zero.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct StepOutput<T: Real, const N: usize> {
+    /// Commanded joint torque `u_k` (N m), after the optional torque limit.
+    pub torque: SVector<T, N>,
+    /// The torque split into its terms (before the torque limit).
+    pub terms: Terms<T, N>,
+    /// Position error `e1 = q - qd`.
+    pub e1: SVector<T, N>,
+    /// Velocity error `e2 = q' - qd'`.
+    pub e2: SVector<T, N>,
+    /// Sliding variable `s`.
+    pub s: SVector<T, N>,
+    /// First adaptive gain used at this step (OFASTSMC `K1`, AGITSMC `K_hat`).
+    pub gain1: SVector<T, N>,
+    /// Second adaptive gain used at this step (OFASTSMC `K2`, AGITSMC 0).
+    pub gain2: SVector<T, N>,
+    /// Observer estimate `tau_hat` of the lumped disturbance (0 without one).
+    pub tau_hat: SVector<T, N>,
+    /// Surface exponent `p1` (OFASTSMC; 0 for AGITSMC).
+    pub p1: SVector<T, N>,
+    /// Surface exponent `p2` (OFASTSMC; 0 for AGITSMC).
+    pub p2: SVector<T, N>,
+    /// Status flags.
+    pub status: Status,
+}
+
+impl<T: Real, const N: usize> StepOutput<T, N> {
+    /// The safe output: zero torque and zero diagnostics, with `status`.
+    pub fn safe(status: Status) -> Self {
+        let z = SVector::zeros();
+        Self {
+            torque: z,
+            terms: Terms::zeros(),
+            e1: z,
+            e2: z,
+            s: z,
+            gain1: z,
+            gain2: z,
+            tau_hat: z,
+            p1: z,
+            p2: z,
+            status,
+        }
+    }
+}
+
+/// A joint-space tracking controller stepped at a fixed sample time.
+pub trait Controller<T: Real, const N: usize> {
+    /// Computes the torque for the sample `input`, and advances the internal
+    /// state (integrals, adaptive gains, observer memory) by one sample.
+    ///
+    /// Never panics and never returns a non-finite torque: a non-finite input,
+    /// or a torque that would not be finite, gives [`StepOutput::safe`] with a
+    /// fault flag and leaves the state exactly as it was.
+    fn step(&mut self, input: &StepInput<T, N>) -> StepOutput<T, N>;
+
+    /// Returns the controller to its initial state (as constructed).
+    fn reset(&mut self);
+
+    /// The sample time `Ts` (s) the controller was designed for.
+    fn sample_time(&self) -> T;
+}
+
+/// Clips each joint's torque to `[-limit, limit]` (when a limit is set) and
+/// reports which joints were clipped.
+pub(crate) fn limit_torque<T: Real, const N: usize>(
+    torque: &mut SVector<T, N>,
+    limit: Option<T>,
+) -> [bool; N] {
+    let mut clipped = [false; N];
+    if let Some(lim) = limit {
+        for (u, c) in torque.iter_mut().zip(clipped.iter_mut()) {
+            if u.abs() > lim {
+                *u = u.clamp(-lim, lim);
+                *c = true;
+            }
+        }
+    }
+    clipped
+}

@@ -1,0 +1,36 @@
+//! `no_std`, allocation-free OFASTSMC and AGITSMC controllers for robot
+//! manipulators.
+//!
+//! - [`Ofastsmc`]: observer-based finite-time adaptive reinforced
+//!   super-twisting sliding mode control, paper (4)-(9), with the printed and
+//!   the corrected control law ([`ControlLaw`]).
+//! - [`Agitsmc`]: a reconstruction of the paper's AGITSMC baseline.
+//! - [`Manipulator`]: the dynamics (1), with [`Planar2Dof`], the paper's arm
+//!   (35)-(37), used both as the controllers' nominal model and by the plant
+//!   simulator.
+//!
+//! Everything is generic over the scalar ([`Real`]: `f32` and `f64`) and the
+//! number of joints `N` (a const generic). Each controller implements
+//! [`Controller`]: `step(&mut self, &StepInput) -> StepOutput`, which never
+//! panics, never allocates, runs in a time bounded independently of the data,
+//! and answers a non-finite input with zero torque and a fault flag.
+//!
+//! Parameters are plain structs whose `Default` holds the paper's values; the
+//! constructors validate them and name the offending field in a
+//! [`ParamError`].
+#![no_std]
+#![warn(missing_docs)]
+
+pub mod agitsmc;
+pub mod controller;
+pub mod error;
+pub mod model;
+pub mod ofastsmc;
+pub mod real;
+
+pub use agitsmc::{Agitsmc, AgitsmcParams, AgitsmcState};
+pub use controller::{Controller, StepInput, StepOutput, Status, Terms};
+pub use error::ParamError;
+pub use model::{Dynamics, Manipulator, Planar2Dof};
+pub use ofastsmc::{ControlLaw, ObserverKind, Ofastsmc, OfastsmcParams, OfastsmcState};
+pub use real::Real;

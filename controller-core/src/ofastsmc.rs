@@ -1,0 +1,370 @@
+//! OFASTSMC: observer-based finite-time adaptive reinforced super-twisting
+//! sliding mode control, paper (4)-(9), as fixed by SPEC section 4.
+//!
+//! Per joint `i`, at the sample `t_k` (all operations element-wise):
+//!
+//! ```text
+//! e1 = q - qd,  e2 = q' - qd'                                          (4)
+//! p1 = 1 / (1 + kappa1 exp(-|q'|)),  p2 = 1 / (1 + kappa2 exp(-|qd''|)) (6)
+//! s  = e2 + alpha1 sig^p1(e1) + alpha2 sig^p2(e1)                       (5)
+//! tau_hat = lambda0 (s - s_prev) / Ts     (paper observer)              (7)
+//! u  = -lambda s - K1 s - K2 |s|^rho sat(s/phi) - tau_hat + u_eq        (9)
+//! K1 += Ts gamma1 |s|,  K2 += Ts gamma2 |s|^rho, clamped to [K(0), K_max] (8)
+//! ```
+//!
+//! with two equivalent controls `u_eq` ([`ControlLaw`]):
+//!
+//! - `Paper`, exactly as printed: `u_eq = C q' + G + Fv q' - H qd''`;
+//! - `Corrected`, the one that makes (20)-(22) hold:
+//!   `u_eq = C q' + G + Fv q' + H (qd'' - Psi)`, with
+//!   `Psi = (alpha1 p1 |e1|^(p1-1) + alpha2 p2 |e1|^(p2-1)) e2`, where the
+//!   negative powers use `max(|e1|, eps)` and each `Psi_i` is clamped to
+//!   `[-psi_max, psi_max]`.
+//!
+//! The gains used at step k are those before the update (8) of step k.
+//! On the first step `s_prev = s`, so the first estimate is zero.
+//!
+//! Departures from the paper, all documented in `docs/math.md`: the misprints
+//! above; `sign` replaced by `sat(s/phi)` (the paper says so in words); the
+//! gains are clamped to `K_max` (the paper speaks of "gain limits" without a
+//! value); an optional adaptation dead-zone (off by default); an optional
+//! torque limit, off in the paper scenario. While a joint's torque is clipped
+//! by the limit, that joint's gains are not adapted: the surface error then
+//! comes from the actuator's limit, not from a lack of gain, and adapting
+//! would wind the gains up to `K_max` for nothing (the usual anti-windup
+//! choice).
+
+use nalgebra::SVector;
+
+use crate::controller::{limit_torque, Controller, StepInput, StepOutput, Status, Terms};
+use crate::error::{check, ParamError};
+use crate::model::Manipulator;
+use crate::real::{sat, sig};
+use crate::Real;
+
+/// Which equivalent control (9) uses; see the [module docs](self).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
+pub enum ControlLaw {
+    /// (9) exactly as printed: `- H qd''`.
+    #[default]
+    Paper,
+    /// `+ H (qd'' - Psi)`, the equivalent control that (20)-(22) assume.
+    Corrected,
+}
+
+/// Which disturbance observer feeds `tau_hat` into (9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
+pub enum ObserverKind {
+    /// (7): `tau_hat = lambda0 (s - s_prev) / Ts`, a scaled difference of `s`.
+    #[default]
+    Paper,
+    /// No observer: `tau_hat = 0`.
+    None,
+}
+
+/// OFASTSMC parameters. [`Default`] gives the paper's values (SPEC section 4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
+pub struct OfastsmcParams<T> {
+    /// Sample time `Ts` (s), > 0.
+    pub ts: T,
+    /// Equivalent control of (9).
+    pub law: ControlLaw,
+    /// Disturbance observer.
+    pub observer: ObserverKind,
+    /// Linear reaching gain `lambda` of (9), > 0.
+    pub lambda: T,
+    /// Surface gain `alpha1` of (5), > 0.
+    pub alpha1: T,
+    /// Surface gain `alpha2` of (5), > 0.
+    pub alpha2: T,
+    /// Super-twisting exponent `rho` of (8) and (9), in (0, 1).
+    pub rho: T,
+    /// Adaptation rate `gamma1` of `K1` (8), >= 0.
+    pub gamma1: T,
+    /// Adaptation rate `gamma2` of `K2` (8), >= 0.
+    pub gamma2: T,
+    /// Exponent shaping `kappa1` of `p1` (6), > 0.
+    pub kappa1: T,
+    /// Exponent shaping `kappa2` of `p2` (6), > 0.
+    pub kappa2: T,
+    /// Boundary-layer width `phi` of `sat(s/phi)`, > 0.
+    pub phi: T,
+    /// Initial gain `K1(0)`, in (0, k_max].
+    pub k1_0: T,
+    /// Initial gain `K2(0)`, in (0, k_max].
+    pub k2_0: T,
+    /// Upper limit `K_max` of both adaptive gains (not in the paper), finite.
+    pub k_max: T,
+    /// Observer gain `lambda0` of (7), > 0 (not in the paper). The sampled
+    /// loop needs it below the smallest eigenvalue of `H(q)`.
+    pub lambda0: T,
+    /// Adaptation dead-zone: no adaptation while `|s_i| <= dead_zone`, >= 0.
+    pub dead_zone: T,
+    /// Floor `eps` of `|e1|` in the negative powers of `Psi`, > 0.
+    pub eps: T,
+    /// Clamp `psi_max` of each `Psi_i`, > 0.
+    pub psi_max: T,
+    /// Optional symmetric torque limit per joint (N m), > 0 when set.
+    pub torque_limit: Option<T>,
+}
+
+impl<T: Real> Default for OfastsmcParams<T> {
+    fn default() -> Self {
+        Self {
+            ts: T::c(1e-3),
+            law: ControlLaw::Paper,
+            observer: ObserverKind::Paper,
+            lambda: T::c(10.0),
+            alpha1: T::c(5.0),
+            alpha2: T::c(3.0),
+            rho: T::c(0.5),
+            gamma1: T::c(10.0),
+            gamma2: T::c(3.0),
+            kappa1: T::c(2.0),
+            kappa2: T::c(2.0),
+            phi: T::c(0.05),
+            k1_0: T::c(5.0),
+            k2_0: T::c(5.0),
+            k_max: T::c(100.0),
+            lambda0: T::c(0.05),
+            dead_zone: T::zero(),
+            eps: T::c(1e-3),
+            psi_max: T::c(50.0),
+            torque_limit: None,
+        }
+    }
+}
+
+impl<T: Real> OfastsmcParams<T> {
+    /// Checks every field; the error names the first invalid one and its range.
+    ///
+    /// ```
+    /// use controller_core::{OfastsmcParams, ParamError};
+    /// let p = OfastsmcParams::<f64> { rho: 1.0, ..Default::default() };
+    /// assert_eq!(p.validate().unwrap_err().field(), "rho");
+    /// assert!(OfastsmcParams::<f32>::default().validate().is_ok());
+    /// ```
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check::positive("ts", self.ts)?;
+        check::positive("lambda", self.lambda)?;
+        check::positive("alpha1", self.alpha1)?;
+        check::positive("alpha2", self.alpha2)?;
+        check::open("rho", self.rho, 0.0, 1.0, "(0, 1)")?;
+        check::non_negative("gamma1", self.gamma1)?;
+        check::non_negative("gamma2", self.gamma2)?;
+        check::positive("kappa1", self.kappa1)?;
+        check::positive("kappa2", self.kappa2)?;
+        check::positive("phi", self.phi)?;
+        check::positive("k_max", self.k_max)?;
+        let k_max = self.k_max.to_f64();
+        check::open_closed("k1_0", self.k1_0, 0.0, k_max, "(0, k_max]")?;
+        check::open_closed("k2_0", self.k2_0, 0.0, k_max, "(0, k_max]")?;
+        check::positive("lambda0", self.lambda0)?;
+        check::non_negative("dead_zone", self.dead_zone)?;
+        check::positive("eps", self.eps)?;
+        check::positive("psi_max", self.psi_max)?;
+        if let Some(lim) = self.torque_limit {
+            check::positive("torque_limit", lim)?;
+        }
+        Ok(())
+    }
+}
+
+/// The mutable state of [`Ofastsmc`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct OfastsmcState<T: Real, const N: usize> {
+    /// Adaptive gain `K1` to be used at the next step.
+    pub k1: SVector<T, N>,
+    /// Adaptive gain `K2` to be used at the next step.
+    pub k2: SVector<T, N>,
+    /// `s` of the previous step, for the paper observer (7).
+    pub s_prev: SVector<T, N>,
+    /// `false` until the first valid step (then `s_prev` is meaningful).
+    pub started: bool,
+}
+
+/// The OFASTSMC controller for an `N`-joint manipulator model `M`.
+///
+/// ```
+/// use controller_core::{Controller, Ofastsmc, OfastsmcParams, Planar2Dof, StepInput};
+/// use nalgebra::Vector2;
+/// let mut c = Ofastsmc::new(OfastsmcParams::<f32>::default(), Planar2Dof::default()).unwrap();
+/// let z = Vector2::zeros();
+/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, 1.0), dqd: z, ddqd: z });
+/// assert!(out.torque.iter().all(|u| u.is_finite()));
+/// // Bad measurements give zero torque and a fault flag:
+/// let bad = StepInput { q: Vector2::new(f32::NAN, 0.0), ..StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z } };
+/// let out = c.step(&bad);
+/// assert!(out.status.is_fault() && out.torque == z);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Ofastsmc<T: Real, M, const N: usize> {
+    params: OfastsmcParams<T>,
+    model: M,
+    state: OfastsmcState<T, N>,
+}
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
+    /// Validates the parameters and the nominal model and builds the
+    /// controller in its initial state.
+    pub fn new(params: OfastsmcParams<T>, model: M) -> Result<Self, ParamError> {
+        params.validate()?;
+        model.validate()?;
+        Ok(Self {
+            state: Self::initial_state(&params),
+            params,
+            model,
+        })
+    }
+
+    fn initial_state(p: &OfastsmcParams<T>) -> OfastsmcState<T, N> {
+        OfastsmcState {
+            k1: SVector::repeat(p.k1_0),
+            k2: SVector::repeat(p.k2_0),
+            s_prev: SVector::zeros(),
+            started: false,
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &OfastsmcParams<T> {
+        &self.params
+    }
+
+    /// The nominal model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The current state (gains and observer memory).
+    pub fn state(&self) -> &OfastsmcState<T, N> {
+        &self.state
+    }
+}
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsmc<T, M, N> {
+    fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {
+        if !inp.is_finite() {
+            return StepOutput::safe(Status::NONFINITE_INPUT);
+        }
+        let p = &self.params;
+        let st = &self.state;
+        let one = T::one();
+
+        // (4) errors and (6) exponents.
+        let e1 = inp.q - inp.qd;
+        let e2 = inp.dq - inp.dqd;
+        let p1 = inp.dq.map(|v| one / (one + p.kappa1 * (-v.abs()).exp()));
+        let p2 = inp.ddqd.map(|a| one / (one + p.kappa2 * (-a.abs()).exp()));
+
+        // (5) reinforced surface.
+        let s = e2
+            + e1.zip_map(&p1, |e, p| sig(e, p)) * p.alpha1
+            + e1.zip_map(&p2, |e, p| sig(e, p)) * p.alpha2;
+
+        // (7) observer.
+        let tau_hat = match p.observer {
+            ObserverKind::Paper if st.started => (s - st.s_prev) * (p.lambda0 / p.ts),
+            ObserverKind::Paper | ObserverKind::None => SVector::zeros(),
+        };
+
+        // Equivalent control.
+        let d = self.model.dynamics(&inp.q, &inp.dq);
+        let accel = match p.law {
+            ControlLaw::Paper => -inp.ddqd,
+            ControlLaw::Corrected => {
+                let slope = e1.zip_zip_map(&p1, &p2, |e, p1, p2| {
+                    let a = e.abs().max(p.eps);
+                    p.alpha1 * p1 * a.powf(p1 - one) + p.alpha2 * p2 * a.powf(p2 - one)
+                });
+                let psi = slope
+                    .component_mul(&e2)
+                    .map(|x| x.clamp(-p.psi_max, p.psi_max));
+                inp.ddqd - psi
+            }
+        };
+
+        // (9) with boundary-layer smoothing.
+        let s_rho = s.map(|x| x.abs().powf(p.rho));
+        let terms = Terms {
+            equivalent: d.bias(&inp.dq) + d.h * accel,
+            linear: -st.k1.add_scalar(p.lambda).component_mul(&s),
+            switching: st.k2.zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(x / p.phi)),
+            observer: -tau_hat,
+        };
+        let mut torque = terms.sum();
+        if !torque.iter().all(|u| u.is_finite()) {
+            return StepOutput::safe(Status::NONFINITE_OUTPUT);
+        }
+        let clipped = limit_torque(&mut torque, p.torque_limit);
+
+        let mut status = Status::OK;
+        if clipped.iter().any(|&c| c) {
+            status.insert(Status::SATURATED);
+        }
+        let out = StepOutput {
+            torque,
+            terms,
+            e1,
+            e2,
+            s,
+            gain1: st.k1,
+            gain2: st.k2,
+            tau_hat,
+            p1,
+            p2,
+            status,
+        };
+
+        // (8) adaptation, explicit Euler, after computing u_k.
+        let mut k1 = st.k1;
+        let mut k2 = st.k2;
+        let joints = k1.iter_mut().zip(k2.iter_mut());
+        let signals = s.iter().zip(s_rho.iter()).zip(clipped.iter());
+        for ((k1, k2), ((&si, &ri), &clip)) in joints.zip(signals) {
+            let a = si.abs();
+            if a > p.dead_zone && !clip {
+                *k1 = (*k1 + p.ts * p.gamma1 * a).clamp(p.k1_0, p.k_max);
+                *k2 = (*k2 + p.ts * p.gamma2 * ri).clamp(p.k2_0, p.k_max);
+            }
+        }
+        self.state = OfastsmcState {
+            k1,
+            k2,
+            s_prev: s,
+            started: true,
+        };
+        let mut out = out;
+        if k1.iter().chain(k2.iter()).any(|&k| k >= p.k_max) {
+            out.status.insert(Status::GAIN_LIMIT);
+        }
+        out
+    }
+
+    fn reset(&mut self) {
+        self.state = Self::initial_state(&self.params);
+    }
+
+    fn sample_time(&self) -> T {
+        self.params.ts
+    }
+}

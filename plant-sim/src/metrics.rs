@@ -1,0 +1,1 @@
+//! Metrics (SPEC section 6).
