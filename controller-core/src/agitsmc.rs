@@ -22,7 +22,7 @@
 
 use nalgebra::SVector;
 
-use crate::controller::{limit_torque, Controller, StepInput, StepOutput, Status, Terms};
+use crate::controller::{limit_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::{check, ParamError};
 use crate::model::Manipulator;
 use crate::real::{sat, sig};
@@ -103,6 +103,23 @@ impl<T: Real> AgitsmcParams<T> {
             check::positive("torque_limit", lim)?;
         }
         Ok(())
+    }
+
+    /// The same parameters in another scalar type (rounded to nearest).
+    pub fn cast<U: Real>(&self) -> AgitsmcParams<U> {
+        AgitsmcParams {
+            ts: U::c(self.ts.to_f64()),
+            beta: U::c(self.beta.to_f64()),
+            k1: U::c(self.k1.to_f64()),
+            k2: U::c(self.k2.to_f64()),
+            k3: U::c(self.k3.to_f64()),
+            gamma3: U::c(self.gamma3.to_f64()),
+            gamma4: U::c(self.gamma4.to_f64()),
+            phi: U::c(self.phi.to_f64()),
+            gamma_k: U::c(self.gamma_k.to_f64()),
+            k_max: U::c(self.k_max.to_f64()),
+            torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
+        }
     }
 }
 
@@ -228,7 +245,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
         let mut integral = st.integral;
         let mut k_hat = st.k_hat;
         let joints = integral.iter_mut().zip(k_hat.iter_mut());
-        for ((i, k), ((&wi, &si), &clip)) in joints.zip(w.iter().zip(s.iter()).zip(clipped.iter())) {
+        for ((i, k), ((&wi, &si), &clip)) in joints.zip(w.iter().zip(s.iter()).zip(clipped.iter()))
+        {
             if !clip {
                 *i += p.ts * wi;
                 *k = (*k + p.ts * p.gamma_k * si.abs()).clamp(T::zero(), p.k_max);

@@ -29,7 +29,7 @@ pub mod ofastsmc;
 pub mod real;
 
 pub use agitsmc::{Agitsmc, AgitsmcParams, AgitsmcState};
-pub use controller::{Controller, StepInput, StepOutput, Status, Terms};
+pub use controller::{Controller, Status, StepInput, StepOutput, Terms};
 pub use error::ParamError;
 pub use model::{Dynamics, Manipulator, Planar2Dof};
 pub use ofastsmc::{ControlLaw, ObserverKind, Ofastsmc, OfastsmcParams, OfastsmcState};

@@ -130,6 +130,21 @@ impl<T: Real> Default for Planar2Dof<T> {
     }
 }
 
+impl<T: Real> Planar2Dof<T> {
+    /// The same arm in another scalar type (rounded to nearest).
+    pub fn cast<U: Real>(&self) -> Planar2Dof<U> {
+        let c = |x: T| U::c(x.to_f64());
+        Planar2Dof {
+            m1: c(self.m1),
+            m2: c(self.m2),
+            l1: c(self.l1),
+            l2: c(self.l2),
+            g: c(self.g),
+            fv: [c(self.fv[0]), c(self.fv[1])],
+        }
+    }
+}
+
 impl<T: Real> Manipulator<T, 2> for Planar2Dof<T> {
     fn dynamics(&self, q: &SVector<T, 2>, dq: &SVector<T, 2>) -> Dynamics<T, 2> {
         let Self {

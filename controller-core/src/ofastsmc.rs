@@ -36,7 +36,7 @@
 
 use nalgebra::SVector;
 
-use crate::controller::{limit_torque, Controller, StepInput, StepOutput, Status, Terms};
+use crate::controller::{limit_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::{check, ParamError};
 use crate::model::Manipulator;
 use crate::real::{sat, sig};
@@ -186,6 +186,32 @@ impl<T: Real> OfastsmcParams<T> {
         }
         Ok(())
     }
+
+    /// The same parameters in another scalar type (rounded to nearest).
+    pub fn cast<U: Real>(&self) -> OfastsmcParams<U> {
+        OfastsmcParams {
+            law: self.law,
+            observer: self.observer,
+            ts: U::c(self.ts.to_f64()),
+            lambda: U::c(self.lambda.to_f64()),
+            alpha1: U::c(self.alpha1.to_f64()),
+            alpha2: U::c(self.alpha2.to_f64()),
+            rho: U::c(self.rho.to_f64()),
+            gamma1: U::c(self.gamma1.to_f64()),
+            gamma2: U::c(self.gamma2.to_f64()),
+            kappa1: U::c(self.kappa1.to_f64()),
+            kappa2: U::c(self.kappa2.to_f64()),
+            phi: U::c(self.phi.to_f64()),
+            k1_0: U::c(self.k1_0.to_f64()),
+            k2_0: U::c(self.k2_0.to_f64()),
+            k_max: U::c(self.k_max.to_f64()),
+            lambda0: U::c(self.lambda0.to_f64()),
+            dead_zone: U::c(self.dead_zone.to_f64()),
+            eps: U::c(self.eps.to_f64()),
+            psi_max: U::c(self.psi_max.to_f64()),
+            torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
+        }
+    }
 }
 
 /// The mutable state of [`Ofastsmc`].
@@ -308,7 +334,9 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         let terms = Terms {
             equivalent: d.bias(&inp.dq) + d.h * accel,
             linear: -st.k1.add_scalar(p.lambda).component_mul(&s),
-            switching: st.k2.zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(x / p.phi)),
+            switching: st
+                .k2
+                .zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(x / p.phi)),
             observer: -tau_hat,
         };
         let mut torque = terms.sum();

@@ -3,7 +3,19 @@
 //! (zero-order hold, RK4), scenario files, the run log and the metrics.
 #![warn(missing_docs)]
 
+pub mod closed_loop;
+pub mod disturbance;
+pub mod fault;
 pub mod log;
 pub mod metrics;
+pub mod plant;
+pub mod trajectory;
 
+pub use closed_loop::{run, PlantSetup, Timing};
+pub use disturbance::{Disturbance, DisturbanceTerm};
+pub use fault::{ActuatorFault, FaultSet};
 pub use log::{Log, Sample, JOINTS};
+pub use plant::{JointState, Plant};
+pub use trajectory::{Reference, Trajectory};
+pub mod scenario;
+pub use scenario::{RunController, RunId, Scenario, ScenarioError};

@@ -111,8 +111,8 @@ impl Log {
         for r in &self.rows {
             let _ = write!(out, "{}", r.t);
             for v in [
-                &r.q, &r.dq, &r.qd, &r.dqd, &r.e, &r.s, &r.u, &r.tau_d, &r.tau_f, &r.tau_hat, &r.k1,
-                &r.k2,
+                &r.q, &r.dq, &r.qd, &r.dqd, &r.e, &r.s, &r.u, &r.tau_d, &r.tau_f, &r.tau_hat,
+                &r.k1, &r.k2,
             ] {
                 for x in v {
                     let _ = write!(out, ",{x}");

@@ -1,0 +1,131 @@
+//! The sampled closed loop of SPEC section 3.
+//!
+//! At each sample `t_k = k Ts` (a product, never accumulated): read the exact
+//! state, evaluate the reference, step the controller, log the sample, then
+//! hold `u_k + tau_f,k` and integrate the plant to `t_{k+1}` with RK4. The
+//! controller also runs at `t = T`; that command is logged but not applied.
+//!
+//! The controller may run in `f32` or `f64` (`T`): the plant always runs in
+//! `f64`, and the measurements are rounded to `T` as a target's ADC/encoder
+//! pipeline would deliver them.
+
+use controller_core::{Controller, Manipulator, Real, StepInput};
+use nalgebra::Vector2;
+
+use crate::fault::{ActuatorFault, FaultSet};
+use crate::log::{Log, Sample};
+use crate::plant::{JointState, Plant, SingularInertia};
+use crate::trajectory::Trajectory;
+use crate::Disturbance;
+
+/// Timing of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Controller sample time `Ts` (s).
+    pub ts: f64,
+    /// Duration `T` (s); the run has `round(T / Ts)` intervals.
+    pub duration: f64,
+    /// RK4 sub-steps per sample.
+    pub substeps: u32,
+}
+
+impl Timing {
+    /// The paper's timing: 1 kHz for 10 s, 10 RK4 sub-steps per sample.
+    pub fn paper() -> Self {
+        Self {
+            ts: 1e-3,
+            duration: 10.0,
+            substeps: 10,
+        }
+    }
+
+    /// The number of sample intervals, `round(T / Ts)`.
+    pub fn intervals(&self) -> u64 {
+        (self.duration / self.ts).round() as u64
+    }
+}
+
+/// Everything the plant side of a run needs.
+#[derive(Debug, Clone)]
+pub struct PlantSetup<M> {
+    /// The plant's model (its "true" parameters).
+    pub model: M,
+    /// External disturbance.
+    pub disturbance: Disturbance,
+    /// Actuator faults.
+    pub faults: Vec<ActuatorFault>,
+    /// Reference trajectory.
+    pub trajectory: Trajectory,
+    /// Initial state.
+    pub initial: JointState,
+    /// Timing.
+    pub timing: Timing,
+}
+
+/// Runs `controller` against the plant and returns the log of every sample.
+///
+/// The run ends early, with the log so far and the error, if the plant state
+/// diverges (non-finite inertia matrix).
+pub fn run<T, C, M>(
+    setup: &PlantSetup<M>,
+    controller: &mut C,
+    name: &str,
+) -> Result<Log, (Log, SingularInertia)>
+where
+    T: Real,
+    C: Controller<T, 2>,
+    M: Manipulator<f64, 2> + Clone,
+{
+    let timing = setup.timing;
+    let n = timing.intervals();
+    let h = timing.ts / f64::from(timing.substeps);
+    let mut plant = Plant::new(
+        setup.model.clone(),
+        setup.disturbance.clone(),
+        setup.initial,
+    );
+    let mut faults = FaultSet::new(setup.faults.clone());
+    let mut log = Log {
+        controller: name.to_string(),
+        rows: Vec::with_capacity(n as usize + 1),
+    };
+    let to_t = |v: &Vector2<f64>| v.map(T::c);
+    let to_f64 = |v: &nalgebra::SVector<T, 2>| v.map(|x| x.to_f64());
+    for k in 0..=n {
+        let t = k as f64 * timing.ts;
+        let x = plant.state();
+        let r = setup.trajectory.at(t);
+        let out = controller.step(&StepInput {
+            t: T::c(t),
+            q: to_t(&x.q),
+            dq: to_t(&x.dq),
+            qd: to_t(&r.q),
+            dqd: to_t(&r.dq),
+            ddqd: to_t(&r.ddq),
+        });
+        let u = to_f64(&out.torque);
+        let tau_f = faults.torque(t, &u);
+        log.rows.push(Sample {
+            t,
+            q: x.q.into(),
+            dq: x.dq.into(),
+            qd: r.q.into(),
+            dqd: r.dq.into(),
+            e: (x.q - r.q).into(),
+            s: to_f64(&out.s).into(),
+            u: u.into(),
+            tau_d: plant.disturbance(t).into(),
+            tau_f: tau_f.into(),
+            tau_hat: to_f64(&out.tau_hat).into(),
+            k1: to_f64(&out.gain1).into(),
+            k2: to_f64(&out.gain2).into(),
+            status: out.status.bits(),
+        });
+        if k < n {
+            if let Err(e) = plant.advance(t, h, timing.substeps, &(u + tau_f)) {
+                return Err((log, e));
+            }
+        }
+    }
+    Ok(log)
+}

@@ -1,0 +1,152 @@
+//! Actuator faults `tau_f`, paper (39) and beyond.
+//!
+//! A fault acts on the commanded torque `u_k` held over the sample interval
+//! `[t_k, t_{k+1})`: the applied torque is `u_k + tau_f,k`. It is active on
+//! that interval if and only if `onset < t_k` (and `t_k <= end`, when an end is
+//! given), constant over the interval (SPEC section 3: `k Ts > 3 s`).
+
+use nalgebra::Vector2;
+use serde::Deserialize;
+
+/// One actuator fault.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ActuatorFault {
+    /// Loss of effectiveness (39): `tau_f = -factor * u`, per joint; a factor
+    /// of 1 is a total loss of that joint's torque.
+    LossOfEffectiveness {
+        /// Onset time (s): active on samples with `t_k > onset`.
+        onset: f64,
+        /// End time (s), if the actuator recovers: active while `t_k <= end`.
+        #[serde(default)]
+        end: Option<f64>,
+        /// Lost fraction of each joint's torque, in [0, 1].
+        factor: [f64; 2],
+    },
+    /// A constant additive bias: `tau_f = bias`.
+    ConstantBias {
+        /// Onset time (s).
+        onset: f64,
+        /// End time (s), if any.
+        #[serde(default)]
+        end: Option<f64>,
+        /// Bias torque per joint (N m).
+        bias: [f64; 2],
+    },
+    /// A stuck actuator: the applied torque of each joint marked `true` stays
+    /// at the command of the first faulty sample, `tau_f = u_stuck - u`.
+    Stuck {
+        /// Onset time (s).
+        onset: f64,
+        /// End time (s), if any.
+        #[serde(default)]
+        end: Option<f64>,
+        /// Which joints are stuck.
+        joints: [bool; 2],
+    },
+}
+
+impl ActuatorFault {
+    /// The paper's (39): loss of effectiveness `[0.4, 0.3]` from `t > 3 s`.
+    pub fn paper() -> Self {
+        ActuatorFault::LossOfEffectiveness {
+            onset: 3.0,
+            end: None,
+            factor: [0.4, 0.3],
+        }
+    }
+
+    fn window(&self) -> (f64, Option<f64>) {
+        match *self {
+            ActuatorFault::LossOfEffectiveness { onset, end, .. }
+            | ActuatorFault::ConstantBias { onset, end, .. }
+            | ActuatorFault::Stuck { onset, end, .. } => (onset, end),
+        }
+    }
+
+    /// `true` if the fault acts over the interval starting at `t_k`.
+    pub fn is_active(&self, t_k: f64) -> bool {
+        let (onset, end) = self.window();
+        t_k > onset && end.is_none_or(|e| t_k <= e)
+    }
+
+    /// Checks the values; the error says which key is wrong and why.
+    pub fn validate(&self) -> Result<(), String> {
+        let (onset, end) = self.window();
+        if !onset.is_finite() {
+            return Err("`onset` must be a finite number".into());
+        }
+        if let Some(e) = end {
+            if !(e.is_finite() && e >= onset) {
+                return Err(format!(
+                    "`end` = {e} is not allowed: must be in [onset, inf)"
+                ));
+            }
+        }
+        match *self {
+            ActuatorFault::LossOfEffectiveness { factor, .. } => {
+                if let Some(f) = factor.iter().find(|f| !(0.0..=1.0).contains(*f)) {
+                    return Err(format!("`factor` = {f} is not allowed: must be in [0, 1]"));
+                }
+            }
+            ActuatorFault::ConstantBias { bias, .. } => {
+                if !bias.iter().all(|b| b.is_finite()) {
+                    return Err("`bias` must be finite".into());
+                }
+            }
+            ActuatorFault::Stuck { .. } => {}
+        }
+        Ok(())
+    }
+}
+
+/// The faults of a run with the memory a stuck actuator needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultSet {
+    faults: Vec<ActuatorFault>,
+    /// Torque held by each stuck fault, captured at its first active sample.
+    stuck_at: Vec<Option<Vector2<f64>>>,
+}
+
+impl FaultSet {
+    /// A fault set in its initial (nothing captured) state.
+    pub fn new(faults: Vec<ActuatorFault>) -> Self {
+        let stuck_at = vec![None; faults.len()];
+        Self { faults, stuck_at }
+    }
+
+    /// The faults.
+    pub fn faults(&self) -> &[ActuatorFault] {
+        &self.faults
+    }
+
+    /// The total fault torque over `[t_k, t_{k+1})` for the command `u`.
+    pub fn torque(&mut self, t_k: f64, u: &Vector2<f64>) -> Vector2<f64> {
+        let mut tau = Vector2::zeros();
+        for (fault, stuck) in self.faults.iter().zip(self.stuck_at.iter_mut()) {
+            if !fault.is_active(t_k) {
+                *stuck = None;
+                continue;
+            }
+            match *fault {
+                ActuatorFault::LossOfEffectiveness { factor, .. } => {
+                    tau -= Vector2::from(factor).component_mul(u);
+                }
+                ActuatorFault::ConstantBias { bias, .. } => tau += Vector2::from(bias),
+                ActuatorFault::Stuck { joints, .. } => {
+                    let held = *stuck.get_or_insert(*u);
+                    for ((t, &j), (h, c)) in tau
+                        .iter_mut()
+                        .zip(joints.iter())
+                        .zip(held.iter().zip(u.iter()))
+                    {
+                        if j {
+                            *t += h - c;
+                        }
+                    }
+                }
+            }
+        }
+        tau
+    }
+}

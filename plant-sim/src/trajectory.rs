@@ -1,0 +1,43 @@
+//! Reference trajectories, paper (40).
+
+use nalgebra::Vector2;
+use serde::Deserialize;
+
+/// The reference at one instant: position, velocity and acceleration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reference {
+    /// `qd` (rad).
+    pub q: Vector2<f64>,
+    /// `qd'` (rad/s).
+    pub dq: Vector2<f64>,
+    /// `qd''` (rad/s^2).
+    pub ddq: Vector2<f64>,
+}
+
+/// A reference trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Trajectory {
+    /// The paper's (40):
+    /// `qd = [1.5 - e^-t, 1 + 0.5 sin(0.5 t)]`, with its exact derivatives
+    /// `qd' = [e^-t, 0.25 cos(0.5 t)]`, `qd'' = [-e^-t, -0.125 sin(0.5 t)]`.
+    #[default]
+    Paper,
+}
+
+impl Trajectory {
+    /// The reference at time `t`.
+    pub fn at(&self, t: f64) -> Reference {
+        match self {
+            Trajectory::Paper => {
+                let ex = (-t).exp();
+                let (s, c) = (0.5 * t).sin_cos();
+                Reference {
+                    q: Vector2::new(1.5 - ex, 1.0 + 0.5 * s),
+                    dq: Vector2::new(ex, 0.25 * c),
+                    ddq: Vector2::new(-ex, -0.125 * s),
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,648 @@
+//! PNG figures of a run set: the paper's Fig. 2-9 (joint angles, tracking
+//! errors, sliding surfaces, torques), the adaptive gains and the observer.
+//!
+//! Every figure is described as data (a [`Figure`] of [`Panel`]s of
+//! [`Line`]s) and drawn by one generic routine, [`draw_figure`]. Text uses the
+//! bundled DejaVu Sans through plotters' `ab_glyph` backend, so no system font
+//! library is needed.
+//!
+//! Data are never trusted: non-finite samples break a line and are left out
+//! of the axis ranges (a figure whose data are all non-finite is an empty
+//! frame), and a range that would be dominated by a few extreme samples (the
+//! chattering torque of the paper law) is clipped to the 0.5-99.5 percentile
+//! range, which the panel's caption then says.
+
+use std::error::Error;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plant_sim::{Log, JOINTS};
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+
+/// Width of every figure (px).
+const WIDTH: u32 = 1000;
+/// Height of a figure per row of panels (px), for one row; two or more rows
+/// get [`ROW_HEIGHT`] each.
+const HEIGHT: u32 = 600;
+/// Height of one row of panels in a figure with two or more rows (px).
+const ROW_HEIGHT: u32 = 400;
+/// Boundary-layer width phi of both controllers (SPEC sections 4 and 5).
+const PHI: f64 = 0.05;
+/// Start of the zoomed panels (s), after the reaching transient.
+const ZOOM_FROM: f64 = 1.0;
+/// Percentiles kept by [`Fit::Robust`].
+const ROBUST: (f64, f64) = (0.005, 0.995);
+/// The bundled font, registered as plotters' `sans-serif` family.
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+/// Font family used for all text.
+const FAMILY: &str = "sans-serif";
+/// Controller colours (Tableau 10), by position of the log in the run set.
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// Errors of this module; boxed plotters errors are wrapped with the file.
+type Res<T> = Result<T, Box<dyn Error>>;
+
+/// Writes all figures of a run set into `dir` and returns the paths written.
+///
+/// `dir` is created if missing. The files are `fig2_q1.png`, `fig3_q2.png`
+/// (joint angles and reference), `fig4_e1.png`, `fig5_e2.png` (tracking
+/// errors, with a log-scale panel of `|e|` for `t >= 1 s`), `fig6_s1.png`,
+/// `fig7_s2.png` (sliding surfaces and the boundary layer), `fig8_u1.png`,
+/// `fig9_u2.png` (torques), `gains.png` (adaptive gains) and `observer.png`
+/// (disturbance estimates against the true `tau_d + tau_f`). Each log is one
+/// line per panel, labelled with [`Log::controller`].
+///
+/// # Errors
+/// If the bundled font is invalid, or a file or `dir` cannot be written; the
+/// message names the path.
+pub fn write_figures(dir: &Path, logs: &[Log]) -> Result<Vec<PathBuf>, Box<dyn Error>> {
+    ensure_font()?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let figures = figure_set(logs);
+    std::thread::scope(|scope| {
+        let jobs: Vec<_> = figures
+            .iter()
+            .map(|figure| {
+                let path = dir.join(&figure.file);
+                scope.spawn(move || {
+                    draw_figure(&path, figure)
+                        .map(|()| path.clone())
+                        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+                })
+            })
+            .collect();
+        jobs.into_iter()
+            .map(|job| match job.join() {
+                Ok(result) => result.map_err(Into::into),
+                Err(_) => Err("a figure thread panicked".into()),
+            })
+            .collect()
+    })
+}
+
+/// Registers the bundled font once per process.
+fn ensure_font() -> Res<()> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    if *REGISTERED.get_or_init(|| register_font(FAMILY, FontStyle::Normal, FONT).is_ok()) {
+        Ok(())
+    } else {
+        Err("xtask/assets/DejaVuSans.ttf is not a usable font".into())
+    }
+}
+
+/// How a line is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Pen {
+    /// Solid, in the colour of the `n`-th controller.
+    Controller(usize),
+    /// Black dashed: the reference or the true value.
+    Reference,
+    /// Thin grey dashed: a guide such as the boundary layer.
+    Guide,
+}
+
+impl Pen {
+    /// The stroke of the pen.
+    fn style(self) -> ShapeStyle {
+        match self {
+            Pen::Controller(n) => PALETTE[n % PALETTE.len()].stroke_width(2),
+            Pen::Reference => BLACK.stroke_width(2),
+            Pen::Guide => RGBColor(90, 90, 90).stroke_width(1),
+        }
+    }
+
+    /// Dash and gap length (px), `None` for solid.
+    fn dashes(self) -> Option<(i32, i32)> {
+        match self {
+            Pen::Controller(_) => None,
+            Pen::Reference => Some((10, 6)),
+            Pen::Guide => Some((6, 4)),
+        }
+    }
+}
+
+/// One time series of a panel.
+#[derive(Debug, Clone)]
+struct Line {
+    /// Legend entry; empty for none.
+    label: String,
+    /// `(t, value)` points in time order; non-finite values allowed.
+    points: Vec<(f64, f64)>,
+    /// How it is drawn.
+    pen: Pen,
+}
+
+/// The y axis of a panel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Scale {
+    /// The values as they are.
+    Linear,
+    /// `log10 |value|`, ticks labelled with the value.
+    LogAbs,
+}
+
+/// How the y range of a panel is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Fit {
+    /// All finite values.
+    All,
+    /// The [`ROBUST`] percentile range when the extremes lie far outside it.
+    Robust,
+}
+
+/// One chart of a figure.
+#[derive(Debug, Clone)]
+struct Panel {
+    /// Text above the chart; empty for none.
+    caption: String,
+    /// Y axis label, with its unit.
+    y_desc: String,
+    /// Lines, drawn in order (the last on top).
+    lines: Vec<Line>,
+    /// Horizontal guides `(y, legend label)` across the whole time range.
+    guides: Vec<(f64, String)>,
+    /// Y axis scale.
+    scale: Scale,
+    /// Y range choice.
+    fit: Fit,
+}
+
+impl Panel {
+    /// A linear panel fitting all data.
+    fn new(y_desc: impl Into<String>, lines: Vec<Line>) -> Panel {
+        Panel {
+            caption: String::new(),
+            y_desc: y_desc.into(),
+            lines,
+            guides: Vec::new(),
+            scale: Scale::Linear,
+            fit: Fit::All,
+        }
+    }
+
+    /// Sets the caption.
+    fn caption(mut self, caption: impl Into<String>) -> Panel {
+        self.caption = caption.into();
+        self
+    }
+
+    /// Uses the robust y range.
+    fn robust(mut self) -> Panel {
+        self.fit = Fit::Robust;
+        self
+    }
+
+    /// Uses a log scale of the absolute value.
+    fn log_abs(mut self) -> Panel {
+        self.scale = Scale::LogAbs;
+        self
+    }
+
+    /// Adds the boundary layer `s = +/- phi` as guides.
+    fn boundary_layer(mut self) -> Panel {
+        self.guides = vec![
+            (PHI, format!("boundary layer ±φ = {PHI}")),
+            (-PHI, String::new()),
+        ];
+        self
+    }
+}
+
+/// A PNG file of one or more panels.
+#[derive(Debug, Clone)]
+struct Figure {
+    /// File name inside the output directory.
+    file: String,
+    /// Title above all panels.
+    title: String,
+    /// Panels, row by row.
+    panels: Vec<Panel>,
+    /// Panels per row.
+    columns: usize,
+}
+
+impl Figure {
+    /// A figure of panels stacked in one column.
+    fn new(file: impl Into<String>, title: impl Into<String>, panels: Vec<Panel>) -> Figure {
+        Figure {
+            file: file.into(),
+            title: title.into(),
+            panels,
+            columns: 1,
+        }
+    }
+
+    /// Number of rows of panels.
+    fn rows(&self) -> usize {
+        self.panels.len().div_ceil(self.columns.max(1)).max(1)
+    }
+}
+
+/// `(t, column[joint])` of a log for `t >= from`.
+fn points(log: &Log, column: &str, joint: usize, from: f64) -> Vec<(f64, f64)> {
+    let t = log.series("t", 0);
+    let v = log.series(column, joint);
+    t.into_iter().zip(v).filter(|&(t, _)| t >= from).collect()
+}
+
+/// One line per log of `column[joint]` for `t >= from`.
+fn per_controller(logs: &[Log], column: &str, joint: usize, from: f64) -> Vec<Line> {
+    logs.iter()
+        .enumerate()
+        .map(|(n, log)| Line {
+            label: log.controller.clone(),
+            points: points(log, column, joint, from),
+            pen: Pen::Controller(n),
+        })
+        .collect()
+}
+
+/// The reference `column[joint]` of the first non-empty log, black dashed.
+fn reference(logs: &[Log], column: &str, joint: usize, label: String) -> Option<Line> {
+    logs.iter().find(|log| !log.rows.is_empty()).map(|log| Line {
+        label,
+        points: points(log, column, joint, f64::NEG_INFINITY),
+        pen: Pen::Reference,
+    })
+}
+
+/// Subscript digit of a 1-based joint number.
+fn sub(n: usize) -> char {
+    char::from_u32(0x2080 + n as u32).unwrap_or('?')
+}
+
+/// All figures of a run set.
+fn figure_set(logs: &[Log]) -> Vec<Figure> {
+    let mut figures = Vec::new();
+    let lines = |column, joint| per_controller(logs, column, joint, f64::NEG_INFINITY);
+    let zoomed = |column, joint| per_controller(logs, column, joint, ZOOM_FROM);
+    for j in 0..JOINTS {
+        let (i, n) = (sub(j + 1), j + 1);
+        let mut angles = lines("q", j);
+        angles.extend(reference(logs, "qd", j, format!("reference qd{i}")));
+        figures.push(Figure::new(
+            format!("fig{}_q{n}.png", 2 + j),
+            format!("Fig. {} - Angle of joint {n}", 2 + j),
+            vec![Panel::new(format!("q{i} (rad)"), angles)],
+        ));
+        figures.push(Figure::new(
+            format!("fig{}_e{n}.png", 4 + j),
+            format!("Fig. {} - Tracking error of joint {n}", 4 + j),
+            vec![
+                Panel::new(format!("e{i} (rad)"), lines("e", j)),
+                Panel::new(format!("|e{i}| (rad)"), zoomed("e", j))
+                    .caption(format!("|e{i}| for t ≥ {ZOOM_FROM} s, log scale"))
+                    .log_abs()
+                    .robust(),
+            ],
+        ));
+        figures.push(Figure::new(
+            format!("fig{}_s{n}.png", 6 + j),
+            format!("Fig. {} - Sliding surface of joint {n}", 6 + j),
+            vec![
+                Panel::new(format!("s{i} (rad/s)"), lines("s", j)).boundary_layer(),
+                Panel::new(format!("s{i} (rad/s)"), zoomed("s", j))
+                    .caption(format!("zoom: t ≥ {ZOOM_FROM} s"))
+                    .boundary_layer()
+                    .robust(),
+            ],
+        ));
+        figures.push(Figure::new(
+            format!("fig{}_u{n}.png", 8 + j),
+            format!("Fig. {} - Control torque of joint {n}", 8 + j),
+            vec![Panel::new(format!("u{i} (N m)"), lines("u", j)).robust()],
+        ));
+    }
+    figures.push(gains_figure(logs));
+    figures.push(observer_figure(logs));
+    figures
+}
+
+/// The adaptive gains, one panel per gain and joint.
+fn gains_figure(logs: &[Log]) -> Figure {
+    let mut panels = Vec::new();
+    for (column, name, unit) in [
+        ("k1", "K1 (AGITSMC: K̂)", "N m s/rad; N m"),
+        ("k2", "K2", "N m (s/rad)^½"),
+    ] {
+        for j in 0..JOINTS {
+            let lines = per_controller(logs, column, j, f64::NEG_INFINITY);
+            panels.push(
+                Panel::new(format!("{column} ({unit})"), lines)
+                    .caption(format!("{name}, joint {}", j + 1)),
+            );
+        }
+    }
+    Figure {
+        columns: JOINTS,
+        ..Figure::new("gains.png", "Adaptive gains", panels)
+    }
+}
+
+/// The disturbance estimate of every controller with an observer against
+/// its own true `tau_d + tau_f` (the fault depends on the controller's
+/// torque), one panel per such controller and joint.
+fn observer_figure(logs: &[Log]) -> Figure {
+    let mut panels = Vec::new();
+    for (n, log) in logs.iter().enumerate() {
+        let has_observer = log
+            .rows
+            .iter()
+            .any(|r| r.tau_hat.iter().any(|&v| v != 0.0));
+        if !has_observer {
+            continue;
+        }
+        for j in 0..JOINTS {
+            let i = sub(j + 1);
+            let truth = log
+                .rows
+                .iter()
+                .map(|r| (r.t, r.tau_d[j] + r.tau_f[j]))
+                .collect();
+            let lines = vec![
+                Line {
+                    label: format!("estimate τ̂{i}"),
+                    points: points(log, "tau_hat", j, f64::NEG_INFINITY),
+                    pen: Pen::Controller(n),
+                },
+                Line {
+                    label: format!("true τd{i} + τf{i}"),
+                    points: truth,
+                    pen: Pen::Reference,
+                },
+            ];
+            panels.push(
+                Panel::new(format!("τ{i} (N m)"), lines)
+                    .caption(format!("{}, joint {}", log.controller, j + 1))
+                    .robust(),
+            );
+        }
+    }
+    if panels.is_empty() {
+        panels.push(Panel::new("τ (N m)", Vec::new()).caption("no controller has an observer"));
+    }
+    Figure {
+        columns: JOINTS,
+        ..Figure::new(
+            "observer.png",
+            "Disturbance observer: estimate vs true τd + τf",
+            panels,
+        )
+    }
+}
+
+/// Smallest and largest finite value, `None` if there is none.
+fn finite_bounds(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    values
+        .filter(|v| v.is_finite())
+        .fold(None, |acc, v| match acc {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+        })
+}
+
+/// Widens a range by 5 % (or to a unit span if it is empty).
+fn padded((lo, hi): (f64, f64)) -> (f64, f64) {
+    let span = hi - lo;
+    if span > f64::EPSILON * hi.abs().max(lo.abs()).max(1e-300) {
+        (lo - 0.05 * span, hi + 0.05 * span)
+    } else {
+        let half = (0.1 * lo.abs()).max(1e-3);
+        (lo - half, hi + half)
+    }
+}
+
+/// The y range of values under a fit, and whether it clips some of them.
+fn y_range(values: &[f64], guides: &[f64], fit: Fit) -> ((f64, f64), bool) {
+    let mut finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    let Some(all) = finite_bounds(finite.iter().copied()) else {
+        let range = finite_bounds(guides.iter().copied()).unwrap_or((-1.0, 1.0));
+        return (padded(range), false);
+    };
+    let mut range = all;
+    let mut clipped = false;
+    if fit == Fit::Robust && finite.len() > 2 {
+        finite.sort_unstable_by(f64::total_cmp);
+        let at = |p: f64| finite[((finite.len() - 1) as f64 * p).round() as usize];
+        let (lo, hi) = (at(ROBUST.0), at(ROBUST.1));
+        let margin = 0.1 * (hi - lo);
+        if margin > 0.0 && (all.0 < lo - margin || all.1 > hi + margin) {
+            range = (lo, hi);
+            clipped = true;
+        }
+    }
+    let range = guides
+        .iter()
+        .fold(range, |(lo, hi), &g| (lo.min(g), hi.max(g)));
+    (padded(range), clipped)
+}
+
+/// The polylines of `points` inside `lo <= y <= hi`: broken at non-finite
+/// points and cut where a segment leaves the band (a lone point is not drawn).
+fn clip_polylines(points: &[(f64, f64)], (lo, hi): (f64, f64)) -> Vec<Vec<(f64, f64)>> {
+    let finite = |p: (f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let mut out = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    for pair in points.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        // Parameter interval [t0, t1] of the segment a-b inside the band.
+        let dy = b.1 - a.1;
+        let (t0, t1) = if !finite(a) || !finite(b) {
+            (1.0, 0.0)
+        } else if dy == 0.0 {
+            if (lo..=hi).contains(&a.1) {
+                (0.0, 1.0)
+            } else {
+                (1.0, 0.0)
+            }
+        } else {
+            let (ta, tb) = ((lo - a.1) / dy, (hi - a.1) / dy);
+            (ta.min(tb).max(0.0), ta.max(tb).min(1.0))
+        };
+        if t0 > t1 {
+            if current.len() > 1 {
+                out.push(std::mem::take(&mut current));
+            }
+            current.clear();
+            continue;
+        }
+        let at = |t: f64| (a.0 + t * (b.0 - a.0), a.1 + t * dy);
+        let start = if t0 == 0.0 { a } else { at(t0) };
+        if current.last() != Some(&start) {
+            if current.len() > 1 {
+                out.push(std::mem::take(&mut current));
+            }
+            current.clear();
+            current.push(start);
+        }
+        current.push(if t1 == 1.0 { b } else { at(t1) });
+    }
+    if current.len() > 1 {
+        out.push(current);
+    }
+    out
+}
+
+/// The legend corner covering the fewest drawn points.
+fn legend_corner(
+    polylines: &[Vec<(f64, f64)>],
+    x: (f64, f64),
+    y: (f64, f64),
+    entries: usize,
+) -> SeriesLabelPosition {
+    let w = 0.35 * (x.1 - x.0);
+    let h = (0.06 + 0.07 * entries as f64).min(0.6) * (y.1 - y.0);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, x.1 - w, y.1 - h),
+        (SeriesLabelPosition::UpperLeft, x.0, y.1 - h),
+        (SeriesLabelPosition::LowerRight, x.1 - w, y.0),
+        (SeriesLabelPosition::LowerLeft, x.0, y.0),
+    ];
+    let count = |&(_, x0, y0): &(SeriesLabelPosition, f64, f64)| {
+        polylines
+            .iter()
+            .flatten()
+            .filter(|p| p.0 >= x0 && p.0 <= x0 + w && p.1 >= y0 && p.1 <= y0 + h)
+            .count()
+    };
+    corners
+        .iter()
+        .min_by_key(|corner| count(corner))
+        .map_or(SeriesLabelPosition::UpperRight, |c| c.0.clone())
+}
+
+/// Draws a figure into a PNG file.
+fn draw_figure(path: &Path, figure: &Figure) -> Res<()> {
+    let rows = figure.rows();
+    let height = if rows == 1 {
+        HEIGHT
+    } else {
+        ROW_HEIGHT * rows as u32
+    };
+    let root = BitMapBackend::new(path, (WIDTH, height)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let body = root.titled(&figure.title, (FAMILY, 26))?;
+    let areas = body.split_evenly((rows, figure.columns.max(1)));
+    for (panel, area) in figure.panels.iter().zip(&areas) {
+        draw_panel(area, panel)?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Draws one panel: frame, axes, lines, guides and legend.
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, panel: &Panel) -> Res<()>
+where
+    DB::ErrorType: 'static,
+{
+    // The lines as drawn: guides appended, values mapped by the scale.
+    let x = finite_bounds(panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.0)))
+        .map_or((0.0, 1.0), |(lo, hi)| if hi > lo { (lo, hi) } else { padded((lo, hi)) });
+    let map = |v: f64| match panel.scale {
+        Scale::Linear => v,
+        Scale::LogAbs => v.abs().log10(),
+    };
+    let mut lines: Vec<Line> = panel
+        .lines
+        .iter()
+        .map(|l| Line {
+            points: l.points.iter().map(|&(t, v)| (t, map(v))).collect(),
+            ..l.clone()
+        })
+        .collect();
+    lines.extend(panel.guides.iter().map(|(g, label)| Line {
+        label: label.clone(),
+        points: vec![(x.0, map(*g)), (x.1, map(*g))],
+        pen: Pen::Guide,
+    }));
+    let values: Vec<f64> = panel
+        .lines
+        .iter()
+        .flat_map(|l| l.points.iter().map(|p| map(p.1)))
+        .collect();
+    let guides: Vec<f64> = panel.guides.iter().map(|g| map(g.0)).collect();
+    let (y, clipped) = y_range(&values, &guides, panel.fit);
+
+    let mut caption = panel.caption.clone();
+    if clipped {
+        let note = format!(
+            "y clipped to the {}-{} % percentile range",
+            100.0 * ROBUST.0,
+            100.0 * ROBUST.1
+        );
+        caption = if caption.is_empty() {
+            note
+        } else {
+            format!("{caption} ({note})")
+        };
+    }
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(8)
+        .margin_right(24)
+        .x_label_area_size(42)
+        .y_label_area_size(78);
+    if !caption.is_empty() {
+        builder.caption(&caption, (FAMILY, 17));
+    }
+    let mut chart = builder.build_cartesian_2d(x.0..x.1, y.0..y.1)?;
+    let log_ticks = |v: &f64| format!("{:.0e}", 10f64.powf(*v));
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc("time t (s)")
+        .y_desc(&panel.y_desc)
+        .axis_desc_style((FAMILY, 16))
+        .label_style((FAMILY, 13))
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(BLACK.mix(0.04));
+    if panel.scale == Scale::LogAbs {
+        mesh.y_label_formatter(&log_ticks);
+    }
+    mesh.draw()?;
+
+    let mut drawn = Vec::new();
+    let mut entries = 0;
+    for line in &lines {
+        let polylines = clip_polylines(&line.points, y);
+        let style = line.pen.style();
+        let anno = match line.pen.dashes() {
+            None => chart.draw_series(polylines.iter().map(|p| PathElement::new(p.clone(), style)))?,
+            Some((dash, gap)) => chart.draw_series(
+                polylines
+                    .iter()
+                    .map(|p| DashedPathElement::new(p.clone(), dash, gap, style)),
+            )?,
+        };
+        if !line.label.is_empty() {
+            entries += 1;
+            anno.label(line.label.as_str());
+            match line.pen.dashes() {
+                None => anno.legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style)),
+                Some((dash, gap)) => anno.legend(move |(x, y)| {
+                    DashedPathElement::new([(x, y), (x + 24, y)], dash / 2, gap / 2, style)
+                }),
+            };
+        }
+        drawn.extend(polylines);
+    }
+    if entries > 0 {
+        chart
+            .configure_series_labels()
+            .position(legend_corner(&drawn, x, y, entries))
+            .margin(8)
+            .label_font((FAMILY, 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .draw()?;
+    }
+    Ok(())
+}
