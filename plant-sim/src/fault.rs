@@ -56,7 +56,8 @@ impl ActuatorFault {
         }
     }
 
-    fn window(&self) -> (f64, Option<f64>) {
+    /// The fault's `(onset, end)` times (s).
+    pub fn window(&self) -> (f64, Option<f64>) {
         match *self {
             ActuatorFault::LossOfEffectiveness { onset, end, .. }
             | ActuatorFault::ConstantBias { onset, end, .. }

@@ -321,6 +321,38 @@ pub fn joint_metrics(series: &JointSeries<'_>, windows: &Windows) -> JointMetric
     }
 }
 
+/// The metrics of every joint of a logged run.
+///
+/// `has_observer` selects whether `obs_nrmse` is computed (from the log's
+/// `tau_hat` against `tau_d + tau_f`) or `None`; `phi` is the band of
+/// `t_reach`.
+pub fn log_metrics(
+    log: &crate::Log,
+    phi: f64,
+    windows: &Windows,
+    has_observer: bool,
+) -> [JointMetrics; crate::JOINTS] {
+    let t = log.series("t", 0);
+    core::array::from_fn(|j| {
+        let tau_d = log.series("tau_d", j);
+        let tau_f = log.series("tau_f", j);
+        let tau_true: Vec<f64> = tau_d.iter().zip(&tau_f).map(|(d, f)| d + f).collect();
+        let tau_hat = log.series("tau_hat", j);
+        joint_metrics(
+            &JointSeries {
+                t: &t,
+                e: &log.series("e", j),
+                s: &log.series("s", j),
+                u: &log.series("u", j),
+                tau_hat: has_observer.then_some(tau_hat.as_slice()),
+                tau_true: &tau_true,
+                phi,
+            },
+            windows,
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

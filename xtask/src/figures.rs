@@ -17,6 +17,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plant_sim::{Log, JOINTS};
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
@@ -112,12 +113,23 @@ enum Pen {
 }
 
 impl Pen {
-    /// The stroke of the pen.
+    /// The colour of the pen, drawn 1 px wide: plotters joins wider
+    /// polylines with unbounded miters, which turn chattering data into
+    /// spikes far outside the frame.
     fn style(self) -> ShapeStyle {
         match self {
-            Pen::Controller(n) => PALETTE[n % PALETTE.len()].stroke_width(2),
-            Pen::Reference => BLACK.stroke_width(2),
+            Pen::Controller(n) => PALETTE[n % PALETTE.len()].stroke_width(1),
+            Pen::Reference => BLACK.stroke_width(1),
             Pen::Guide => RGBColor(90, 90, 90).stroke_width(1),
+        }
+    }
+
+    /// How many times the line is drawn, each 1 px lower than the last (a
+    /// 1 px line drawn twice looks 2 px wide, without miters).
+    fn passes(self) -> usize {
+        match self {
+            Pen::Controller(_) | Pen::Reference => 2,
+            Pen::Guide => 1,
         }
     }
 
@@ -269,11 +281,13 @@ fn per_controller(logs: &[Log], column: &str, joint: usize, from: f64) -> Vec<Li
 
 /// The reference `column[joint]` of the first non-empty log, black dashed.
 fn reference(logs: &[Log], column: &str, joint: usize, label: String) -> Option<Line> {
-    logs.iter().find(|log| !log.rows.is_empty()).map(|log| Line {
-        label,
-        points: points(log, column, joint, f64::NEG_INFINITY),
-        pen: Pen::Reference,
-    })
+    logs.iter()
+        .find(|log| !log.rows.is_empty())
+        .map(|log| Line {
+            label,
+            points: points(log, column, joint, f64::NEG_INFINITY),
+            pen: Pen::Reference,
+        })
 }
 
 /// Subscript digit of a 1-based joint number.
@@ -355,10 +369,7 @@ fn gains_figure(logs: &[Log]) -> Figure {
 fn observer_figure(logs: &[Log]) -> Figure {
     let mut panels = Vec::new();
     for (n, log) in logs.iter().enumerate() {
-        let has_observer = log
-            .rows
-            .iter()
-            .any(|r| r.tau_hat.iter().any(|&v| v != 0.0));
+        let has_observer = log.rows.iter().any(|r| r.tau_hat.iter().any(|&v| v != 0.0));
         if !has_observer {
             continue;
         }
@@ -493,6 +504,21 @@ fn clip_polylines(points: &[(f64, f64)], (lo, hi): (f64, f64)) -> Vec<Vec<(f64, 
     out
 }
 
+/// A linear tick label for ticks about `step` apart: as many decimals as
+/// the step needs, exponent form for very large or small magnitudes, and
+/// never `-0`.
+fn tick_label(v: f64, step: f64) -> String {
+    if v.abs() < 1e-9 * step.abs() || v == 0.0 {
+        return "0".to_string();
+    }
+    let magnitude = v.abs().max(step.abs());
+    if !(1e-3..1e5).contains(&magnitude) {
+        return format!("{v:.1e}");
+    }
+    let decimals = (-step.abs().log10().floor()).clamp(0.0, 6.0) as usize;
+    format!("{v:.decimals$}")
+}
+
 /// The legend corner covering the fewest drawn points.
 fn legend_corner(
     polylines: &[Vec<(f64, f64)>],
@@ -541,13 +567,27 @@ fn draw_figure(path: &Path, figure: &Figure) -> Res<()> {
 }
 
 /// Draws one panel: frame, axes, lines, guides and legend.
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, panel: &Panel) -> Res<()>
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    panel: &Panel,
+) -> Res<()>
 where
     DB::ErrorType: 'static,
 {
     // The lines as drawn: guides appended, values mapped by the scale.
-    let x = finite_bounds(panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.0)))
-        .map_or((0.0, 1.0), |(lo, hi)| if hi > lo { (lo, hi) } else { padded((lo, hi)) });
+    let x = finite_bounds(
+        panel
+            .lines
+            .iter()
+            .flat_map(|l| l.points.iter().map(|p| p.0)),
+    )
+    .map_or((0.0, 1.0), |(lo, hi)| {
+        if hi > lo {
+            (lo, hi)
+        } else {
+            padded((lo, hi))
+        }
+    });
     let map = |v: f64| match panel.scale {
         Scale::Linear => v,
         Scale::LogAbs => v.abs().log10(),
@@ -597,6 +637,7 @@ where
     }
     let mut chart = builder.build_cartesian_2d(x.0..x.1, y.0..y.1)?;
     let log_ticks = |v: &f64| format!("{:.0e}", 10f64.powf(*v));
+    let linear_ticks = |v: &f64| tick_label(*v, (y.1 - y.0) / 10.0);
     let mut mesh = chart.configure_mesh();
     mesh.x_desc("time t (s)")
         .y_desc(&panel.y_desc)
@@ -604,31 +645,39 @@ where
         .label_style((FAMILY, 13))
         .bold_line_style(BLACK.mix(0.12))
         .light_line_style(BLACK.mix(0.04));
-    if panel.scale == Scale::LogAbs {
-        mesh.y_label_formatter(&log_ticks);
-    }
+    match panel.scale {
+        Scale::Linear => mesh.y_label_formatter(&linear_ticks),
+        Scale::LogAbs => mesh.y_label_formatter(&log_ticks),
+    };
     mesh.draw()?;
 
+    let pixel = (y.1 - y.0) / f64::from(chart.plotting_area().dim_in_pixel().1.max(1));
     let mut drawn = Vec::new();
     let mut entries = 0;
     for line in &lines {
         let polylines = clip_polylines(&line.points, y);
         let style = line.pen.style();
+        let strokes = (0..line.pen.passes()).flat_map(|k| {
+            let shift = k as f64 * pixel;
+            polylines
+                .iter()
+                .map(move |p| p.iter().map(move |&(t, v)| (t, v - shift)))
+        });
         let anno = match line.pen.dashes() {
-            None => chart.draw_series(polylines.iter().map(|p| PathElement::new(p.clone(), style)))?,
-            Some((dash, gap)) => chart.draw_series(
-                polylines
-                    .iter()
-                    .map(|p| DashedPathElement::new(p.clone(), dash, gap, style)),
-            )?,
+            None => chart
+                .draw_series(strokes.map(|p| PathElement::new(p.collect::<Vec<_>>(), style)))?,
+            Some((dash, gap)) => {
+                chart.draw_series(strokes.map(|p| DashedPathElement::new(p, dash, gap, style)))?
+            }
         };
         if !line.label.is_empty() {
             entries += 1;
+            let glyph = style.stroke_width(line.pen.passes() as u32);
             anno.label(line.label.as_str());
             match line.pen.dashes() {
-                None => anno.legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style)),
+                None => anno.legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], glyph)),
                 Some((dash, gap)) => anno.legend(move |(x, y)| {
-                    DashedPathElement::new([(x, y), (x + 24, y)], dash / 2, gap / 2, style)
+                    DashedPathElement::new([(x, y), (x + 24, y)], dash / 2, gap / 2, glyph)
                 }),
             };
         }

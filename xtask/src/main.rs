@@ -1,1 +1,98 @@
-fn main() {}
+//! Project tasks, run as `cargo xtask <task>`:
+//!
+//! - `cargo xtask sil`: the paper reproduction (software in the loop): runs
+//!   the scenario for each controller, writes the CSV logs, `metrics.json`,
+//!   `report.md` and the figures.
+//! - `cargo xtask test`: every check CI runs (format, clippy, tests, the
+//!   `no_std` target build and feature combinations).
+
+mod figures;
+mod report;
+mod sil;
+mod test;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "OFASTSMC project tasks", version)]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+/// Scalar type the controllers run in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Scalar {
+    /// Double precision (the host default).
+    F64,
+    /// Single precision (what a Cortex-M4F's FPU runs).
+    F32,
+}
+
+impl Scalar {
+    fn as_str(self) -> &'static str {
+        match self {
+            Scalar::F64 => "f64",
+            Scalar::F32 => "f32",
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Task {
+    /// Reproduce the paper: run a scenario for each controller and write
+    /// logs, metrics, a report with the paper's claims checked, and figures.
+    Sil {
+        /// Scenario file (TOML) [default: <workspace>/scenarios/paper.toml].
+        /// Relative paths are taken from the current directory.
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Comma-separated run ids: ofastsmc-paper (printed law (9)),
+        /// ofastsmc-corrected (law with the equivalent control (20)-(22)
+        /// need), agitsmc (reconstruction of the baseline).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "ofastsmc-paper,ofastsmc-corrected,agitsmc"
+        )]
+        controllers: Vec<String>,
+        /// Scalar type of the controllers (the plant always runs in f64).
+        #[arg(long, value_enum, default_value_t = Scalar::F64)]
+        scalar: Scalar,
+        /// Output directory, created if missing [default: <workspace>/runs/paper].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run every check of CI: cargo fmt --check, clippy -D warnings, all
+    /// workspace tests, and the thumbv7em-none-eabihf build of
+    /// controller-core with each feature alone and all together.
+    Test,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.task {
+        Task::Sil {
+            scenario,
+            controllers,
+            scalar,
+            out,
+        } => sil::main(&sil::Options {
+            scenario: sil::resolve(scenario, "scenarios/paper.toml"),
+            controllers,
+            scalar,
+            out: sil::resolve(out, "runs/paper"),
+        }),
+        Task::Test => test::main(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,337 @@
+//! `report.md` and the terminal summary, computed from the runs' metrics
+//! (which are computed from the CSV files as written).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use plant_sim::metrics::JointMetrics;
+use plant_sim::{RunId, Scenario};
+
+use crate::sil::{Options, RunResult};
+
+/// A number in 4 significant digits, fixed or scientific by magnitude.
+fn num(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    let a = x.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if (1e-2..1e4).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or_else(|| "-".into(), num)
+}
+
+/// The metrics in report order: name, unit, accessor.
+type Getter = fn(&JointMetrics) -> Option<f64>;
+const METRICS: [(&str, &str, Getter); 11] = [
+    ("e_max", "rad", |m| Some(m.e_max)),
+    ("e_max_1s", "rad", |m| Some(m.e_max_1s)),
+    ("e_max_fault", "rad", |m| Some(m.e_max_fault)),
+    ("e_rms", "rad", |m| Some(m.e_rms)),
+    ("t_settle", "s", |m| Some(m.t_settle)),
+    ("t_reach", "s", |m| Some(m.t_reach)),
+    ("u_max", "N m", |m| Some(m.u_max)),
+    ("u_rms", "N m", |m| Some(m.u_rms)),
+    ("tv", "N m/s", |m| Some(m.tv)),
+    ("tv_1s", "N m/s", |m| Some(m.tv_1s)),
+    ("obs_nrmse", "-", |m| m.obs_nrmse),
+];
+
+fn label(id: RunId) -> String {
+    if id == RunId::Agitsmc {
+        "agitsmc (reconstruction)".into()
+    } else {
+        id.as_str().into()
+    }
+}
+
+/// One claim's verdict for one OFASTSMC run.
+struct Verdict {
+    holds: Option<bool>,
+    evidence: String,
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.1} %", 100.0 * x)
+}
+
+/// Relative reduction `1 - x / reference` per joint.
+fn reduction(run: &RunResult, base: &RunResult, get: fn(&JointMetrics) -> f64) -> [f64; 2] {
+    [0, 1].map(|j| 1.0 - get(&run.metrics[j]) / get(&base.metrics[j]))
+}
+
+fn reduction_claim(
+    run: &RunResult,
+    base: &RunResult,
+    items: &[(&str, fn(&JointMetrics) -> f64)],
+    threshold: f64,
+) -> Verdict {
+    let mut holds = true;
+    let mut evidence = Vec::new();
+    for (name, get) in items {
+        let r = reduction(run, base, *get);
+        holds &= r
+            .iter()
+            .all(|&x| x > threshold || (threshold == 0.0 && x >= 0.0));
+        evidence.push(format!(
+            "{name}: {} vs {} (j1, {}), {} vs {} (j2, {})",
+            num(get(&run.metrics[0])),
+            num(get(&base.metrics[0])),
+            pct(r[0]),
+            num(get(&run.metrics[1])),
+            num(get(&base.metrics[1])),
+            pct(r[1]),
+        ));
+    }
+    Verdict {
+        holds: Some(holds),
+        evidence: evidence.join("; "),
+    }
+}
+
+/// The paper's claims, as SPEC section 6 states how to check them.
+struct Claim {
+    text: &'static str,
+    criterion: &'static str,
+    check: fn(&RunResult, Option<&RunResult>, f64) -> Verdict,
+}
+
+fn needs_base(base: Option<&RunResult>, f: impl FnOnce(&RunResult) -> Verdict) -> Verdict {
+    base.map_or(
+        Verdict {
+            holds: None,
+            evidence: "agitsmc was not run".into(),
+        },
+        f,
+    )
+}
+
+const CLAIMS: [Claim; 5] = [
+    Claim {
+        text: "Maximum joint position error reduced by more than 40 % versus AGITSMC",
+        criterion: "e_max_1s and e_max_fault each > 40 % lower on both joints (e_max over [0, T] is |e1(0)| for every controller)",
+        check: |run, base, _| {
+            needs_base(base, |b| {
+                reduction_claim(
+                    run,
+                    b,
+                    &[("e_max_1s", |m| m.e_max_1s), ("e_max_fault", |m| m.e_max_fault)],
+                    0.40,
+                )
+            })
+        },
+    },
+    Claim {
+        text: "Settling time shortened by about 25 %",
+        criterion: "t_settle at least 25 % shorter on both joints",
+        check: |run, base, _| {
+            needs_base(base, |b| {
+                let mut v = reduction_claim(run, b, &[("t_settle", |m| m.t_settle)], 0.25);
+                let r = reduction(run, b, |m| m.t_settle);
+                v.holds = Some(r.iter().all(|&x| x >= 0.25));
+                v
+            })
+        },
+    },
+    Claim {
+        text: "Smoother control signal (chattering mitigated)",
+        criterion: "tv and tv_1s no higher than AGITSMC's on both joints",
+        check: |run, base, _| {
+            needs_base(base, |b| {
+                reduction_claim(run, b, &[("tv", |m| m.tv), ("tv_1s", |m| m.tv_1s)], 0.0)
+            })
+        },
+    },
+    Claim {
+        text: "The observer accurately estimates disturbance plus fault in real time",
+        criterion: "obs_nrmse <= 0.10 on both joints",
+        check: |run, _, _| {
+            let v = [0, 1].map(|j| run.metrics[j].obs_nrmse);
+            Verdict {
+                holds: v.iter().all(Option::is_some).then(|| v.iter().flatten().all(|&x| x <= 0.10)),
+                evidence: format!("obs_nrmse {} (j1), {} (j2)", opt(v[0]), opt(v[1])),
+            }
+        },
+    },
+    Claim {
+        text: "Finite-time convergence of the sliding variable",
+        criterion: "|s| <= phi for good from some t_reach < T, on both joints",
+        check: |run, _, t_end| {
+            let t = [0, 1].map(|j| run.metrics[j].t_reach);
+            Verdict {
+                holds: Some(t.iter().all(|&x| x < t_end)),
+                evidence: format!("t_reach {} s (j1), {} s (j2), T = {} s", num(t[0]), num(t[1]), t_end),
+            }
+        },
+    },
+];
+
+fn verdict_word(v: &Verdict) -> &'static str {
+    match v.holds {
+        Some(true) => "holds",
+        Some(false) => "does not hold",
+        None => "not evaluated",
+    }
+}
+
+/// The full `report.md`.
+pub fn markdown(sc: &Scenario, opts: &Options, results: &[RunResult], figs: &[PathBuf]) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "# Paper reproduction: scenario `{}`\n", sc.name);
+    let _ = writeln!(md, "{}\n", sc.description);
+    let ids: Vec<&str> = results.iter().map(|r| r.id.as_str()).collect();
+    let _ = writeln!(
+        md,
+        "Reproduce with `cargo xtask sil --scenario {} --controllers {} --scalar {}`. \
+         Controllers in `{}`; plant in f64, RK4 with {} sub-steps, Ts = {} s, T = {} s. \
+         Every number below is computed from the CSV files beside this report.\n",
+        opts.scenario
+            .file_name()
+            .map(|f| f.to_string_lossy())
+            .unwrap_or_default(),
+        ids.join(","),
+        opts.scalar.as_str(),
+        opts.scalar.as_str(),
+        sc.timing.substeps,
+        sc.timing.ts,
+        sc.timing.duration,
+    );
+    let _ = writeln!(
+        md,
+        "**AGITSMC is a reconstruction**: the paper's reference [22] is not available, only its \
+         parameters; SPEC section 5 fixes the controller used here (see docs/math.md).\n"
+    );
+    for r in results {
+        if let Some(d) = &r.diverged {
+            let _ = writeln!(
+                md,
+                "**{}: the plant diverged**: {d}. Its metrics cover the samples up to then.\n",
+                r.id
+            );
+        }
+    }
+
+    let _ = writeln!(md, "## Metrics (SPEC section 6)\n");
+    let _ = write!(md, "| metric | unit |");
+    for r in results {
+        let _ = write!(md, " {} j1 | {} j2 |", label(r.id), label(r.id));
+    }
+    let _ = write!(md, "\n|---|---|");
+    for _ in results {
+        let _ = write!(md, "---:|---:|");
+    }
+    md.push('\n');
+    for (name, unit, get) in METRICS {
+        let _ = write!(md, "| {name} | {unit} |");
+        for r in results {
+            let _ = write!(
+                md,
+                " {} | {} |",
+                opt(get(&r.metrics[0])),
+                opt(get(&r.metrics[1]))
+            );
+        }
+        md.push('\n');
+    }
+
+    let _ = writeln!(md, "\n## The paper's claims\n");
+    let base = results.iter().find(|r| r.id == RunId::Agitsmc);
+    let ofast: Vec<&RunResult> = results.iter().filter(|r| r.id != RunId::Agitsmc).collect();
+    if ofast.is_empty() {
+        let _ = writeln!(md, "No OFASTSMC run in this set: no claim to check.");
+    }
+    for claim in &CLAIMS {
+        let _ = writeln!(
+            md,
+            "### {}\n\nCriterion: {}.\n",
+            claim.text, claim.criterion
+        );
+        let _ = writeln!(
+            md,
+            "| run | verdict | numbers (run vs agitsmc, reduction) |\n|---|---|---|"
+        );
+        for r in &ofast {
+            let v = (claim.check)(r, base, sc.timing.duration);
+            let _ = writeln!(
+                md,
+                "| {} | **{}** | {} |",
+                r.id,
+                verdict_word(&v),
+                v.evidence
+            );
+        }
+        md.push('\n');
+    }
+
+    let _ = writeln!(md, "## Figures\n");
+    for f in figs {
+        if let Some(name) = f.file_name().map(|n| n.to_string_lossy()) {
+            let _ = writeln!(md, "![{name}]({name})\n");
+        }
+    }
+    md
+}
+
+/// The one-screen terminal summary.
+pub fn summary(sc: &Scenario, results: &[RunResult]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "scenario `{}` ({} s at Ts = {} s)",
+        sc.name, sc.timing.duration, sc.timing.ts
+    );
+    let _ = writeln!(
+        s,
+        "{:<26} {:>21} {:>21} {:>15} {:>15} {:>21} {:>15}",
+        "controller (j1 / j2)",
+        "e_max_1s rad",
+        "e_max_fault rad",
+        "t_settle s",
+        "t_reach s",
+        "tv N m/s",
+        "obs_nrmse"
+    );
+    for r in results {
+        let pair =
+            |get: Getter| format!("{} / {}", opt(get(&r.metrics[0])), opt(get(&r.metrics[1])));
+        let _ = writeln!(
+            s,
+            "{:<26} {:>21} {:>21} {:>15} {:>15} {:>21} {:>15}",
+            label(r.id),
+            pair(|m| Some(m.e_max_1s)),
+            pair(|m| Some(m.e_max_fault)),
+            pair(|m| Some(m.t_settle)),
+            pair(|m| Some(m.t_reach)),
+            pair(|m| Some(m.tv)),
+            pair(|m| m.obs_nrmse),
+        );
+    }
+    let base = results.iter().find(|r| r.id == RunId::Agitsmc);
+    for r in results.iter().filter(|r| r.id != RunId::Agitsmc) {
+        let verdicts: Vec<String> = CLAIMS
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                format!(
+                    "{}:{}",
+                    i + 1,
+                    verdict_word(&(c.check)(r, base, sc.timing.duration))
+                )
+            })
+            .collect();
+        let _ = writeln!(s, "claims {}: {}", r.id, verdicts.join(", "));
+    }
+    let _ = write!(
+        s,
+        "(claims: 1 error -40 %, 2 settling -25 %, 3 smoother, 4 observer, 5 finite-time s)"
+    );
+    s
+}

@@ -1,0 +1,105 @@
+//! `cargo xtask test`: every check CI runs, in order, stopping at the first
+//! failure.
+
+use std::process::Command;
+
+const TARGET: &str = "thumbv7em-none-eabihf";
+
+fn cargo() -> Command {
+    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+}
+
+fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
+    println!("==> {what}");
+    let status = cmd
+        .current_dir(crate::sil::workspace_root())
+        .status()
+        .map_err(|e| format!("{what}: cannot start: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{what} failed ({status})"))
+    }
+}
+
+/// Adds the embedded target with rustup when it is missing.
+fn ensure_target() -> Result<(), String> {
+    let installed = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output()
+        .map_err(|e| format!("rustup not found ({e}); install {TARGET} by hand"))?;
+    if String::from_utf8_lossy(&installed.stdout)
+        .lines()
+        .any(|l| l.trim() == TARGET)
+    {
+        return Ok(());
+    }
+    run(
+        &format!("rustup target add {TARGET}"),
+        Command::new("rustup").args(["target", "add", TARGET]),
+    )
+}
+
+/// Runs fmt, clippy, the workspace tests and the no_std builds.
+pub fn main() -> Result<(), String> {
+    run(
+        "cargo fmt --check",
+        cargo().args(["fmt", "--all", "--", "--check"]),
+    )?;
+    run(
+        "cargo clippy (host, all targets, all features)",
+        cargo().args([
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--all-features",
+            "--",
+            "-D",
+            "warnings",
+        ]),
+    )?;
+    run(
+        "cargo test (workspace, release)",
+        cargo().args(["test", "--workspace", "--release"]),
+    )?;
+    ensure_target()?;
+    for features in ["", "defmt", "serde", "defmt,serde"] {
+        let mut cmd = cargo();
+        cmd.args([
+            "build",
+            "-p",
+            "controller-core",
+            "--target",
+            TARGET,
+            "--no-default-features",
+        ]);
+        if !features.is_empty() {
+            cmd.args(["--features", features]);
+        }
+        let label = if features.is_empty() {
+            "no features"
+        } else {
+            features
+        };
+        run(&format!("controller-core for {TARGET} ({label})"), &mut cmd)?;
+        let mut clippy = cargo();
+        clippy.args([
+            "clippy",
+            "-p",
+            "controller-core",
+            "--target",
+            TARGET,
+            "--no-default-features",
+        ]);
+        if !features.is_empty() {
+            clippy.args(["--features", features]);
+        }
+        clippy.args(["--", "-D", "warnings"]);
+        run(
+            &format!("clippy controller-core for {TARGET} ({label})"),
+            &mut clippy,
+        )?;
+    }
+    println!("all checks passed");
+    Ok(())
+}
