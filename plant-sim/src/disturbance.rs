@@ -75,14 +75,16 @@ impl DisturbanceTerm {
         }
     }
 
-    fn is_valid(&self) -> Result<(), String> {
+    /// Checks the values; the error names the key and why it is wrong.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
         let j = self.joint();
         if !(1..=JOINTS).contains(&j) {
-            return Err(format!(
-                "`joint` = {j} is not allowed: must be in [1, {JOINTS}]"
+            return Err((
+                "joint",
+                format!("= {j} is not allowed: must be in [1, {JOINTS}]"),
             ));
         }
-        let finite = match *self {
+        let fields: &[(&'static str, f64)] = match *self {
             DisturbanceTerm::Sine {
                 amplitude,
                 omega,
@@ -94,13 +96,12 @@ impl DisturbanceTerm {
                 omega,
                 phase,
                 ..
-            } => amplitude.is_finite() && omega.is_finite() && phase.is_finite(),
-            DisturbanceTerm::Constant { value, .. } => value.is_finite(),
+            } => &[("amplitude", amplitude), ("omega", omega), ("phase", phase)],
+            DisturbanceTerm::Constant { value, .. } => &[("value", value)],
         };
-        if finite {
-            Ok(())
-        } else {
-            Err("every value must be a finite number".into())
+        match fields.iter().find(|(_, v)| !v.is_finite()) {
+            Some(&(key, _)) => Err((key, "must be a finite number".into())),
+            None => Ok(()),
         }
     }
 }
@@ -131,14 +132,6 @@ impl Disturbance {
                 },
             ],
         }
-    }
-
-    /// Checks every term; the error names the term (0-based) and the problem.
-    pub fn validate(&self) -> Result<(), (usize, String)> {
-        for (i, term) in self.terms.iter().enumerate() {
-            term.is_valid().map_err(|e| (i, e))?;
-        }
-        Ok(())
     }
 
     /// `tau_d(t)`.

@@ -71,28 +71,29 @@ impl ActuatorFault {
         t_k > onset && end.is_none_or(|e| t_k <= e)
     }
 
-    /// Checks the values; the error says which key is wrong and why.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the values; the error names the key and why it is wrong.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
         let (onset, end) = self.window();
         if !onset.is_finite() {
-            return Err("`onset` must be a finite number".into());
+            return Err(("onset", "must be a finite number".into()));
         }
         if let Some(e) = end {
             if !(e.is_finite() && e >= onset) {
-                return Err(format!(
-                    "`end` = {e} is not allowed: must be in [onset, inf)"
+                return Err((
+                    "end",
+                    format!("= {e} is not allowed: must be in [onset, inf)"),
                 ));
             }
         }
         match *self {
             ActuatorFault::LossOfEffectiveness { factor, .. } => {
                 if let Some(f) = factor.iter().find(|f| !(0.0..=1.0).contains(*f)) {
-                    return Err(format!("`factor` = {f} is not allowed: must be in [0, 1]"));
+                    return Err(("factor", format!("= {f} is not allowed: must be in [0, 1]")));
                 }
             }
             ActuatorFault::ConstantBias { bias, .. } => {
                 if !bias.iter().all(|b| b.is_finite()) {
-                    return Err("`bias` must be finite".into());
+                    return Err(("bias", "must be finite".into()));
                 }
             }
             ActuatorFault::Stuck { .. } => {}

@@ -227,28 +227,27 @@ fn span_of(root: &Spanned<DeTable<'_>>, path: &[Seg<'_>]) -> Option<Range<usize>
     Some(span)
 }
 
-/// The dotted key whose value contains byte `offset`, innermost first.
+/// The dotted key of the innermost value whose span contains byte `offset`.
+///
+/// Every child is searched, since a table opened by a `[header]` has a span
+/// that covers the header only, not its keys.
 fn key_at(table: &DeTable<'_>, offset: usize) -> Option<String> {
-    fn walk(value: &Spanned<DeValue<'_>>, offset: usize, prefix: String) -> String {
-        match value.get_ref() {
+    fn search(value: &Spanned<DeValue<'_>>, offset: usize, path: String) -> Option<String> {
+        let inner = match value.get_ref() {
             DeValue::Table(t) => t
                 .iter()
-                .find(|(k, v)| k.span().contains(&offset) || v.span().contains(&offset))
-                .map(|(k, v)| walk(v, offset, format!("{prefix}.{}", k.get_ref())))
-                .unwrap_or(prefix),
+                .find_map(|(k, v)| search(v, offset, format!("{path}.{}", k.get_ref()))),
             DeValue::Array(a) => a
                 .iter()
                 .enumerate()
-                .find(|(_, v)| v.span().contains(&offset))
-                .map(|(i, v)| walk(v, offset, format!("{prefix}[{i}]")))
-                .unwrap_or(prefix),
-            _ => prefix,
-        }
+                .find_map(|(i, v)| search(v, offset, format!("{path}[{i}]"))),
+            _ => None,
+        };
+        inner.or_else(|| value.span().contains(&offset).then_some(path))
     }
     table
         .iter()
-        .find(|(k, v)| k.span().contains(&offset) || v.span().contains(&offset))
-        .map(|(k, v)| walk(v, offset, k.get_ref().to_string()))
+        .find_map(|(k, v)| search(v, offset, k.get_ref().to_string()))
 }
 
 fn line_of(text: &str, offset: usize) -> usize {
@@ -380,13 +379,12 @@ impl Scenario {
             m.validate().map_err(|e| model_err("controller_model", e))?;
         }
         for (i, d) in self.disturbance.iter().enumerate() {
-            Disturbance { terms: vec![*d] }
-                .validate()
-                .map_err(|(_, m)| err(&["disturbance", &i.to_string()], m))?;
+            d.validate()
+                .map_err(|(key, m)| err(&["disturbance", &i.to_string(), key], m))?;
         }
         for (i, f) in self.fault.iter().enumerate() {
             f.validate()
-                .map_err(|m| err(&["fault", &i.to_string()], m))?;
+                .map_err(|(key, m)| err(&["fault", &i.to_string(), key], m))?;
         }
         let o = self.ofastsmc_params(ControlLaw::Paper);
         o.validate()

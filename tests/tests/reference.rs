@@ -53,6 +53,7 @@ const TOL: f64 = 1e-6;
 fn corrected_law_matches_independent_implementation_at_every_sample() {
     let log = run_f64(&scenario("paper"), RunId::OfastsmcCorrected);
     let (d, t) = max_deviation(&log, &reference(RunId::OfastsmcCorrected), f64::INFINITY);
+    println!("max |q - q_ref| = {d:e} rad at t = {t} s");
     assert!(d <= TOL, "max |q - q_ref| = {d:e} rad at t = {t} s");
 }
 
@@ -60,6 +61,7 @@ fn corrected_law_matches_independent_implementation_at_every_sample() {
 fn agitsmc_matches_independent_implementation_at_every_sample() {
     let log = run_f64(&scenario("paper"), RunId::Agitsmc);
     let (d, t) = max_deviation(&log, &reference(RunId::Agitsmc), f64::INFINITY);
+    println!("max |q - q_ref| = {d:e} rad at t = {t} s");
     assert!(d <= TOL, "max |q - q_ref| = {d:e} rad at t = {t} s");
 }
 
@@ -69,5 +71,6 @@ fn paper_law_matches_independent_implementation_over_first_second() {
     // chaotic and amplifies rounding differences, so only [0, 1 s] is compared.
     let log = run_f64(&scenario("paper"), RunId::OfastsmcPaper);
     let (d, t) = max_deviation(&log, &reference(RunId::OfastsmcPaper), 1.0);
+    println!("max |q - q_ref| = {d:e} rad at t = {t} s");
     assert!(d <= TOL, "max |q - q_ref| = {d:e} rad at t = {t} s");
 }
