@@ -1,8 +1,8 @@
 //! PNG figures of a run set: the paper's Fig. 2-9 (joint angles, tracking
 //! errors, sliding surfaces, torques), the adaptive gains and the observer.
 //!
-//! Every figure is described as data (a [`Figure`] of [`Panel`]s of
-//! [`Line`]s) and drawn by one generic routine, [`draw_figure`]. Text uses the
+//! Every figure is described as data (a `Figure` of `Panel`s of `Line`s) and
+//! drawn by one generic routine, `draw_figure`. Text uses the
 //! bundled DejaVu Sans through plotters' `ab_glyph` backend, so no system font
 //! library is needed.
 //!
@@ -17,14 +17,15 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plant_sim::{Log, JOINTS};
+use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
 /// Width of every figure (px).
 const WIDTH: u32 = 1000;
-/// Height of a figure per row of panels (px), for one row; two or more rows
-/// get [`ROW_HEIGHT`] each.
+/// Height of a figure with one row of panels (px); figures with more rows
+/// get [`ROW_HEIGHT`] per row.
 const HEIGHT: u32 = 600;
 /// Height of one row of panels in a figure with two or more rows (px).
 const ROW_HEIGHT: u32 = 400;
@@ -38,7 +39,7 @@ const ROBUST: (f64, f64) = (0.005, 0.995);
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 /// Font family used for all text.
 const FAMILY: &str = "sans-serif";
-/// Controller colours (Tableau 10), by position of the log in the run set.
+/// Controller colours (from Tableau 10), by position of the log in the run set.
 const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
@@ -106,6 +107,9 @@ fn ensure_font() -> Res<()> {
 enum Pen {
     /// Solid, in the colour of the `n`-th controller.
     Controller(usize),
+    /// Thin and pale, in the colour of the `n`-th controller: a line
+    /// clipped by a zoom, kept as a backdrop.
+    Faint(usize),
     /// Black dashed: the reference or the true value.
     Reference,
     /// Thin grey dashed: a guide such as the boundary layer.
@@ -119,8 +123,17 @@ impl Pen {
     fn style(self) -> ShapeStyle {
         match self {
             Pen::Controller(n) => PALETTE[n % PALETTE.len()].stroke_width(1),
+            Pen::Faint(n) => PALETTE[n % PALETTE.len()].mix(0.15).stroke_width(1),
             Pen::Reference => BLACK.stroke_width(1),
             Pen::Guide => RGBColor(90, 90, 90).stroke_width(1),
+        }
+    }
+
+    /// The stroke of the pen's legend entry.
+    fn legend_style(self) -> ShapeStyle {
+        match self {
+            Pen::Faint(n) => PALETTE[n % PALETTE.len()].mix(0.4).stroke_width(3),
+            pen => pen.style().stroke_width(pen.passes() as u32),
         }
     }
 
@@ -129,14 +142,14 @@ impl Pen {
     fn passes(self) -> usize {
         match self {
             Pen::Controller(_) | Pen::Reference => 2,
-            Pen::Guide => 1,
+            Pen::Faint(_) | Pen::Guide => 1,
         }
     }
 
     /// Dash and gap length (px), `None` for solid.
     fn dashes(self) -> Option<(i32, i32)> {
         match self {
-            Pen::Controller(_) => None,
+            Pen::Controller(_) | Pen::Faint(_) => None,
             Pen::Reference => Some((10, 6)),
             Pen::Guide => Some((6, 4)),
         }
@@ -170,6 +183,8 @@ enum Fit {
     All,
     /// The [`ROBUST`] percentile range when the extremes lie far outside it.
     Robust,
+    /// A given range, chosen by [`Panel::zoom`].
+    Fixed(f64, f64),
 }
 
 /// One chart of a figure.
@@ -212,6 +227,34 @@ impl Panel {
     fn robust(mut self) -> Panel {
         self.fit = Fit::Robust;
         self
+    }
+
+    /// Zooms on the lines other than the widest when that one would squeeze
+    /// them (see [`quiet_range`]), naming it in the caption and drawing it
+    /// faint; otherwise uses the robust range.
+    fn zoom(mut self) -> Panel {
+        match quiet_range(&self.lines) {
+            Some((widest, (lo, hi))) => {
+                let line = &mut self.lines[widest];
+                if let Pen::Controller(n) = line.pen {
+                    line.pen = Pen::Faint(n);
+                }
+                let note = format!("zoom on the other controllers, {} clipped", line.label);
+                self.caption = if self.caption.is_empty() {
+                    note
+                } else {
+                    format!("{}; {note}", self.caption)
+                };
+                self.fit = Fit::Fixed(lo, hi);
+            }
+            None => self.fit = Fit::Robust,
+        }
+        self
+    }
+
+    /// Whether [`Panel::zoom`] found a narrower range.
+    fn is_zoomed(&self) -> bool {
+        matches!(self.fit, Fit::Fixed(..))
     }
 
     /// Uses a log scale of the absolute value.
@@ -264,7 +307,11 @@ impl Figure {
 fn points(log: &Log, column: &str, joint: usize, from: f64) -> Vec<(f64, f64)> {
     let t = log.series("t", 0);
     let v = log.series(column, joint);
-    t.into_iter().zip(v).filter(|&(t, _)| t >= from).collect()
+    // NaN times are kept: they break the line where they are.
+    t.into_iter()
+        .zip(v)
+        .filter(|&(t, _)| t.is_nan() || t >= from)
+        .collect()
 }
 
 /// One line per log of `column[joint]` for `t >= from`.
@@ -326,19 +373,24 @@ fn figure_set(logs: &[Log]) -> Vec<Figure> {
             vec![
                 Panel::new(format!("s{i} (rad/s)"), lines("s", j)).boundary_layer(),
                 Panel::new(format!("s{i} (rad/s)"), zoomed("s", j))
-                    .caption(format!("zoom: t ≥ {ZOOM_FROM} s"))
+                    .caption(format!("t ≥ {ZOOM_FROM} s"))
                     .boundary_layer()
-                    .robust(),
+                    .zoom(),
             ],
         ));
+        let torque = Panel::new(format!("u{i} (N m)"), lines("u", j));
+        let mut torques = vec![torque.clone().robust()];
+        torques.extend(Some(torque.zoom()).filter(Panel::is_zoomed));
         figures.push(Figure::new(
             format!("fig{}_u{n}.png", 8 + j),
             format!("Fig. {} - Control torque of joint {n}", 8 + j),
-            vec![Panel::new(format!("u{i} (N m)"), lines("u", j)).robust()],
+            torques,
         ));
     }
     figures.push(gains_figure(logs));
     figures.push(observer_figure(logs));
+    // Figure-number order: fig2 ... fig9, then gains and observer.
+    figures.sort_by(|a, b| a.file.cmp(&b.file));
     figures
 }
 
@@ -346,7 +398,7 @@ fn figure_set(logs: &[Log]) -> Vec<Figure> {
 fn gains_figure(logs: &[Log]) -> Figure {
     let mut panels = Vec::new();
     for (column, name, unit) in [
-        ("k1", "K1 (AGITSMC: K̂)", "N m s/rad; N m"),
+        ("k1", "K1 (AGITSMC: K_hat)", "N m s/rad; N m"),
         ("k2", "K2", "N m (s/rad)^½"),
     ] {
         for j in 0..JOINTS {
@@ -382,7 +434,7 @@ fn observer_figure(logs: &[Log]) -> Figure {
                 .collect();
             let lines = vec![
                 Line {
-                    label: format!("estimate τ̂{i}"),
+                    label: format!("observer estimate of τ{i}"),
                     points: points(log, "tau_hat", j, f64::NEG_INFINITY),
                     pen: Pen::Controller(n),
                 },
@@ -403,7 +455,7 @@ fn observer_figure(logs: &[Log]) -> Figure {
         panels.push(Panel::new("τ (N m)", Vec::new()).caption("no controller has an observer"));
     }
     Figure {
-        columns: JOINTS,
+        columns: panels.len().min(JOINTS),
         ..Figure::new(
             "observer.png",
             "Disturbance observer: estimate vs true τd + τf",
@@ -433,25 +485,58 @@ fn padded((lo, hi): (f64, f64)) -> (f64, f64) {
     }
 }
 
-/// The y range of values under a fit, and whether it clips some of them.
+/// The [`ROBUST`] percentiles of the finite values, `None` if there is none.
+fn percentiles(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let mut finite: Vec<f64> = values.filter(|v| v.is_finite()).collect();
+    if finite.is_empty() {
+        return None;
+    }
+    finite.sort_unstable_by(f64::total_cmp);
+    let at = |p: f64| finite[((finite.len() - 1) as f64 * p).round() as usize];
+    Some((at(ROBUST.0), at(ROBUST.1)))
+}
+
+/// The y range for the lines other than the one of widest [`percentiles`]
+/// range, with that line's index, when the widest is more than three times
+/// as wide as all others together (a chattering controller that would
+/// flatten the others); `None` otherwise.
+fn quiet_range(lines: &[Line]) -> Option<(usize, (f64, f64))> {
+    let ranges: Vec<(usize, (f64, f64))> = lines
+        .iter()
+        .enumerate()
+        .filter_map(|(n, l)| percentiles(l.points.iter().map(|p| p.1)).map(|r| (n, r)))
+        .collect();
+    let &(widest, wide) = ranges
+        .iter()
+        .max_by(|a, b| (a.1 .1 - a.1 .0).total_cmp(&(b.1 .1 - b.1 .0)))?;
+    let others = finite_bounds(
+        ranges
+            .iter()
+            .filter(|(n, _)| *n != widest)
+            .flat_map(|(_, (lo, hi))| [*lo, *hi]),
+    )?;
+    let span = others.1 - others.0;
+    (span > 0.0 && wide.1 - wide.0 > 3.0 * span).then_some((widest, others))
+}
+
+/// The y range of values under a fit, and whether a robust fit clips some.
 fn y_range(values: &[f64], guides: &[f64], fit: Fit) -> ((f64, f64), bool) {
-    let mut finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    let Some(all) = finite_bounds(finite.iter().copied()) else {
+    let Some(all) = finite_bounds(values.iter().copied()) else {
         let range = finite_bounds(guides.iter().copied()).unwrap_or((-1.0, 1.0));
         return (padded(range), false);
     };
-    let mut range = all;
-    let mut clipped = false;
-    if fit == Fit::Robust && finite.len() > 2 {
-        finite.sort_unstable_by(f64::total_cmp);
-        let at = |p: f64| finite[((finite.len() - 1) as f64 * p).round() as usize];
-        let (lo, hi) = (at(ROBUST.0), at(ROBUST.1));
-        let margin = 0.1 * (hi - lo);
-        if margin > 0.0 && (all.0 < lo - margin || all.1 > hi + margin) {
-            range = (lo, hi);
-            clipped = true;
-        }
-    }
+    let (range, clipped) = match fit {
+        Fit::All => (all, false),
+        Fit::Fixed(lo, hi) => ((lo, hi), false),
+        Fit::Robust => match percentiles(values.iter().copied()) {
+            Some((lo, hi))
+                if hi > lo && (all.0 < lo - 0.1 * (hi - lo) || all.1 > hi + 0.1 * (hi - lo)) =>
+            {
+                ((lo, hi), true)
+            }
+            _ => (all, false),
+        },
+    };
     let range = guides
         .iter()
         .fold(range, |(lo, hi), &g| (lo.min(g), hi.max(g)));
@@ -508,18 +593,21 @@ fn clip_polylines(points: &[(f64, f64)], (lo, hi): (f64, f64)) -> Vec<Vec<(f64, 
 /// the step needs, exponent form for very large or small magnitudes, and
 /// never `-0`.
 fn tick_label(v: f64, step: f64) -> String {
-    if v.abs() < 1e-9 * step.abs() || v == 0.0 {
-        return "0".to_string();
-    }
+    let v = if v.abs() < 1e-9 * step.abs() { 0.0 } else { v };
     let magnitude = v.abs().max(step.abs());
     if !(1e-3..1e5).contains(&magnitude) {
-        return format!("{v:.1e}");
+        return if v == 0.0 {
+            "0".into()
+        } else {
+            format!("{v:.1e}")
+        };
     }
     let decimals = (-step.abs().log10().floor()).clamp(0.0, 6.0) as usize;
-    format!("{v:.decimals$}")
+    format!("{:.decimals$}", v + 0.0)
 }
 
-/// The legend corner covering the fewest drawn points.
+/// The legend corner covering the fewest drawn points (of the lines that
+/// are not faint).
 fn legend_corner(
     polylines: &[Vec<(f64, f64)>],
     x: (f64, f64),
@@ -566,6 +654,75 @@ fn draw_figure(path: &Path, figure: &Figure) -> Res<()> {
     Ok(())
 }
 
+/// A panel ready to draw: ranges chosen, values mapped by the scale,
+/// guides turned into lines, the caption completed.
+struct Frame {
+    /// Time range.
+    x: (f64, f64),
+    /// Y range, in the mapped values.
+    y: (f64, f64),
+    /// Lines then guides, in the mapped values.
+    lines: Vec<Line>,
+    /// Caption, with the clipping note if any.
+    caption: String,
+}
+
+impl Panel {
+    /// The frame of this panel.
+    fn frame(&self) -> Frame {
+        let times = self.lines.iter().flat_map(|l| l.points.iter().map(|p| p.0));
+        let x = match finite_bounds(times) {
+            Some((lo, hi)) if hi > lo => (lo, hi),
+            Some(range) => padded(range),
+            None => (0.0, 1.0),
+        };
+        let map = |v: f64| match self.scale {
+            Scale::Linear => v,
+            Scale::LogAbs => v.abs().log10(),
+        };
+        let mut lines: Vec<Line> = self
+            .lines
+            .iter()
+            .map(|l| Line {
+                points: l.points.iter().map(|&(t, v)| (t, map(v))).collect(),
+                ..l.clone()
+            })
+            .collect();
+        let values: Vec<f64> = lines
+            .iter()
+            .flat_map(|l| l.points.iter().map(|p| p.1))
+            .collect();
+        let guides: Vec<f64> = self.guides.iter().map(|g| map(g.0)).collect();
+        let (y, clipped) = y_range(&values, &guides, self.fit);
+        lines.extend(
+            self.guides
+                .iter()
+                .zip(&guides)
+                .map(|((_, label), &g)| Line {
+                    label: label.clone(),
+                    points: vec![(x.0, g), (x.1, g)],
+                    pen: Pen::Guide,
+                }),
+        );
+        let mut caption = self.caption.clone();
+        if clipped {
+            let (lo, hi) = (100.0 * ROBUST.0, 100.0 * ROBUST.1);
+            let note = format!("y clipped, {lo}-{hi} %");
+            caption = if caption.is_empty() {
+                note
+            } else {
+                format!("{caption} ({note})")
+            };
+        }
+        Frame {
+            x,
+            y,
+            lines,
+            caption,
+        }
+    }
+}
+
 /// Draws one panel: frame, axes, lines, guides and legend.
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
@@ -574,58 +731,12 @@ fn draw_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    // The lines as drawn: guides appended, values mapped by the scale.
-    let x = finite_bounds(
-        panel
-            .lines
-            .iter()
-            .flat_map(|l| l.points.iter().map(|p| p.0)),
-    )
-    .map_or((0.0, 1.0), |(lo, hi)| {
-        if hi > lo {
-            (lo, hi)
-        } else {
-            padded((lo, hi))
-        }
-    });
-    let map = |v: f64| match panel.scale {
-        Scale::Linear => v,
-        Scale::LogAbs => v.abs().log10(),
-    };
-    let mut lines: Vec<Line> = panel
-        .lines
-        .iter()
-        .map(|l| Line {
-            points: l.points.iter().map(|&(t, v)| (t, map(v))).collect(),
-            ..l.clone()
-        })
-        .collect();
-    lines.extend(panel.guides.iter().map(|(g, label)| Line {
-        label: label.clone(),
-        points: vec![(x.0, map(*g)), (x.1, map(*g))],
-        pen: Pen::Guide,
-    }));
-    let values: Vec<f64> = panel
-        .lines
-        .iter()
-        .flat_map(|l| l.points.iter().map(|p| map(p.1)))
-        .collect();
-    let guides: Vec<f64> = panel.guides.iter().map(|g| map(g.0)).collect();
-    let (y, clipped) = y_range(&values, &guides, panel.fit);
-
-    let mut caption = panel.caption.clone();
-    if clipped {
-        let note = format!(
-            "y clipped to the {}-{} % percentile range",
-            100.0 * ROBUST.0,
-            100.0 * ROBUST.1
-        );
-        caption = if caption.is_empty() {
-            note
-        } else {
-            format!("{caption} ({note})")
-        };
-    }
+    let Frame {
+        x,
+        y,
+        lines,
+        caption,
+    } = panel.frame();
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(8)
@@ -633,28 +744,61 @@ where
         .x_label_area_size(42)
         .y_label_area_size(78);
     if !caption.is_empty() {
-        builder.caption(&caption, (FAMILY, 17));
+        // The largest size up to 17 px at which the caption fits the panel.
+        let room = i64::from(area.dim_in_pixel().0) - 16;
+        let fits = |size: &u32| {
+            area.estimate_text_size(&caption, &TextStyle::from((FAMILY, f64::from(*size))))
+                .is_ok_and(|(w, _)| i64::from(w) <= room)
+        };
+        let size = (10..=17).rev().find(fits).unwrap_or(10);
+        builder.caption(&caption, (FAMILY, size));
     }
     let mut chart = builder.build_cartesian_2d(x.0..x.1, y.0..y.1)?;
     let log_ticks = |v: &f64| format!("{:.0e}", 10f64.powf(*v));
     let linear_ticks = |v: &f64| tick_label(*v, (y.1 - y.0) / 10.0);
+    let time_ticks = |v: &f64| tick_label(*v, (x.1 - x.0) / 10.0);
     let mut mesh = chart.configure_mesh();
     mesh.x_desc("time t (s)")
         .y_desc(&panel.y_desc)
         .axis_desc_style((FAMILY, 16))
         .label_style((FAMILY, 13))
         .bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04));
+        .light_line_style(BLACK.mix(0.04))
+        .x_label_formatter(&time_ticks);
     match panel.scale {
         Scale::Linear => mesh.y_label_formatter(&linear_ticks),
         Scale::LogAbs => mesh.y_label_formatter(&log_ticks),
     };
     mesh.draw()?;
 
+    let drawn = draw_lines(&mut chart, &lines, y)?;
+    let entries = lines.iter().filter(|l| !l.label.is_empty()).count();
+    if entries > 0 {
+        chart
+            .configure_series_labels()
+            .position(legend_corner(&drawn, x, y, entries))
+            .margin(8)
+            .label_font((FAMILY, 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// Draws lines clipped to the y range `y`, registers their legend entries,
+/// and returns the polylines drawn of the lines that are not faint.
+fn draw_lines<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    lines: &[Line],
+    y: (f64, f64),
+) -> Res<Vec<Vec<(f64, f64)>>>
+where
+    DB::ErrorType: 'static,
+{
     let pixel = (y.1 - y.0) / f64::from(chart.plotting_area().dim_in_pixel().1.max(1));
     let mut drawn = Vec::new();
-    let mut entries = 0;
-    for line in &lines {
+    for line in lines {
         let polylines = clip_polylines(&line.points, y);
         let style = line.pen.style();
         let strokes = (0..line.pen.passes()).flat_map(|k| {
@@ -671,8 +815,7 @@ where
             }
         };
         if !line.label.is_empty() {
-            entries += 1;
-            let glyph = style.stroke_width(line.pen.passes() as u32);
+            let glyph = line.pen.legend_style();
             anno.label(line.label.as_str());
             match line.pen.dashes() {
                 None => anno.legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], glyph)),
@@ -681,17 +824,9 @@ where
                 }),
             };
         }
-        drawn.extend(polylines);
+        if !matches!(line.pen, Pen::Faint(_)) {
+            drawn.extend(polylines);
+        }
     }
-    if entries > 0 {
-        chart
-            .configure_series_labels()
-            .position(legend_corner(&drawn, x, y, entries))
-            .margin(8)
-            .label_font((FAMILY, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .draw()?;
-    }
-    Ok(())
+    Ok(drawn)
 }

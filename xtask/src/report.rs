@@ -63,15 +63,18 @@ fn pct(x: f64) -> String {
     format!("{:.1} %", 100.0 * x)
 }
 
+/// Reads one metric of a joint.
+type Metric = fn(&JointMetrics) -> f64;
+
 /// Relative reduction `1 - x / reference` per joint.
-fn reduction(run: &RunResult, base: &RunResult, get: fn(&JointMetrics) -> f64) -> [f64; 2] {
+fn reduction(run: &RunResult, base: &RunResult, get: Metric) -> [f64; 2] {
     [0, 1].map(|j| 1.0 - get(&run.metrics[j]) / get(&base.metrics[j]))
 }
 
 fn reduction_claim(
     run: &RunResult,
     base: &RunResult,
-    items: &[(&str, fn(&JointMetrics) -> f64)],
+    items: &[(&str, Metric)],
     threshold: f64,
 ) -> Verdict {
     let mut holds = true;
