@@ -129,10 +129,12 @@ impl fmt::Display for ScenarioError {
             (None, Some(line)) => write!(f, "line {line}: ")?,
             (None, None) => {}
         }
-        if let Some(key) = &self.key {
-            write!(f, "key `{key}`: ")?;
+        match &self.key {
+            // "key `a.b` = 2 is not allowed: ..." reads as one sentence.
+            Some(key) if self.message.starts_with('=') => write!(f, "key `{key}` {}", self.message),
+            Some(key) => write!(f, "key `{key}`: {}", self.message),
+            None => write!(f, "{}", self.message),
         }
-        write!(f, "{}", self.message)
     }
 }
 

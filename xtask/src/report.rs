@@ -197,9 +197,9 @@ pub fn markdown(sc: &Scenario, opts: &Options, results: &[RunResult], figs: &[Pa
          Controllers in `{}`; plant in f64, RK4 with {} sub-steps, Ts = {} s, T = {} s. \
          Every number below is computed from the CSV files beside this report.\n",
         opts.scenario
-            .file_name()
-            .map(|f| f.to_string_lossy())
-            .unwrap_or_default(),
+            .strip_prefix(crate::sil::workspace_root())
+            .unwrap_or(&opts.scenario)
+            .display(),
         ids.join(","),
         opts.scalar.as_str(),
         opts.scalar.as_str(),
