@@ -22,7 +22,7 @@
 
 use nalgebra::SVector;
 
-use crate::controller::{limit_torque, Controller, Status, StepInput, StepOutput, Terms};
+use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::{check, ParamError};
 use crate::model::Manipulator;
 use crate::real::{sat, sig};
@@ -218,15 +218,10 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
             switching: st.k_hat.zip_map(&s, |k, x| -k * sat(x / p.phi)),
             observer: SVector::zeros(),
         };
-        let mut torque = terms.sum();
-        if !torque.iter().all(|u| u.is_finite()) {
-            return StepOutput::safe(Status::NONFINITE_OUTPUT);
-        }
-        let clipped = limit_torque(&mut torque, p.torque_limit);
-        let mut status = Status::OK;
-        if clipped.iter().any(|&c| c) {
-            status.insert(Status::SATURATED);
-        }
+        let (torque, clipped, status) = match commanded_torque(&terms, p.torque_limit) {
+            Ok(t) => t,
+            Err(safe) => return safe,
+        };
         let zero = SVector::zeros();
         let mut out = StepOutput {
             torque,

@@ -181,12 +181,18 @@ pub trait Controller<T: Real, const N: usize> {
     fn sample_time(&self) -> T;
 }
 
-/// Clips each joint's torque to `[-limit, limit]` (when a limit is set) and
-/// reports which joints were clipped.
-pub(crate) fn limit_torque<T: Real, const N: usize>(
-    torque: &mut SVector<T, N>,
+/// The torque of a step: the sum of `terms`, refused when not finite (the
+/// caller then returns the `Err` safe output with its state untouched), and
+/// clipped per joint to `[-limit, limit]` when a limit is set. Returns the
+/// torque, which joints were clipped, and the status (`SATURATED` if any).
+pub(crate) fn commanded_torque<T: Real, const N: usize>(
+    terms: &Terms<T, N>,
     limit: Option<T>,
-) -> [bool; N] {
+) -> Result<(SVector<T, N>, [bool; N], Status), StepOutput<T, N>> {
+    let mut torque = terms.sum();
+    if !torque.iter().all(|u| u.is_finite()) {
+        return Err(StepOutput::safe(Status::NONFINITE_OUTPUT));
+    }
     let mut clipped = [false; N];
     if let Some(lim) = limit {
         for (u, c) in torque.iter_mut().zip(clipped.iter_mut()) {
@@ -196,5 +202,9 @@ pub(crate) fn limit_torque<T: Real, const N: usize>(
             }
         }
     }
-    clipped
+    let mut status = Status::OK;
+    if clipped.iter().any(|&c| c) {
+        status.insert(Status::SATURATED);
+    }
+    Ok((torque, clipped, status))
 }

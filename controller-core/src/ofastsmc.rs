@@ -36,7 +36,7 @@
 
 use nalgebra::SVector;
 
-use crate::controller::{limit_torque, Controller, Status, StepInput, StepOutput, Terms};
+use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::{check, ParamError};
 use crate::model::Manipulator;
 use crate::real::{sat, sig};
@@ -339,16 +339,10 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
                 .zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(x / p.phi)),
             observer: -tau_hat,
         };
-        let mut torque = terms.sum();
-        if !torque.iter().all(|u| u.is_finite()) {
-            return StepOutput::safe(Status::NONFINITE_OUTPUT);
-        }
-        let clipped = limit_torque(&mut torque, p.torque_limit);
-
-        let mut status = Status::OK;
-        if clipped.iter().any(|&c| c) {
-            status.insert(Status::SATURATED);
-        }
+        let (torque, clipped, status) = match commanded_torque(&terms, p.torque_limit) {
+            Ok(t) => t,
+            Err(safe) => return safe,
+        };
         let out = StepOutput {
             torque,
             terms,

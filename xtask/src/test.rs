@@ -63,42 +63,25 @@ pub fn main() -> Result<(), String> {
         cargo().args(["test", "--workspace", "--release"]),
     )?;
     ensure_target()?;
+    // Each feature alone and all together, built and linted for the target.
     for features in ["", "defmt", "serde", "defmt,serde"] {
-        let mut cmd = cargo();
-        cmd.args([
-            "build",
-            "-p",
-            "controller-core",
-            "--target",
-            TARGET,
-            "--no-default-features",
-        ]);
-        if !features.is_empty() {
-            cmd.args(["--features", features]);
-        }
         let label = if features.is_empty() {
             "no features"
         } else {
             features
         };
-        run(&format!("controller-core for {TARGET} ({label})"), &mut cmd)?;
-        let mut clippy = cargo();
-        clippy.args([
-            "clippy",
-            "-p",
-            "controller-core",
-            "--target",
-            TARGET,
-            "--no-default-features",
-        ]);
-        if !features.is_empty() {
-            clippy.args(["--features", features]);
+        for task in ["build", "clippy"] {
+            let mut cmd = cargo();
+            cmd.args([task, "-p", "controller-core", "--target", TARGET])
+                .args(["--no-default-features", "--features", features]);
+            if task == "clippy" {
+                cmd.args(["--", "-D", "warnings"]);
+            }
+            run(
+                &format!("cargo {task} controller-core --target {TARGET} ({label})"),
+                &mut cmd,
+            )?;
         }
-        clippy.args(["--", "-D", "warnings"]);
-        run(
-            &format!("clippy controller-core for {TARGET} ({label})"),
-            &mut clippy,
-        )?;
     }
     println!("all checks passed");
     Ok(())
