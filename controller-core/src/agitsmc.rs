@@ -1,6 +1,6 @@
 //! AGITSMC baseline: a **reconstruction** of the adaptive global integral
 //! terminal sliding mode controller the paper compares against (its reference
-//! [22], not available; only its parameters are printed). SPEC section 5.
+//! \[22\], not available; only its parameters are printed). SPEC section 5.
 //!
 //! Per joint, element-wise, at the sample `t_k`:
 //!

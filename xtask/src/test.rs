@@ -1,5 +1,6 @@
 //! `cargo xtask test`: every check CI runs, in order, stopping at the first
-//! failure.
+//! failure: format, clippy, the workspace tests, rustdoc, and the
+//! `thumbv7em-none-eabihf` builds of `controller-core`.
 
 use std::process::Command;
 
@@ -61,6 +62,21 @@ pub fn main() -> Result<(), String> {
     run(
         "cargo test (workspace, release)",
         cargo().args(["test", "--workspace", "--release"]),
+    )?;
+    run(
+        "cargo doc (libraries, warnings denied)",
+        cargo()
+            .args([
+                "doc",
+                "--no-deps",
+                "-p",
+                "controller-core",
+                "-p",
+                "plant-sim",
+                "-p",
+                "e2e-tests",
+            ])
+            .env("RUSTDOCFLAGS", "-D warnings"),
     )?;
     ensure_target()?;
     // Each feature alone and all together, built and linted for the target.
