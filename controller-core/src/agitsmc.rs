@@ -16,7 +16,8 @@
 //! On `s = 0` the error obeys
 //! `e1'' = -k2 (sig^gamma3(e1) + sig^gamma4(e1)) - k3 sig^gv(e1') - beta sigma(0) exp(-beta t)`,
 //! which tends to the unforced, finite-time stable form. The time `t` of the
-//! global term is measured from the first valid step. The optional torque
+//! global term is measured from the first valid step, and clamped at zero if
+//! the input time ever steps back before it (so `exp(-beta t) <= 1`). The optional torque
 //! limit freezes the adaptation of a clipped joint (and its integral `I`), as
 //! in [`Ofastsmc`](crate::Ofastsmc).
 
@@ -206,7 +207,10 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
         } else {
             (e2, inp.t)
         };
-        let decay = (-p.beta * (inp.t - t0)).exp();
+        // A clock that steps back before the first sample must not make the
+        // global term grow: elapsed time is clamped at zero.
+        let elapsed = (inp.t - t0).max(T::zero());
+        let decay = (-p.beta * elapsed).exp();
         let sigma = e2 + st.integral;
         let s = sigma - sigma0 * decay;
 
@@ -266,5 +270,38 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
 
     fn sample_time(&self) -> T {
         self.params.ts
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Planar2Dof;
+    use nalgebra::Vector2;
+
+    /// A clock stepping back before the first sample acts as elapsed time 0:
+    /// without the clamp, `exp(-beta (t - t0))` with beta = 10 and t - t0 =
+    /// -50 s is e^500 and the torque came out near -6.5e218 N m.
+    #[test]
+    fn time_before_first_sample_counts_as_elapsed_zero() {
+        let params = AgitsmcParams::<f64> {
+            beta: 10.0,
+            ..Default::default()
+        };
+        let mut c = Agitsmc::new(params, Planar2Dof::default()).unwrap();
+        let inp = |t: f64| StepInput {
+            t,
+            q: Vector2::new(0.0, 0.0),
+            dq: Vector2::new(1.0, 0.0),
+            qd: Vector2::new(0.1, 0.1),
+            dqd: Vector2::zeros(),
+            ddqd: Vector2::zeros(),
+        };
+        c.step(&inp(100.0));
+        let mut at_t0 = c.clone();
+        let back = c.step(&inp(50.0));
+        let same = at_t0.step(&inp(100.0));
+        assert_eq!(back.torque, same.torque);
+        assert!(back.torque.iter().all(|u| u.abs() < 1e3), "{:?}", back.torque);
     }
 }

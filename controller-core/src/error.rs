@@ -15,6 +15,8 @@ pub enum ParamError {
     NonFinite {
         /// Field name, e.g. `"lambda"` or `"model.m1"`.
         field: &'static str,
+        /// The allowed range in interval notation, e.g. `"(0, inf)"`.
+        range: &'static str,
     },
     /// The value must be strictly positive.
     NonPositive {
@@ -45,7 +47,7 @@ impl ParamError {
     /// The name of the offending field.
     pub fn field(&self) -> &'static str {
         match *self {
-            ParamError::NonFinite { field }
+            ParamError::NonFinite { field, .. }
             | ParamError::NonPositive { field, .. }
             | ParamError::Negative { field, .. }
             | ParamError::OutOfRange { field, .. } => field,
@@ -56,8 +58,8 @@ impl ParamError {
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            ParamError::NonFinite { field } => {
-                write!(f, "`{field}` must be a finite number")
+            ParamError::NonFinite { field, range } => {
+                write!(f, "`{field}` is not a finite number: must be in {range}")
             }
             ParamError::NonPositive { field, value } => {
                 write!(f, "`{field}` = {value} is not allowed: must be in (0, inf)")
@@ -81,17 +83,17 @@ pub(crate) mod check {
     use super::ParamError;
     use crate::Real;
 
-    fn finite<T: Real>(field: &'static str, x: T) -> Result<f64, ParamError> {
+    fn finite<T: Real>(field: &'static str, x: T, range: &'static str) -> Result<f64, ParamError> {
         if x.is_finite() {
             Ok(x.to_f64())
         } else {
-            Err(ParamError::NonFinite { field })
+            Err(ParamError::NonFinite { field, range })
         }
     }
 
     /// `x` finite and `x > 0`.
     pub fn positive<T: Real>(field: &'static str, x: T) -> Result<(), ParamError> {
-        let value = finite(field, x)?;
+        let value = finite(field, x, "(0, inf)")?;
         if value > 0.0 {
             Ok(())
         } else {
@@ -101,7 +103,7 @@ pub(crate) mod check {
 
     /// `x` finite and `x >= 0`.
     pub fn non_negative<T: Real>(field: &'static str, x: T) -> Result<(), ParamError> {
-        let value = finite(field, x)?;
+        let value = finite(field, x, "[0, inf)")?;
         if value >= 0.0 {
             Ok(())
         } else {
@@ -117,7 +119,7 @@ pub(crate) mod check {
         hi: f64,
         range: &'static str,
     ) -> Result<(), ParamError> {
-        let value = finite(field, x)?;
+        let value = finite(field, x, range)?;
         if value > lo && value < hi {
             Ok(())
         } else {
@@ -137,7 +139,7 @@ pub(crate) mod check {
         hi: f64,
         range: &'static str,
     ) -> Result<(), ParamError> {
-        let value = finite(field, x)?;
+        let value = finite(field, x, range)?;
         if value > lo && value <= hi {
             Ok(())
         } else {
