@@ -26,7 +26,7 @@ use nalgebra::SVector;
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::{check, ParamError};
 use crate::model::Manipulator;
-use crate::real::{sat, sig};
+use crate::real::{exp_neg_abs, log2_abs, pow_from_log2, sat, sig, sign};
 use crate::Real;
 
 /// AGITSMC parameters. [`Default`] gives the paper's values, plus SPEC's
@@ -199,8 +199,11 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
         let e1 = inp.q - inp.qd;
         let e2 = inp.dq - inp.dqd;
         let gv = T::c(2.0) * p.gamma4 / (one + p.gamma4);
-        let w = e1.map(|e| (sig(e, p.gamma3) + sig(e, p.gamma4)) * p.k2)
-            + e2.map(|v| sig(v, gv) * p.k3);
+        // Both powers of |e1| share one logarithm.
+        let w = e1.map(|e| {
+            let l = log2_abs(e);
+            (pow_from_log2(l, p.gamma3) + pow_from_log2(l, p.gamma4)) * sign(e) * p.k2
+        }) + e2.map(|v| sig(v, gv) * p.k3);
 
         let (sigma0, t0) = if st.started {
             (st.sigma0, st.t0)
@@ -210,7 +213,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
         // A clock that steps back before the first sample must not make the
         // global term grow: elapsed time is clamped at zero.
         let elapsed = (inp.t - t0).max(T::zero());
-        let decay = (-p.beta * elapsed).exp();
+        let decay = exp_neg_abs(p.beta * elapsed);
         let sigma = e2 + st.integral;
         let s = sigma - sigma0 * decay;
 
@@ -302,6 +305,10 @@ mod tests {
         let back = c.step(&inp(50.0));
         let same = at_t0.step(&inp(100.0));
         assert_eq!(back.torque, same.torque);
-        assert!(back.torque.iter().all(|u| u.abs() < 1e3), "{:?}", back.torque);
+        assert!(
+            back.torque.iter().all(|u| u.abs() < 1e3),
+            "{:?}",
+            back.torque
+        );
     }
 }

@@ -155,9 +155,10 @@ impl<T: Real> Manipulator<T, 2> for Planar2Dof<T> {
             g,
             fv,
         } = *self;
+        // Two sincos calls; sin(q1 + q2) by the addition theorem.
+        let (s1, c1) = q.x.sin_cos();
         let (s2, c2) = q.y.sin_cos();
-        let s1 = q.x.sin();
-        let s12 = (q.x + q.y).sin();
+        let s12 = s1 * c2 + c1 * s2;
         let two = T::c(2.0);
         let h12 = m2 * (l2 * l2 + l1 * l2 * c2);
         let h = SMatrix::<T, 2, 2>::new(
@@ -176,6 +177,28 @@ impl<T: Real> Manipulator<T, 2> for Planar2Dof<T> {
             g: gv,
             fv: SVector::<T, 2>::new(fv[0], fv[1]),
         }
+    }
+
+    /// Solves (1) for `q''` in closed form:
+    /// `H^-1 = [[h22, -h12], [-h12, h11]] / det`, `det = h11 h22 - h12^2`,
+    /// which is `m1 m2 l1^2 l2^2 + (m2 l1 l2 sin q2)^2 > 0` for a valid arm.
+    fn acceleration(
+        &self,
+        q: &SVector<T, 2>,
+        dq: &SVector<T, 2>,
+        tau: &SVector<T, 2>,
+    ) -> Option<SVector<T, 2>> {
+        let d = self.dynamics(q, dq);
+        let r = tau - d.bias(dq);
+        let (h11, h12, h22) = (d.h.m11, d.h.m12, d.h.m22);
+        let det = h11 * h22 - h12 * h12;
+        if det.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
+            return None;
+        }
+        Some(SVector::<T, 2>::new(
+            (h22 * r.x - h12 * r.y) / det,
+            (h11 * r.y - h12 * r.x) / det,
+        ))
     }
 
     /// `P = -(m1 + m2) g l1 cos q1 - m2 g l2 cos(q1 + q2)`, zero-referenced at

@@ -39,7 +39,7 @@ use nalgebra::SVector;
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::{check, ParamError};
 use crate::model::Manipulator;
-use crate::real::{sat, sig};
+use crate::real::{abs_pow_rho, exp_neg_abs, log2_abs, pow_from_log2, sat, sign};
 use crate::Real;
 
 /// Which equivalent control (9) uses; see the [module docs](self).
@@ -299,13 +299,15 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         // (4) errors and (6) exponents.
         let e1 = inp.q - inp.qd;
         let e2 = inp.dq - inp.dqd;
-        let p1 = inp.dq.map(|v| one / (one + p.kappa1 * (-v.abs()).exp()));
-        let p2 = inp.ddqd.map(|a| one / (one + p.kappa2 * (-a.abs()).exp()));
+        let p1 = inp.dq.map(|v| one / (one + p.kappa1 * exp_neg_abs(v)));
+        let p2 = inp.ddqd.map(|a| one / (one + p.kappa2 * exp_neg_abs(a)));
 
-        // (5) reinforced surface.
-        let s = e2
-            + e1.zip_map(&p1, |e, p| sig(e, p)) * p.alpha1
-            + e1.zip_map(&p2, |e, p| sig(e, p)) * p.alpha2;
+        // (5) reinforced surface; both powers of |e1| share one logarithm.
+        let log2_e = e1.map(log2_abs);
+        let sign_e = e1.map(sign);
+        let e_p1 = log2_e.zip_map(&p1, pow_from_log2);
+        let e_p2 = log2_e.zip_map(&p2, pow_from_log2);
+        let s = e2 + (e_p1 * p.alpha1 + e_p2 * p.alpha2).component_mul(&sign_e);
 
         // (7) observer.
         let tau_hat = match p.observer {
@@ -318,10 +320,29 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         let accel = match p.law {
             ControlLaw::Paper => -inp.ddqd,
             ControlLaw::Corrected => {
-                let slope = e1.zip_zip_map(&p1, &p2, |e, p1, p2| {
-                    let a = e.abs().max(p.eps);
-                    p.alpha1 * p1 * a.powf(p1 - one) + p.alpha2 * p2 * a.powf(p2 - one)
+                // alpha p a^(p-1) = alpha p a^p / a with a = max(|e1|, eps):
+                // for |e1| >= eps, a^p is the |e1|^p of the surface already
+                // computed; only below eps are eps^p1, eps^p2 evaluated.
+                let log2_eps = p.eps.log2();
+                let below = e1.zip_zip_map(&p1, &p2, |e, p1, p2| {
+                    if e.abs() < p.eps {
+                        (p.alpha1 * p1 * pow_from_log2(log2_eps, p1)
+                            + p.alpha2 * p2 * pow_from_log2(log2_eps, p2))
+                            / p.eps
+                    } else {
+                        T::zero()
+                    }
                 });
+                let pe1 = p1.component_mul(&e_p1);
+                let pe2 = p2.component_mul(&e_p2);
+                let above = e1.zip_zip_map(&pe1, &pe2, |e, a1, a2| {
+                    if e.abs() < p.eps {
+                        T::zero()
+                    } else {
+                        (p.alpha1 * a1 + p.alpha2 * a2) / e.abs()
+                    }
+                });
+                let slope = below + above;
                 let psi = slope
                     .component_mul(&e2)
                     .map(|x| x.clamp(-p.psi_max, p.psi_max));
@@ -330,7 +351,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         };
 
         // (9) with boundary-layer smoothing.
-        let s_rho = s.map(|x| x.abs().powf(p.rho));
+        let s_rho = s.map(|x| abs_pow_rho(x, p.rho));
         let terms = Terms {
             equivalent: d.bias(&inp.dq) + d.h * accel,
             linear: -st.k1.add_scalar(p.lambda).component_mul(&s),

@@ -43,24 +43,92 @@ impl Real for f64 {
     }
 }
 
+/// `|x|^p` for `p > 0`, as `exp2(p log2|x|)`, so that several powers of the
+/// same `x` can share one logarithm ([`log2_abs`], then [`pow_from_log2`]);
+/// `0^p = 0` (`log2 0 = -inf`, `exp2(-inf) = 0`).
+///
+/// `libm`'s `pow` costs several `exp`s (it carries extra precision), and its
+/// table-driven `exp2` is about twice as fast as `exp`; this form costs one
+/// `log2` and one `exp2`, with a relative error of about `|p log2|x|| + 2`
+/// ulp, far below what the control laws can resolve.
+///
+/// ```
+/// use controller_core::real::{abs_pow, log2_abs, pow_from_log2};
+/// assert!((abs_pow(-8.0_f64, 1.0 / 3.0) - 2.0).abs() < 1e-15);
+/// assert_eq!(abs_pow(0.0_f32, 0.7), 0.0);
+/// let l = log2_abs(0.25_f64);
+/// assert!((pow_from_log2(l, 0.5) - 0.5).abs() < 1e-15);
+/// ```
+#[inline]
+pub fn abs_pow<T: Real>(x: T, p: T) -> T {
+    pow_from_log2(log2_abs(x), p)
+}
+
+/// `|x|^rho` of the super-twisting terms (8), (9): a square root for the
+/// paper's `rho = 1/2` (exact, and one `vsqrt` instruction on an FPU),
+/// [`abs_pow`] otherwise.
+///
+/// ```
+/// use controller_core::real::abs_pow_rho;
+/// assert_eq!(abs_pow_rho(-0.25_f32, 0.5), 0.5);
+/// ```
+#[inline]
+pub fn abs_pow_rho<T: Real>(x: T, rho: T) -> T {
+    if rho == T::c(0.5) {
+        x.abs().sqrt()
+    } else {
+        abs_pow(x, rho)
+    }
+}
+
+/// `log2|x|`, `-inf` at 0: the shared logarithm of [`pow_from_log2`].
+#[inline]
+pub fn log2_abs<T: Real>(x: T) -> T {
+    x.abs().log2()
+}
+
+/// `|x|^p = exp2(p log2|x|)` from `log2|x|`.
+#[inline]
+pub fn pow_from_log2<T: Real>(log2_abs_x: T, p: T) -> T {
+    (p * log2_abs_x).exp2()
+}
+
+/// `exp(-|x|)`, as `exp2(-|x| log2(e))` (the faster `exp2`; relative error
+/// about `|x| log2(e) + 1` ulp).
+///
+/// ```
+/// use controller_core::real::exp_neg_abs;
+/// assert!((exp_neg_abs(-2.0_f64) - (-2.0_f64).exp()).abs() < 1e-16);
+/// ```
+#[inline]
+pub fn exp_neg_abs<T: Real>(x: T) -> T {
+    (-x.abs() * T::c(core::f64::consts::LOG2_E)).exp2()
+}
+
+/// `sign(x)` as `-1` or `1` (`1` at 0): multiplies a power of `|x|` that is 0
+/// at `x = 0` anyway.
+#[inline]
+pub fn sign<T: Real>(x: T) -> T {
+    if x < T::zero() {
+        -T::one()
+    } else {
+        T::one()
+    }
+}
+
 /// The signed power `sig^p(x) = |x|^p sign(x)` (paper, notation of (5)).
 ///
 /// `sig^p(0) = 0` for every `p > 0`, and the function is odd:
 ///
 /// ```
 /// use controller_core::real::sig;
-/// assert_eq!(sig(-4.0_f64, 0.5), -2.0);
+/// assert!((sig(-4.0_f64, 0.5) + 2.0).abs() < 1e-15);
 /// assert_eq!(sig(0.0_f64, 0.5), 0.0);
-/// assert_eq!(sig(8.0_f32, 1.0 / 3.0), 2.0);
+/// assert!((sig(8.0_f32, 1.0 / 3.0) - 2.0).abs() < 1e-6);
 /// ```
 #[inline]
 pub fn sig<T: Real>(x: T, p: T) -> T {
-    let a = x.abs().powf(p);
-    if x < T::zero() {
-        -a
-    } else {
-        a
-    }
+    abs_pow(x, p) * sign(x)
 }
 
 /// The boundary-layer saturation `sat(x) = clamp(x, -1, 1)`, which replaces

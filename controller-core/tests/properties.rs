@@ -56,6 +56,7 @@
 //! Failure persistence is off so that a failing run writes no file next to
 //! this one; a failure prints its minimal case instead.
 
+use controller_core::real::abs_pow_rho;
 use controller_core::{
     Agitsmc, AgitsmcParams, ControlLaw, Controller, ObserverKind, Ofastsmc, OfastsmcParams,
     ParamError, Planar2Dof, Real, Status, StepInput, StepOutput,
@@ -510,7 +511,8 @@ fn check_ofa_gains_and_limit<T: Real>(
         for (j, &clip) in clipped.iter().enumerate() {
             let a = out.s[j].abs();
             let k1 = (before.k1[j] + p.ts * p.gamma1 * a).clamp(p.k1_0, p.k_max);
-            let k2 = (before.k2[j] + p.ts * p.gamma2 * a.powf(p.rho)).clamp(p.k2_0, p.k_max);
+            let k2 =
+                (before.k2[j] + p.ts * p.gamma2 * abs_pow_rho(a, p.rho)).clamp(p.k2_0, p.k_max);
             let expected = if a > p.dead_zone && !clip {
                 (k1, k2)
             } else {

@@ -67,24 +67,28 @@ impl<M: Manipulator<f64, 2>> Plant<M> {
         self.disturbance.at(t)
     }
 
-    /// The state derivative `(q', q'')` at time `t` under the held torque
-    /// `tau_held` (command plus fault) plus `tau_d(t)`.
+    /// The state derivative `(q', q'')` under the total applied torque `tau`
+    /// (command plus fault plus disturbance) at time `t`.
     fn derivative(
         &self,
         t: f64,
         s: &JointState,
-        tau_held: &Vector2<f64>,
+        tau: &Vector2<f64>,
     ) -> Result<JointState, SingularInertia> {
-        let tau = tau_held + self.disturbance.at(t);
         let ddq = self
             .model
-            .acceleration(&s.q, &s.dq, &tau)
+            .acceleration(&s.q, &s.dq, tau)
             .ok_or(SingularInertia { t })?;
         Ok(JointState { q: s.dq, dq: ddq })
     }
 
     /// Integrates from `t0` over `substeps` classic RK4 steps of `h` each,
-    /// with the applied torque `tau_held` constant (zero-order hold).
+    /// with the applied torque `tau_held` constant (zero-order hold) and the
+    /// disturbance evaluated at every stage time.
+    ///
+    /// Sub-step `i` spans `[t0 + i h, t0 + (i + 1) h]`, its middle stages are
+    /// at `t0 + (i + 1/2) h`; the end time of one sub-step is the start time
+    /// of the next, so the disturbance there is evaluated once.
     pub fn advance(
         &mut self,
         t0: f64,
@@ -92,21 +96,28 @@ impl<M: Manipulator<f64, 2>> Plant<M> {
         substeps: u32,
         tau_held: &Vector2<f64>,
     ) -> Result<(), SingularInertia> {
+        let axpy = |a: &JointState, k: &JointState, c: f64| JointState {
+            q: a.q + k.q * c,
+            dq: a.dq + k.dq * c,
+        };
         let mut s = self.state;
+        let mut t_start = t0;
+        let mut tau_start = tau_held + self.disturbance.at(t0);
         for i in 0..substeps {
-            let t = t0 + f64::from(i) * h;
-            let axpy = |a: &JointState, k: &JointState, c: f64| JointState {
-                q: a.q + k.q * c,
-                dq: a.dq + k.dq * c,
-            };
-            let k1 = self.derivative(t, &s, tau_held)?;
-            let k2 = self.derivative(t + 0.5 * h, &axpy(&s, &k1, 0.5 * h), tau_held)?;
-            let k3 = self.derivative(t + 0.5 * h, &axpy(&s, &k2, 0.5 * h), tau_held)?;
-            let k4 = self.derivative(t + h, &axpy(&s, &k3, h), tau_held)?;
+            let t_mid = t0 + (f64::from(i) + 0.5) * h;
+            let t_end = t0 + f64::from(i + 1) * h;
+            let tau_mid = tau_held + self.disturbance.at(t_mid);
+            let tau_end = tau_held + self.disturbance.at(t_end);
+            let k1 = self.derivative(t_start, &s, &tau_start)?;
+            let k2 = self.derivative(t_mid, &axpy(&s, &k1, 0.5 * h), &tau_mid)?;
+            let k3 = self.derivative(t_mid, &axpy(&s, &k2, 0.5 * h), &tau_mid)?;
+            let k4 = self.derivative(t_end, &axpy(&s, &k3, h), &tau_end)?;
             s = JointState {
                 q: s.q + (k1.q + k2.q * 2.0 + k3.q * 2.0 + k4.q) * (h / 6.0),
                 dq: s.dq + (k1.dq + k2.dq * 2.0 + k3.dq * 2.0 + k4.dq) * (h / 6.0),
             };
+            t_start = t_end;
+            tau_start = tau_end;
         }
         self.state = s;
         Ok(())
