@@ -144,6 +144,8 @@ pub struct AgitsmcState<T: Real, const N: usize> {
 #[derive(Debug, Clone)]
 pub struct Agitsmc<T: Real, M, const N: usize> {
     params: AgitsmcParams<T>,
+    /// `gv = 2 gamma4 / (1 + gamma4)`, derived once from the parameters.
+    gv: T,
     model: M,
     state: AgitsmcState<T, N>,
 }
@@ -155,6 +157,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Agitsmc<T, M, N> {
         params.validate()?;
         model.validate()?;
         Ok(Self {
+            gv: T::c(2.0) * params.gamma4 / (T::one() + params.gamma4),
             params,
             model,
             state: Self::initial_state(),
@@ -194,11 +197,10 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
         }
         let p = &self.params;
         let st = &self.state;
-        let one = T::one();
 
         let e1 = inp.q - inp.qd;
         let e2 = inp.dq - inp.dqd;
-        let gv = T::c(2.0) * p.gamma4 / (one + p.gamma4);
+        let gv = self.gv;
         // Both powers of |e1| share one logarithm.
         let w = e1.map(|e| {
             let l = log2_abs(e);
