@@ -24,6 +24,7 @@
 pub mod agitsmc;
 pub mod controller;
 pub mod error;
+pub mod eso;
 pub mod model;
 pub mod ofastsmc;
 pub mod real;
@@ -31,6 +32,7 @@ pub mod real;
 pub use agitsmc::{Agitsmc, AgitsmcParams, AgitsmcState};
 pub use controller::{Controller, Status, StepInput, StepOutput, Terms};
 pub use error::ParamError;
+pub use eso::{EsoParams, EsoState};
 pub use model::{Dynamics, Manipulator, Planar2Dof};
 pub use ofastsmc::{ControlLaw, ObserverKind, Ofastsmc, OfastsmcParams, OfastsmcState};
 pub use real::Real;

@@ -49,6 +49,11 @@ pub trait Manipulator<T: Real, const N: usize> {
     /// Checks the model parameters.
     fn validate(&self) -> Result<(), ParamError>;
 
+    /// A lower bound `mu > 0` on the smallest eigenvalue of `H(q)` over all
+    /// `q`: the smallest inertia any joint motion can see, which bounds the
+    /// gains of a sampled loop (`gain Ts / mu`).
+    fn inertia_lower_bound(&self) -> T;
+
     /// The kinetic energy `q'^T H(q) q' / 2`.
     fn kinetic_energy(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> T {
         let h = self.dynamics(q, dq).h;
@@ -206,6 +211,20 @@ impl<T: Real> Manipulator<T, 2> for Planar2Dof<T> {
     fn potential_energy(&self, q: &SVector<T, 2>) -> T {
         -(self.m1 + self.m2) * self.g * self.l1 * q.x.cos()
             - self.m2 * self.g * self.l2 * (q.x + q.y).cos()
+    }
+
+    /// The smallest eigenvalue of `H` at `q2 = 0`, where `det H` is smallest
+    /// (`det H = m1 m2 l1^2 l2^2 + (m2 l1 l2 sin q2)^2`) and the trace is
+    /// largest; it is the minimum over all `q` (checked over random states
+    /// in `plant-sim/tests/physics.rs`). 0.0817 kg m^2 for the paper's arm.
+    fn inertia_lower_bound(&self) -> T {
+        let zero = SVector::<T, 2>::zeros();
+        let h = self.dynamics(&zero, &zero).h;
+        let half = T::c(0.5);
+        let mean = (h.m11 + h.m22) * half;
+        let dev = ((h.m11 - h.m22) * half).hypot(h.m12);
+        // mean - dev, in the form without cancellation: det / (mean + dev).
+        (h.m11 * h.m22 - h.m12 * h.m12) / (mean + dev)
     }
 
     fn validate(&self) -> Result<(), ParamError> {

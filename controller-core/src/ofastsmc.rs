@@ -38,8 +38,9 @@ use nalgebra::SVector;
 
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::{check, ParamError};
+use crate::eso::{self, EsoParams, EsoState};
 use crate::model::Manipulator;
-use crate::real::{abs_pow_rho, exp_neg_abs, log2_abs, pow_from_log2, sat, sign};
+use crate::real::{abs_pow, abs_pow_rho, exp_neg_abs, log2_abs, pow_from_log2, sat, sign};
 use crate::Real;
 
 /// Which equivalent control (9) uses; see the [module docs](self).
@@ -56,6 +57,13 @@ pub enum ControlLaw {
     Paper,
     /// `+ H (qd'' - Psi)`, the equivalent control that (20)-(22) assume.
     Corrected,
+    /// The law designed for the sampled loop (`ofastsmc-digital`): the
+    /// surface (5) with `sig^p` replaced near `e1 = 0` by a cubic that is
+    /// continuous in value and slope, on a width derived from `Ts`; the
+    /// equivalent control `+ H (qd'' - Psi)` on that surface; gains capped
+    /// by the discrete-time stability bound; adaptation only outside the
+    /// boundary layer. See `docs/math.md`.
+    Digital,
 }
 
 /// Which disturbance observer feeds `tau_hat` into (9).
@@ -70,6 +78,10 @@ pub enum ObserverKind {
     /// (7): `tau_hat = lambda0 (s - s_prev) / Ts`, a scaled difference of `s`.
     #[default]
     Paper,
+    /// The finite-time extended state observer of [`crate::eso`]: a
+    /// momentum-based, implicitly discretised super-twisting observer of
+    /// the lumped `tau_d + tau_f`.
+    Eso,
     /// No observer: `tau_hat = 0`.
     None,
 }
@@ -122,6 +134,15 @@ pub struct OfastsmcParams<T> {
     pub eps: T,
     /// Clamp `psi_max` of each `Psi_i`, > 0.
     pub psi_max: T,
+    /// Bandwidth `omega` of the ESO (rad/s), > 0 ([`ObserverKind::Eso`]).
+    pub eso_omega: T,
+    /// Disturbance-rate bound `L` the ESO's super-twisting gains assume
+    /// (N m/s), > 0 ([`ObserverKind::Eso`]).
+    pub eso_rate_bound: T,
+    /// Bound `b` on the sampled loop gain, `gain x Ts / mu <= b`, in (0, 1]
+    /// ([`ControlLaw::Digital`]; 1 is the non-oscillatory limit of an
+    /// explicit first-order loop).
+    pub loop_gain_bound: T,
     /// Optional symmetric torque limit per joint (N m), > 0 when set.
     pub torque_limit: Option<T>,
 }
@@ -148,6 +169,9 @@ impl<T: Real> Default for OfastsmcParams<T> {
             dead_zone: T::zero(),
             eps: T::c(1e-3),
             psi_max: T::c(50.0),
+            eso_omega: T::c(500.0),
+            eso_rate_bound: T::c(50.0),
+            loop_gain_bound: T::c(1.0),
             torque_limit: None,
         }
     }
@@ -181,10 +205,21 @@ impl<T: Real> OfastsmcParams<T> {
         check::non_negative("dead_zone", self.dead_zone)?;
         check::positive("eps", self.eps)?;
         check::positive("psi_max", self.psi_max)?;
+        self.eso().validate()?;
+        check::open_closed("loop_gain_bound", self.loop_gain_bound, 0.0, 1.0, "(0, 1]")?;
         if let Some(lim) = self.torque_limit {
             check::positive("torque_limit", lim)?;
         }
         Ok(())
+    }
+
+    /// The observer parameters of [`ObserverKind::Eso`].
+    pub fn eso(&self) -> EsoParams<T> {
+        EsoParams {
+            ts: self.ts,
+            omega: self.eso_omega,
+            rate_bound: self.eso_rate_bound,
+        }
     }
 
     /// The same parameters in another scalar type (rounded to nearest).
@@ -209,6 +244,9 @@ impl<T: Real> OfastsmcParams<T> {
             dead_zone: U::c(self.dead_zone.to_f64()),
             eps: U::c(self.eps.to_f64()),
             psi_max: U::c(self.psi_max.to_f64()),
+            eso_omega: U::c(self.eso_omega.to_f64()),
+            eso_rate_bound: U::c(self.eso_rate_bound.to_f64()),
+            loop_gain_bound: U::c(self.loop_gain_bound.to_f64()),
             torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
         }
     }
@@ -224,8 +262,86 @@ pub struct OfastsmcState<T: Real, const N: usize> {
     pub k2: SVector<T, N>,
     /// `s` of the previous step, for the paper observer (7).
     pub s_prev: SVector<T, N>,
+    /// Torque commanded at the previous step (the ESO's input).
+    pub u_prev: SVector<T, N>,
+    /// ESO memory ([`ObserverKind::Eso`]).
+    pub eso: EsoState<T, N>,
     /// `false` until the first valid step (then `s_prev` is meaningful).
     pub started: bool,
+}
+
+/// Constants derived once from the parameters and the nominal model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Design<T> {
+    /// Smallest inertia of the nominal model, `mu` (kg m^2).
+    pub mu: T,
+    /// Half-width `delta` of the smoothed core of the surface (rad);
+    /// 0 unless [`ControlLaw::Digital`].
+    pub delta: T,
+    /// Range `[lo, hi]` of `K1`.
+    pub k1_range: (T, T),
+    /// Range `[lo, hi]` of `K2`.
+    pub k2_range: (T, T),
+    /// Adaptation dead-zone on `|s|`.
+    pub dead_zone: T,
+}
+
+impl<T: Real> Design<T> {
+    /// The design of `p` for the nominal model `model`.
+    ///
+    /// For [`ControlLaw::Digital`] (math in `docs/math.md`), with
+    /// `p_min = 1 / (1 + max(kappa1, kappa2))`, `b = loop_gain_bound`:
+    ///
+    /// ```text
+    /// delta = (Ts (alpha1 + alpha2) (3 - p_min) / (2 b))^(1 / (1 - p_min))
+    /// budget = b mu / Ts - lambda
+    /// K1 <= budget / 2,   K2 <= budget / (2 (1 + rho) phi^(rho - 1))
+    /// dead_zone = max(dead_zone, phi)
+    /// ```
+    ///
+    /// so that the surface slope at `e1 = 0` obeys `Ts alpha g'(0) <= b` and
+    /// the reaching law's largest slope obeys `Ts slope / mu <= b`. When a cap
+    /// falls below `K(0)` the gain is held at the cap. Other laws keep
+    /// `[K(0), K_max]` and no smoothing.
+    pub fn new<M: Manipulator<T, N>, const N: usize>(
+        p: &OfastsmcParams<T>,
+        model: &M,
+    ) -> Result<Self, ParamError> {
+        let mu = model.inertia_lower_bound();
+        if p.law != ControlLaw::Digital {
+            return Ok(Self {
+                mu,
+                delta: T::zero(),
+                k1_range: (p.k1_0, p.k_max),
+                k2_range: (p.k2_0, p.k_max),
+                dead_zone: p.dead_zone,
+            });
+        }
+        let b = p.loop_gain_bound;
+        let two = T::c(2.0);
+        let p_min = T::one() / (T::one() + p.kappa1.max(p.kappa2));
+        let base = p.ts * (p.alpha1 + p.alpha2) * (T::c(3.0) - p_min) / (two * b);
+        let delta = abs_pow(base, T::one() / (T::one() - p_min));
+        let budget = b * mu / p.ts - p.lambda;
+        if budget <= T::zero() {
+            return Err(ParamError::OutOfRange {
+                field: "lambda",
+                value: p.lambda.to_f64(),
+                range: "(0, loop_gain_bound * mu / ts): the sampled loop is too stiff",
+            });
+        }
+        let k1_hi = (budget / two).min(p.k_max);
+        let slope2 = (T::one() + p.rho) * abs_pow(p.phi, p.rho - T::one());
+        let k2_hi = (budget / (two * slope2)).min(p.k_max);
+        Ok(Self {
+            mu,
+            delta,
+            k1_range: (p.k1_0.min(k1_hi), k1_hi),
+            k2_range: (p.k2_0.min(k2_hi), k2_hi),
+            dead_zone: p.dead_zone.max(p.phi),
+        })
+    }
 }
 
 /// The OFASTSMC controller for an `N`-joint manipulator model `M`.
@@ -245,6 +361,7 @@ pub struct OfastsmcState<T: Real, const N: usize> {
 #[derive(Debug, Clone)]
 pub struct Ofastsmc<T: Real, M, const N: usize> {
     params: OfastsmcParams<T>,
+    design: Design<T>,
     model: M,
     state: OfastsmcState<T, N>,
 }
@@ -255,20 +372,29 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     pub fn new(params: OfastsmcParams<T>, model: M) -> Result<Self, ParamError> {
         params.validate()?;
         model.validate()?;
+        let design = Design::new(&params, &model)?;
         Ok(Self {
-            state: Self::initial_state(&params),
+            state: Self::initial_state(&design),
+            design,
             params,
             model,
         })
     }
 
-    fn initial_state(p: &OfastsmcParams<T>) -> OfastsmcState<T, N> {
+    fn initial_state(d: &Design<T>) -> OfastsmcState<T, N> {
         OfastsmcState {
-            k1: SVector::repeat(p.k1_0),
-            k2: SVector::repeat(p.k2_0),
+            k1: SVector::repeat(d.k1_range.0),
+            k2: SVector::repeat(d.k2_range.0),
             s_prev: SVector::zeros(),
+            u_prev: SVector::zeros(),
+            eso: EsoState::new(),
             started: false,
         }
+    }
+
+    /// The constants derived from the parameters and the model.
+    pub fn design(&self) -> &Design<T> {
+        &self.design
     }
 
     /// The parameters.
@@ -305,49 +431,67 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         // (5) reinforced surface; both powers of |e1| share one logarithm.
         let log2_e = e1.map(log2_abs);
         let sign_e = e1.map(sign);
-        let e_p1 = log2_e.zip_map(&p1, pow_from_log2);
-        let e_p2 = log2_e.zip_map(&p2, pow_from_log2);
-        let s = e2 + (e_p1 * p.alpha1 + e_p2 * p.alpha2).component_mul(&sign_e);
-
-        // (7) observer.
-        let tau_hat = match p.observer {
-            ObserverKind::Paper if st.started => (s - st.s_prev) * (p.lambda0 / p.ts),
-            ObserverKind::Paper | ObserverKind::None => SVector::zeros(),
+        let d = self.model.dynamics(&inp.q, &inp.dq);
+        let (s, accel) = if p.law == ControlLaw::Digital {
+            // Smoothed surface and its slope, and Psi on it.
+            let delta = self.design.delta;
+            let log2_delta = delta.log2();
+            let g1 = e1.zip_zip_map(&log2_e, &p1, |e, l, p| {
+                smoothed_sig(e, l, p, delta, log2_delta)
+            });
+            let g2 = e1.zip_zip_map(&log2_e, &p2, |e, l, p| {
+                smoothed_sig(e, l, p, delta, log2_delta)
+            });
+            let s = e2 + g1.map(|g| g.0) * p.alpha1 + g2.map(|g| g.0) * p.alpha2;
+            let slope = g1.map(|g| g.1) * p.alpha1 + g2.map(|g| g.1) * p.alpha2;
+            (s, inp.ddqd - clamped_psi(&slope, &e2, p.psi_max))
+        } else {
+            let e_p1 = log2_e.zip_map(&p1, pow_from_log2);
+            let e_p2 = log2_e.zip_map(&p2, pow_from_log2);
+            let s = e2 + (e_p1 * p.alpha1 + e_p2 * p.alpha2).component_mul(&sign_e);
+            let accel = match p.law {
+                ControlLaw::Corrected | ControlLaw::Digital => {
+                    // alpha p a^(p-1) = alpha p a^p / a with a = max(|e1|, eps):
+                    // for |e1| >= eps, a^p is the |e1|^p of the surface
+                    // already computed; only below eps are eps^p evaluated.
+                    let log2_eps = p.eps.log2();
+                    let below = e1.zip_zip_map(&p1, &p2, |e, p1, p2| {
+                        if e.abs() < p.eps {
+                            (p.alpha1 * p1 * pow_from_log2(log2_eps, p1)
+                                + p.alpha2 * p2 * pow_from_log2(log2_eps, p2))
+                                / p.eps
+                        } else {
+                            T::zero()
+                        }
+                    });
+                    let pe1 = p1.component_mul(&e_p1);
+                    let pe2 = p2.component_mul(&e_p2);
+                    let above = e1.zip_zip_map(&pe1, &pe2, |e, a1, a2| {
+                        if e.abs() < p.eps {
+                            T::zero()
+                        } else {
+                            (p.alpha1 * a1 + p.alpha2 * a2) / e.abs()
+                        }
+                    });
+                    inp.ddqd - clamped_psi(&(below + above), &e2, p.psi_max)
+                }
+                ControlLaw::Paper => -inp.ddqd,
+            };
+            (s, accel)
         };
 
-        // Equivalent control.
-        let d = self.model.dynamics(&inp.q, &inp.dq);
-        let accel = match p.law {
-            ControlLaw::Paper => -inp.ddqd,
-            ControlLaw::Corrected => {
-                // alpha p a^(p-1) = alpha p a^p / a with a = max(|e1|, eps):
-                // for |e1| >= eps, a^p is the |e1|^p of the surface already
-                // computed; only below eps are eps^p1, eps^p2 evaluated.
-                let log2_eps = p.eps.log2();
-                let below = e1.zip_zip_map(&p1, &p2, |e, p1, p2| {
-                    if e.abs() < p.eps {
-                        (p.alpha1 * p1 * pow_from_log2(log2_eps, p1)
-                            + p.alpha2 * p2 * pow_from_log2(log2_eps, p2))
-                            / p.eps
-                    } else {
-                        T::zero()
-                    }
-                });
-                let pe1 = p1.component_mul(&e_p1);
-                let pe2 = p2.component_mul(&e_p2);
-                let above = e1.zip_zip_map(&pe1, &pe2, |e, a1, a2| {
-                    if e.abs() < p.eps {
-                        T::zero()
-                    } else {
-                        (p.alpha1 * a1 + p.alpha2 * a2) / e.abs()
-                    }
-                });
-                let slope = below + above;
-                let psi = slope
-                    .component_mul(&e2)
-                    .map(|x| x.clamp(-p.psi_max, p.psi_max));
-                inp.ddqd - psi
+        // Observers: (7), or the ESO from the previous command.
+        let eso = match p.observer {
+            ObserverKind::Eso => {
+                let (mom, beta) = eso::momentum_terms(&d, &inp.dq);
+                eso::update(&p.eso(), &st.eso, &mom, &beta, &st.u_prev)
             }
+            ObserverKind::Paper | ObserverKind::None => st.eso,
+        };
+        let tau_hat = match p.observer {
+            ObserverKind::Paper if st.started => (s - st.s_prev) * (p.lambda0 / p.ts),
+            ObserverKind::Eso => eso.d_hat,
+            ObserverKind::Paper | ObserverKind::None => SVector::zeros(),
         };
 
         // (9) with boundary-layer smoothing.
@@ -379,35 +523,78 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         };
 
         // (8) adaptation, explicit Euler, after computing u_k.
+        let dz = &self.design;
         let mut k1 = st.k1;
         let mut k2 = st.k2;
         let joints = k1.iter_mut().zip(k2.iter_mut());
         let signals = s.iter().zip(s_rho.iter()).zip(clipped.iter());
         for ((k1, k2), ((&si, &ri), &clip)) in joints.zip(signals) {
             let a = si.abs();
-            if a > p.dead_zone && !clip {
-                *k1 = (*k1 + p.ts * p.gamma1 * a).clamp(p.k1_0, p.k_max);
-                *k2 = (*k2 + p.ts * p.gamma2 * ri).clamp(p.k2_0, p.k_max);
+            if a > dz.dead_zone && !clip {
+                *k1 = (*k1 + p.ts * p.gamma1 * a).clamp(dz.k1_range.0, dz.k1_range.1);
+                *k2 = (*k2 + p.ts * p.gamma2 * ri).clamp(dz.k2_range.0, dz.k2_range.1);
             }
         }
         self.state = OfastsmcState {
             k1,
             k2,
             s_prev: s,
+            u_prev: torque,
+            eso,
             started: true,
         };
         let mut out = out;
-        if k1.iter().chain(k2.iter()).any(|&k| k >= p.k_max) {
+        let at_cap =
+            k1.iter().any(|&k| k >= dz.k1_range.1) || k2.iter().any(|&k| k >= dz.k2_range.1);
+        if at_cap {
             out.status.insert(Status::GAIN_LIMIT);
         }
         out
     }
 
     fn reset(&mut self) {
-        self.state = Self::initial_state(&self.params);
+        self.state = Self::initial_state(&self.design);
     }
 
     fn sample_time(&self) -> T {
         self.params.ts
+    }
+}
+
+/// `Psi = slope * e2`, each joint clamped to `[-psi_max, psi_max]`.
+fn clamped_psi<T: Real, const N: usize>(
+    slope: &SVector<T, N>,
+    e2: &SVector<T, N>,
+    psi_max: T,
+) -> SVector<T, N> {
+    slope.component_mul(e2).map(|x| x.clamp(-psi_max, psi_max))
+}
+
+/// The smoothed signed power of [`ControlLaw::Digital`] and its slope,
+/// `(g(e), g'(e))`, from `log2|e|`:
+///
+/// ```text
+/// g(e) = sig^p(e)                                          |e| >= delta
+/// g(e) = delta^(p-1) e ((3 - p) - (1 - p) (e/delta)^2) / 2  |e| <  delta
+/// ```
+///
+/// continuous in value and slope at `|e| = delta`, odd, with the finite slope
+/// `g'(0) = (3 - p) delta^(p-1) / 2`. One `exp2` per call:
+/// `max(|e|, delta)^p` serves both branches.
+fn smoothed_sig<T: Real>(e: T, log2_e: T, p: T, delta: T, log2_delta: T) -> (T, T) {
+    let m = pow_from_log2(log2_e.max(log2_delta), p);
+    let a = e.abs();
+    if a >= delta {
+        (sign(e) * m, p * m / a)
+    } else {
+        let half = T::c(0.5);
+        let k = m / delta;
+        let r2 = (e / delta) * (e / delta);
+        let one = T::one();
+        let three = T::c(3.0);
+        (
+            k * e * ((three - p) - (one - p) * r2) * half,
+            k * ((three - p) - three * (one - p) * r2) * half,
+        )
     }
 }

@@ -244,6 +244,7 @@ fn ofastsmc_params() -> impl Strategy<Value = OfastsmcParams<f64>> {
                 eps,
                 psi_max,
                 torque_limit,
+                ..OfastsmcParams::default()
             }
         },
     )
@@ -916,6 +917,8 @@ fn ofastsmc_envelope(
     let accel = V2::from_fn(|j, _| {
         let psi = match p.law {
             ControlLaw::Paper => 0.0,
+            // Not generated yet (see the law strategy above).
+            ControlLaw::Digital => f64::INFINITY,
             ControlLaw::Corrected => {
                 // Psi = slope e2, slope = sum alpha p a^(p-1), a = max(|e1|, eps):
                 // a sum of positive terms; the rounding of (p - 1) (absolute,

@@ -147,15 +147,21 @@ pub enum RunId {
     OfastsmcPaper,
     /// OFASTSMC, corrected equivalent control, paper observer (7).
     OfastsmcCorrected,
+    /// OFASTSMC, printed law (9), with the finite-time ESO instead of (7).
+    OfastsmcEso,
+    /// OFASTSMC designed for the sampled loop, with the ESO.
+    OfastsmcDigital,
     /// AGITSMC (reconstruction).
     Agitsmc,
 }
 
 impl RunId {
     /// Every run id, in report order.
-    pub const ALL: [RunId; 3] = [
+    pub const ALL: [RunId; 5] = [
         RunId::OfastsmcPaper,
         RunId::OfastsmcCorrected,
+        RunId::OfastsmcEso,
+        RunId::OfastsmcDigital,
         RunId::Agitsmc,
     ];
 
@@ -164,7 +170,20 @@ impl RunId {
         match self {
             RunId::OfastsmcPaper => "ofastsmc-paper",
             RunId::OfastsmcCorrected => "ofastsmc-corrected",
+            RunId::OfastsmcEso => "ofastsmc-eso",
+            RunId::OfastsmcDigital => "ofastsmc-digital",
             RunId::Agitsmc => "agitsmc",
+        }
+    }
+
+    /// The OFASTSMC law and observer of this run (`None` for AGITSMC).
+    pub fn ofastsmc_variant(self) -> Option<(ControlLaw, ObserverKind)> {
+        match self {
+            RunId::OfastsmcPaper => Some((ControlLaw::Paper, ObserverKind::Paper)),
+            RunId::OfastsmcCorrected => Some((ControlLaw::Corrected, ObserverKind::Paper)),
+            RunId::OfastsmcEso => Some((ControlLaw::Paper, ObserverKind::Eso)),
+            RunId::OfastsmcDigital => Some((ControlLaw::Digital, ObserverKind::Eso)),
+            RunId::Agitsmc => None,
         }
     }
 
@@ -388,7 +407,7 @@ impl Scenario {
             f.validate()
                 .map_err(|(key, m)| err(&["fault", &i.to_string(), key], m))?;
         }
-        let o = self.ofastsmc_params(ControlLaw::Paper);
+        let o = self.ofastsmc_params(ControlLaw::Paper, ObserverKind::Paper);
         o.validate()
             .map_err(|e| err(&["ofastsmc", e.field()], strip_field(&e)))?;
         let a = self.agitsmc_params();
@@ -397,13 +416,13 @@ impl Scenario {
         Ok(())
     }
 
-    /// The OFASTSMC parameters of this scenario with `law`, the paper
-    /// observer, and `[timing].ts`.
-    pub fn ofastsmc_params(&self, law: ControlLaw) -> OfastsmcParams<f64> {
+    /// The OFASTSMC parameters of this scenario with `law`, `observer` and
+    /// `[timing].ts`.
+    pub fn ofastsmc_params(&self, law: ControlLaw, observer: ObserverKind) -> OfastsmcParams<f64> {
         OfastsmcParams {
             ts: self.timing.ts,
             law,
-            observer: ObserverKind::Paper,
+            observer,
             ..self.ofastsmc
         }
     }
@@ -487,18 +506,12 @@ impl Scenario {
     /// scenario's parameters and nominal model.
     pub fn controller<T: Real>(&self, id: RunId) -> Result<RunController<T>, ParamError> {
         let model = self.nominal_model().cast::<T>();
-        Ok(match id {
-            RunId::OfastsmcPaper | RunId::OfastsmcCorrected => {
-                let law = if id == RunId::OfastsmcPaper {
-                    ControlLaw::Paper
-                } else {
-                    ControlLaw::Corrected
-                };
-                RunController::Ofastsmc(Ofastsmc::new(self.ofastsmc_params(law).cast(), model)?)
-            }
-            RunId::Agitsmc => {
-                RunController::Agitsmc(Agitsmc::new(self.agitsmc_params().cast(), model)?)
-            }
+        Ok(match id.ofastsmc_variant() {
+            Some((law, observer)) => RunController::Ofastsmc(Ofastsmc::new(
+                self.ofastsmc_params(law, observer).cast(),
+                model,
+            )?),
+            None => RunController::Agitsmc(Agitsmc::new(self.agitsmc_params().cast(), model)?),
         })
     }
 }

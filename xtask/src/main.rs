@@ -50,13 +50,15 @@ enum Task {
         /// Relative paths are taken from the current directory.
         #[arg(long)]
         scenario: Option<PathBuf>,
-        /// Comma-separated run ids: ofastsmc-paper (printed law (9)),
-        /// ofastsmc-corrected (law with the equivalent control (20)-(22)
-        /// need), agitsmc (reconstruction of the baseline).
+        /// Comma-separated run ids: ofastsmc-paper (printed law (9) and
+        /// observer (7)), ofastsmc-corrected (with the equivalent control
+        /// (20)-(22) need), ofastsmc-eso (printed law with the finite-time
+        /// ESO), ofastsmc-digital (designed for the sampled loop, with the
+        /// ESO), agitsmc (reconstruction of the baseline).
         #[arg(
             long,
             value_delimiter = ',',
-            default_value = "ofastsmc-paper,ofastsmc-corrected,agitsmc"
+            default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
         )]
         controllers: Vec<String>,
         /// Scalar type of the controllers (the plant always runs in f64).

@@ -170,7 +170,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
 /// The boundary layer of run `id`, the band of `t_reach`.
 pub fn phi_of(sc: &Scenario, id: RunId) -> f64 {
     match id {
-        RunId::OfastsmcPaper | RunId::OfastsmcCorrected => sc.ofastsmc.phi,
         RunId::Agitsmc => sc.agitsmc.phi,
+        _ => sc.ofastsmc.phi,
     }
 }
