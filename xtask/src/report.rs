@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use plant_sim::metrics::JointMetrics;
 use plant_sim::{RunId, Scenario};
 
-use crate::sil::{Options, RunResult};
+use crate::sil::{Options, RunResult, SampleTimeRuns};
 
 /// A number in 4 significant digits, fixed or scientific by magnitude.
 fn num(x: f64) -> String {
@@ -186,7 +186,13 @@ fn verdict_word(v: &Verdict) -> &'static str {
 }
 
 /// The full `report.md`.
-pub fn markdown(sc: &Scenario, opts: &Options, results: &[RunResult], figs: &[PathBuf]) -> String {
+pub fn markdown(
+    sc: &Scenario,
+    opts: &Options,
+    results: &[RunResult],
+    sample_times: &[SampleTimeRuns],
+    figs: &[PathBuf],
+) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# Paper reproduction: scenario `{}`\n", sc.name);
     let _ = writeln!(md, "{}\n", sc.description);
@@ -274,6 +280,8 @@ pub fn markdown(sc: &Scenario, opts: &Options, results: &[RunResult], figs: &[Pa
         md.push('\n');
     }
 
+    digital_sections(&mut md, sc, results, sample_times);
+
     let _ = writeln!(md, "## Figures\n");
     for f in figs {
         if let Some(name) = f.file_name().map(|n| n.to_string_lossy()) {
@@ -337,4 +345,123 @@ pub fn summary(sc: &Scenario, results: &[RunResult]) -> String {
         "(claims: 1 error -40 %, 2 settling -25 %, 3 smoother, 4 observer, 5 finite-time s)"
     );
     s
+}
+
+/// A target of the digital design: name, whether it holds, the numbers.
+fn target_row(name: &str, holds: bool, numbers: String) -> String {
+    let v = if holds { "met" } else { "**not met**" };
+    format!("| {name} | {v} | {numbers} |\n")
+}
+
+fn pair(get: Metric, r: &RunResult) -> String {
+    format!("{} / {}", num(get(&r.metrics[0])), num(get(&r.metrics[1])))
+}
+
+/// `x <= factor * base` on both joints for metric `get`.
+fn within(get: Metric, run: &RunResult, base: &RunResult, factor: f64) -> bool {
+    (0..2).all(|j| get(&run.metrics[j]) <= factor * get(&base.metrics[j]))
+}
+
+/// The targets of `ofastsmc-digital` against `agitsmc` (docs/math.md), at
+/// the scenario's sample time and at the other sample times of the study.
+fn digital_sections(
+    md: &mut String,
+    sc: &Scenario,
+    results: &[RunResult],
+    sample_times: &[SampleTimeRuns],
+) {
+    let find = |rs: &'_ [RunResult], id| rs.iter().position(|r| r.id == id);
+    let (Some(d), Some(a)) = (
+        find(results, RunId::OfastsmcDigital),
+        find(results, RunId::Agitsmc),
+    ) else {
+        return;
+    };
+    let (d, a) = (&results[d], &results[a]);
+    let _ = writeln!(
+        md,
+        "## Targets of the digital design (ofastsmc-digital vs agitsmc, Ts = {} s)\n",
+        sc.timing.ts
+    );
+    md.push_str("| target (both joints) | verdict | ofastsmc-digital j1 / j2 vs agitsmc j1 / j2 |\n|---|---|---|\n");
+    let vs = |get: Metric| format!("{} vs {}", pair(get, d), pair(get, a));
+    md.push_str(&target_row(
+        "tv <= 3 x AGITSMC's",
+        within(|m| m.tv, d, a, 3.0),
+        vs(|m| m.tv),
+    ));
+    md.push_str(&target_row(
+        "tv_1s <= AGITSMC's",
+        within(|m| m.tv_1s, d, a, 1.0),
+        vs(|m| m.tv_1s),
+    ));
+    let t_end = sc.timing.duration;
+    let reach_ok = (0..2).all(|j| d.metrics[j].t_reach < 2.0_f64.min(t_end));
+    md.push_str(&target_row(
+        "t_reach < 2 s (abs(s) <= phi for good)",
+        reach_ok,
+        pair(|m| m.t_reach, d),
+    ));
+    md.push_str(&target_row(
+        "e_max_1s >= 40 % lower",
+        within(|m| m.e_max_1s, d, a, 0.6),
+        vs(|m| m.e_max_1s),
+    ));
+    md.push_str(&target_row(
+        "e_max_fault >= 40 % lower",
+        within(|m| m.e_max_fault, d, a, 0.6),
+        vs(|m| m.e_max_fault),
+    ));
+    md.push_str(&target_row(
+        "t_settle >= 25 % shorter",
+        within(|m| m.t_settle, d, a, 0.75),
+        vs(|m| m.t_settle),
+    ));
+    let obs = [0, 1].map(|j| d.metrics[j].obs_nrmse);
+    let obs_ok = obs.iter().all(|o| o.is_some_and(|x| x <= 0.10));
+    md.push_str(&target_row(
+        "obs_nrmse <= 0.10 (ESO)",
+        obs_ok,
+        format!("{} / {}", opt(obs[0]), opt(obs[1])),
+    ));
+    md.push('\n');
+
+    if sample_times.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "## Other sample times (ofastsmc-digital vs agitsmc)\n\n\
+         The same scenario at each sample time (RK4 sub-steps Ts/{}); logs in `ts_<ms>ms/`. \
+         Target: stable (no divergence, finite metrics) and tv <= 3 x AGITSMC's on both joints.\n",
+        sc.timing.substeps
+    );
+    md.push_str("| Ts (ms) | verdict | tv digital j1 / j2 | tv agitsmc j1 / j2 | tv_1s digital | t_reach digital (s) | e_max_1s digital (rad) | e_max_1s agitsmc (rad) |\n|---:|---|---:|---:|---:|---:|---:|---:|\n");
+    for st in sample_times {
+        let (Some(d), Some(a)) = (
+            find(&st.runs, RunId::OfastsmcDigital),
+            find(&st.runs, RunId::Agitsmc),
+        ) else {
+            continue;
+        };
+        let (d, a) = (&st.runs[d], &st.runs[a]);
+        let stable = d.diverged.is_none()
+            && d.metrics
+                .iter()
+                .all(|m| m.e_max.is_finite() && m.tv.is_finite());
+        let ok = stable && within(|m| m.tv, d, a, 3.0);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            st.ts * 1e3,
+            if ok { "met" } else { "**not met**" },
+            pair(|m| m.tv, d),
+            pair(|m| m.tv, a),
+            pair(|m| m.tv_1s, d),
+            pair(|m| m.t_reach, d),
+            pair(|m| m.e_max_1s, d),
+            pair(|m| m.e_max_1s, a),
+        );
+    }
+    md.push('\n');
 }

@@ -52,6 +52,14 @@ struct MetricsFile<'a> {
     scalar: &'a str,
     windows: Windows,
     controllers: BTreeMap<&'a str, ControllerMetrics<'a>>,
+    /// The sample-time study: per Ts (s), per controller.
+    sample_times: Vec<SampleTimeMetrics<'a>>,
+}
+
+#[derive(Serialize)]
+struct SampleTimeMetrics<'a> {
+    ts: f64,
+    controllers: BTreeMap<&'a str, ControllerMetrics<'a>>,
 }
 
 #[derive(Serialize)]
@@ -83,6 +91,80 @@ fn simulate(sc: &Scenario, id: RunId, scalar: Scalar) -> Result<(Log, Option<Str
     })
 }
 
+fn controller_metrics(r: &RunResult) -> ControllerMetrics<'_> {
+    ControllerMetrics {
+        reconstruction: r.id == RunId::Agitsmc,
+        diverged: r.diverged.as_deref(),
+        joint_1: &r.metrics[0],
+        joint_2: &r.metrics[1],
+    }
+}
+
+/// Runs `id` on `sc`, writes `dir/<id>.csv`, and computes the metrics from
+/// the CSV as written, so that reported numbers are those of the files.
+fn run_to_csv(
+    sc: &Scenario,
+    id: RunId,
+    scalar: Scalar,
+    dir: &Path,
+    windows: &Windows,
+) -> Result<RunResult, String> {
+    let (log, diverged) = simulate(sc, id, scalar)?;
+    let csv_path = dir.join(format!("{id}.csv"));
+    let io = |e: std::io::Error| format!("{}: {e}", csv_path.display());
+    fs::write(&csv_path, log.to_csv()).map_err(io)?;
+    let text = fs::read_to_string(&csv_path).map_err(io)?;
+    let log =
+        Log::from_csv(id.as_str(), &text).map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    let metrics = log_metrics(&log, phi_of(sc, id), windows, id.has_observer());
+    Ok(RunResult {
+        id,
+        log,
+        metrics,
+        diverged,
+    })
+}
+
+/// The sample times of the sampled-loop study (s).
+pub const STUDY_SAMPLE_TIMES: [f64; 3] = [0.5e-3, 2e-3, 5e-3];
+
+/// The runs of one sample time of the study.
+pub struct SampleTimeRuns {
+    pub ts: f64,
+    pub runs: Vec<RunResult>,
+}
+
+/// When both `ofastsmc-digital` and `agitsmc` are requested: the same
+/// scenario at each of [`STUDY_SAMPLE_TIMES`] (other than its own), both
+/// controllers, logs in `DIR/ts_<ms>ms/`.
+fn sample_time_study(
+    sc: &Scenario,
+    ids: &[RunId],
+    opts: &Options,
+    windows: &Windows,
+) -> Result<Vec<SampleTimeRuns>, String> {
+    let pair = [RunId::OfastsmcDigital, RunId::Agitsmc];
+    if !pair.iter().all(|id| ids.contains(id)) {
+        return Ok(Vec::new());
+    }
+    let mut out = Vec::new();
+    for ts in STUDY_SAMPLE_TIMES {
+        if (ts - sc.timing.ts).abs() < 1e-12 {
+            continue;
+        }
+        let mut variant = sc.clone();
+        variant.timing.ts = ts;
+        let dir = opts.out.join(format!("ts_{}ms", ts * 1e3));
+        fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let runs = pair
+            .iter()
+            .map(|&id| run_to_csv(&variant, id, opts.scalar, &dir, windows))
+            .collect::<Result<Vec<_>, _>>()?;
+        out.push(SampleTimeRuns { ts, runs });
+    }
+    Ok(out)
+}
+
 /// Runs the scenario for every requested controller and writes all outputs.
 pub fn main(opts: &Options) -> Result<(), String> {
     let ids = opts
@@ -100,25 +182,12 @@ pub fn main(opts: &Options) -> Result<(), String> {
         fault_onset: sc.fault.first().map_or(3.0, |f| f.window().0),
         ..Windows::paper(sc.timing.duration)
     };
-    let mut results = Vec::new();
-    for &id in &ids {
-        let (log, diverged) = simulate(&sc, id, opts.scalar)?;
-        let csv_path = opts.out.join(format!("{id}.csv"));
-        fs::write(&csv_path, log.to_csv()).map_err(|e| format!("{}: {e}", csv_path.display()))?;
-        // The metrics are computed from the CSV as written, so the report's
-        // numbers are those of the files beside it.
-        let text =
-            fs::read_to_string(&csv_path).map_err(|e| format!("{}: {e}", csv_path.display()))?;
-        let log = Log::from_csv(id.as_str(), &text)
-            .map_err(|e| format!("{}: {e}", csv_path.display()))?;
-        let metrics = log_metrics(&log, phi_of(&sc, id), &windows, id.has_observer());
-        results.push(RunResult {
-            id,
-            log,
-            metrics,
-            diverged,
-        });
-    }
+    let results = ids
+        .iter()
+        .map(|&id| run_to_csv(&sc, id, opts.scalar, &opts.out, &windows))
+        .collect::<Result<Vec<_>, _>>()?;
+
+    let sample_times = sample_time_study(&sc, &ids, opts, &windows)?;
 
     let file = MetricsFile {
         scenario: &sc.name,
@@ -126,16 +195,17 @@ pub fn main(opts: &Options) -> Result<(), String> {
         windows,
         controllers: results
             .iter()
-            .map(|r| {
-                (
-                    r.id.as_str(),
-                    ControllerMetrics {
-                        reconstruction: r.id == RunId::Agitsmc,
-                        diverged: r.diverged.as_deref(),
-                        joint_1: &r.metrics[0],
-                        joint_2: &r.metrics[1],
-                    },
-                )
+            .map(|r| (r.id.as_str(), controller_metrics(r)))
+            .collect(),
+        sample_times: sample_times
+            .iter()
+            .map(|st| SampleTimeMetrics {
+                ts: st.ts,
+                controllers: st
+                    .runs
+                    .iter()
+                    .map(|r| (r.id.as_str(), controller_metrics(r)))
+                    .collect(),
             })
             .collect(),
     };
@@ -146,7 +216,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
     let logs: Vec<Log> = results.iter().map(|r| r.log.clone()).collect();
     let figs = figures::write_figures(&opts.out, &logs).map_err(|e| format!("figures: {e}"))?;
 
-    let md = report::markdown(&sc, opts, &results, &figs);
+    let md = report::markdown(&sc, opts, &results, &sample_times, &figs);
     let report_path = opts.out.join("report.md");
     fs::write(&report_path, md).map_err(|e| format!("{}: {e}", report_path.display()))?;
 
