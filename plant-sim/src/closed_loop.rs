@@ -11,6 +11,9 @@
 
 use controller_core::{Controller, Manipulator, Real, StepInput};
 use nalgebra::Vector2;
+use rand_chacha::rand_core::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
 
 use crate::fault::{ActuatorFault, FaultSet};
 use crate::log::{Log, Sample};
@@ -45,6 +48,64 @@ impl Timing {
     }
 }
 
+/// Seeded Gaussian white noise on the measurements the controller sees (the
+/// log keeps the true state).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasurementNoise {
+    /// Standard deviation of the position noise per joint (rad), >= 0.
+    pub q_std: [f64; 2],
+    /// Standard deviation of the velocity noise per joint (rad/s), >= 0.
+    pub dq_std: [f64; 2],
+    /// Seed of the generator (ChaCha8): the same seed gives the same run.
+    pub seed: u64,
+}
+
+impl MeasurementNoise {
+    /// Checks the values; the error names the key.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        for (key, v) in [("q_std", self.q_std), ("dq_std", self.dq_std)] {
+            if let Some(x) = v.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
+                return Err((key, format!("= {x} is not allowed: must be in [0, inf)")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The noise generator of a run.
+struct NoiseSource {
+    rng: ChaCha8Rng,
+    q: [Normal<f64>; 2],
+    dq: [Normal<f64>; 2],
+}
+
+impl NoiseSource {
+    fn new(n: &MeasurementNoise) -> Self {
+        // A scenario's noise is validated on load (finite, >= 0), for which
+        // `Normal::new` cannot fail; a hand-built invalid one is a caller bug.
+        let normal = |std: f64| {
+            Normal::new(0.0, std).expect("MeasurementNoise::validate: deviations finite and >= 0")
+        };
+        Self {
+            rng: ChaCha8Rng::seed_from_u64(n.seed),
+            q: n.q_std.map(normal),
+            dq: n.dq_std.map(normal),
+        }
+    }
+
+    fn corrupt(&mut self, x: &JointState) -> JointState {
+        let mut m = *x;
+        for (v, d) in m.q.iter_mut().zip(&self.q) {
+            *v += d.sample(&mut self.rng);
+        }
+        for (v, d) in m.dq.iter_mut().zip(&self.dq) {
+            *v += d.sample(&mut self.rng);
+        }
+        m
+    }
+}
+
 /// Everything the plant side of a run needs.
 #[derive(Debug, Clone)]
 pub struct PlantSetup<M> {
@@ -60,6 +121,8 @@ pub struct PlantSetup<M> {
     pub initial: JointState,
     /// Timing.
     pub timing: Timing,
+    /// Measurement noise, if any.
+    pub noise: Option<MeasurementNoise>,
 }
 
 /// Runs `controller` against the plant and returns the log of every sample.
@@ -85,6 +148,7 @@ where
         setup.initial,
     );
     let mut faults = FaultSet::new(setup.faults.clone());
+    let mut noise = setup.noise.as_ref().map(NoiseSource::new);
     let mut log = Log {
         controller: name.to_string(),
         rows: Vec::with_capacity(n as usize + 1),
@@ -94,11 +158,12 @@ where
     for k in 0..=n {
         let t = k as f64 * timing.ts;
         let x = plant.state();
+        let measured = noise.as_mut().map_or(x, |n| n.corrupt(&x));
         let r = setup.trajectory.at(t);
         let out = controller.step(&StepInput {
             t: T::c(t),
-            q: to_t(&x.q),
-            dq: to_t(&x.dq),
+            q: to_t(&measured.q),
+            dq: to_t(&measured.dq),
             qd: to_t(&r.q),
             dqd: to_t(&r.dq),
             ddqd: to_t(&r.ddq),

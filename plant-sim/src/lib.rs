@@ -11,7 +11,7 @@ pub mod metrics;
 pub mod plant;
 pub mod trajectory;
 
-pub use closed_loop::{run, PlantSetup, Timing};
+pub use closed_loop::{run, MeasurementNoise, PlantSetup, Timing};
 pub use disturbance::{Disturbance, DisturbanceTerm};
 pub use fault::{ActuatorFault, FaultSet};
 pub use log::{Log, Sample, JOINTS};

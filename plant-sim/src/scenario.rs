@@ -22,7 +22,7 @@ use serde::Deserialize;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
-use crate::closed_loop::{PlantSetup, Timing};
+use crate::closed_loop::{MeasurementNoise, PlantSetup, Timing};
 use crate::disturbance::{Disturbance, DisturbanceTerm};
 use crate::fault::ActuatorFault;
 use crate::plant::JointState;
@@ -87,6 +87,8 @@ pub struct Scenario {
     pub ofastsmc: OfastsmcParams<f64>,
     /// AGITSMC parameters (`ts` excluded).
     pub agitsmc: AgitsmcParams<f64>,
+    /// Measurement noise (`[noise]`); none when absent.
+    pub noise: Option<MeasurementNoise>,
 }
 
 impl Default for Scenario {
@@ -104,6 +106,7 @@ impl Default for Scenario {
             fault: vec![ActuatorFault::paper()],
             ofastsmc: OfastsmcParams::default(),
             agitsmc: AgitsmcParams::default(),
+            noise: None,
         }
     }
 }
@@ -403,6 +406,9 @@ impl Scenario {
             d.validate()
                 .map_err(|(key, m)| err(&["disturbance", &i.to_string(), key], m))?;
         }
+        if let Some(n) = &self.noise {
+            n.validate().map_err(|(key, m)| err(&["noise", key], m))?;
+        }
         for (i, f) in self.fault.iter().enumerate() {
             f.validate()
                 .map_err(|(key, m)| err(&["fault", &i.to_string(), key], m))?;
@@ -458,6 +464,7 @@ impl Scenario {
                 duration: self.timing.duration,
                 substeps: self.timing.substeps,
             },
+            noise: self.noise,
         }
     }
 }

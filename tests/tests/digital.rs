@@ -1,0 +1,114 @@
+//! The targets of `ofastsmc-digital` (the OFASTSMC law designed for the
+//! sampled loop, with the finite-time ESO) against the AGITSMC
+//! reconstruction in the paper scenario. The thresholds are the design
+//! targets of docs/math.md, not values found by trial.
+
+use e2e_tests::{run_f64, scenario};
+use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
+use plant_sim::{RunId, Scenario};
+
+fn metrics(sc: &Scenario, id: RunId) -> [JointMetrics; 2] {
+    let log = run_f64(sc, id);
+    let phi = match id {
+        RunId::Agitsmc => sc.agitsmc.phi,
+        _ => sc.ofastsmc.phi,
+    };
+    log_metrics(
+        &log,
+        phi,
+        &Windows::paper(sc.timing.duration),
+        id.has_observer(),
+    )
+}
+
+fn paper_pair() -> ([JointMetrics; 2], [JointMetrics; 2]) {
+    let sc = scenario("paper");
+    (
+        metrics(&sc, RunId::OfastsmcDigital),
+        metrics(&sc, RunId::Agitsmc),
+    )
+}
+
+#[test]
+fn digital_law_meets_its_targets_at_1_ms() {
+    let (d, a) = paper_pair();
+    for j in 0..2 {
+        let (d, a) = (&d[j], &a[j]);
+        let joint = j + 1;
+        assert!(
+            d.tv <= 3.0 * a.tv,
+            "joint {joint}: tv {} vs agitsmc {}",
+            d.tv,
+            a.tv
+        );
+        assert!(
+            d.tv_1s <= a.tv_1s,
+            "joint {joint}: tv_1s {} vs {}",
+            d.tv_1s,
+            a.tv_1s
+        );
+        assert!(d.t_reach < 2.0, "joint {joint}: t_reach {}", d.t_reach);
+        assert!(
+            d.e_max_1s <= 0.6 * a.e_max_1s,
+            "joint {joint}: e_max_1s {} vs {}",
+            d.e_max_1s,
+            a.e_max_1s
+        );
+        assert!(
+            d.e_max_fault <= 0.6 * a.e_max_fault,
+            "joint {joint}: e_max_fault {} vs {}",
+            d.e_max_fault,
+            a.e_max_fault
+        );
+        assert!(
+            d.t_settle <= 0.75 * a.t_settle,
+            "joint {joint}: t_settle {} vs {}",
+            d.t_settle,
+            a.t_settle
+        );
+    }
+}
+
+#[test]
+fn eso_estimates_the_lumped_disturbance_in_the_paper_scenario() {
+    // Target of the observer issue: obs_nrmse <= 0.10 over [0.5 s, T].
+    let (d, _) = paper_pair();
+    for (j, m) in d.iter().enumerate() {
+        let nrmse = m.obs_nrmse.expect("the ESO is an observer");
+        assert!(nrmse <= 0.10, "joint {}: obs_nrmse {nrmse}", j + 1);
+    }
+}
+
+#[test]
+fn digital_law_is_stable_and_smooth_at_other_sample_times() {
+    // Target: stable, and tv <= 3 x AGITSMC's at the same sample time.
+    for ts in [0.5e-3, 2e-3, 5e-3] {
+        let mut sc = scenario("paper");
+        sc.timing.ts = ts;
+        let (d, a) = (
+            metrics(&sc, RunId::OfastsmcDigital),
+            metrics(&sc, RunId::Agitsmc),
+        );
+        for j in 0..2 {
+            assert!(
+                d[j].e_max.is_finite() && d[j].tv.is_finite(),
+                "Ts = {ts}: not finite"
+            );
+            // Stable: the tracking error after the transient stays far below
+            // the reference's own range (1 rad); a diverging run leaves it.
+            assert!(
+                d[j].e_max_1s < 0.1,
+                "Ts = {ts}, joint {}: e_max_1s {}",
+                j + 1,
+                d[j].e_max_1s
+            );
+            assert!(
+                d[j].tv <= 3.0 * a[j].tv,
+                "Ts = {ts}, joint {}: tv {} vs agitsmc {}",
+                j + 1,
+                d[j].tv,
+                a[j].tv
+            );
+        }
+    }
+}
