@@ -10,10 +10,10 @@ use plant_sim::{DisturbanceTerm, Log, RunId, Scenario};
 fn max_error(log: &Log, from: f64, to: f64) -> [f64; 2] {
     let mut worst = [0.0_f64; 2];
     for r in log.rows.iter().filter(|r| r.t >= from && r.t <= to) {
-        for j in 0..2 {
+        for (j, w) in worst.iter_mut().enumerate() {
             let err = (r.tau_hat[j] - (r.tau_d[j] + r.tau_f[j])).abs();
             assert!(err.is_finite(), "non-finite estimate at t = {}", r.t);
-            worst[j] = worst[j].max(err);
+            *w = w.max(err);
         }
     }
     worst
