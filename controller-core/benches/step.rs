@@ -24,8 +24,8 @@
 use std::hint::black_box;
 
 use controller_core::{
-    Agitsmc, AgitsmcParams, ControlLaw, Controller, Ofastsmc, OfastsmcParams, Planar2Dof, Real,
-    StepInput,
+    Agitsmc, AgitsmcParams, ControlLaw, Controller, ObserverKind, Ofastsmc, OfastsmcParams,
+    Planar2Dof, Real, StepInput,
 };
 use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion};
@@ -117,9 +117,10 @@ fn bench_step<T: Real, C: Controller<T, 2>>(
     });
 }
 
-fn ofastsmc<T: Real>(law: ControlLaw) -> Ofastsmc<T, Planar2Dof<T>, 2> {
+fn ofastsmc<T: Real>(law: ControlLaw, observer: ObserverKind) -> Ofastsmc<T, Planar2Dof<T>, 2> {
     let params = OfastsmcParams::<T> {
         law,
+        observer,
         ..Default::default()
     };
     Ofastsmc::new(params, Planar2Dof::default()).expect("paper parameters are valid")
@@ -132,12 +133,26 @@ fn agitsmc<T: Real>() -> Agitsmc<T, Planar2Dof<T>, 2> {
 
 fn step(c: &mut Criterion) {
     let mut g = c.benchmark_group("step");
-    for (name, law) in [
-        ("ofastsmc-paper", ControlLaw::Paper),
-        ("ofastsmc-corrected", ControlLaw::Corrected),
+    for (name, law, observer) in [
+        ("ofastsmc-paper", ControlLaw::Paper, ObserverKind::Paper),
+        (
+            "ofastsmc-corrected",
+            ControlLaw::Corrected,
+            ObserverKind::Paper,
+        ),
+        ("ofastsmc-eso", ControlLaw::Paper, ObserverKind::Eso),
+        ("ofastsmc-digital", ControlLaw::Digital, ObserverKind::Eso),
     ] {
-        bench_step(&mut g, BenchmarkId::new(name, "f64"), ofastsmc::<f64>(law));
-        bench_step(&mut g, BenchmarkId::new(name, "f32"), ofastsmc::<f32>(law));
+        bench_step(
+            &mut g,
+            BenchmarkId::new(name, "f64"),
+            ofastsmc::<f64>(law, observer),
+        );
+        bench_step(
+            &mut g,
+            BenchmarkId::new(name, "f32"),
+            ofastsmc::<f32>(law, observer),
+        );
     }
     bench_step(&mut g, BenchmarkId::new("agitsmc", "f64"), agitsmc::<f64>());
     bench_step(&mut g, BenchmarkId::new("agitsmc", "f32"), agitsmc::<f32>());

@@ -304,6 +304,19 @@ impl<T: Real> Design<T> {
     /// the reaching law's largest slope obeys `Ts slope / mu <= b`. When a cap
     /// falls below `K(0)` the gain is held at the cap. Other laws keep
     /// `[K(0), K_max]` and no smoothing.
+    ///
+    /// ```
+    /// use controller_core::ofastsmc::Design;
+    /// use controller_core::{ControlLaw, OfastsmcParams, Planar2Dof};
+    /// let p = OfastsmcParams::<f64> { law: ControlLaw::Digital, ..Default::default() };
+    /// let d = Design::new::<_, 2>(&p, &Planar2Dof::default()).unwrap();
+    /// assert!((d.mu - 0.0816588).abs() < 1e-7); // lambda_min(H) at q2 = 0
+    /// // (1e-3 * 8 * (3 - 1/3) / 2)^1.5 = 1.1016e-3 rad
+    /// assert!((d.delta - 1.1016e-3).abs() < 1e-7);
+    /// // (mu / Ts - lambda) / 2 = 35.83; / (2 * 1.5 * 0.05^-0.5) = 5.342
+    /// assert!((d.k1_range.1 - 35.83).abs() < 0.01 && (d.k2_range.1 - 5.342).abs() < 0.001);
+    /// assert_eq!(d.dead_zone, p.phi);
+    /// ```
     pub fn new<M: Manipulator<T, N>, const N: usize>(
         p: &OfastsmcParams<T>,
         model: &M,

@@ -188,8 +188,15 @@ fn sample_time() -> impl Strategy<Value = f64> {
 /// the open ends): gains in [0.1, 50], rho in [0.05, 0.95], kappa in
 /// [0.1, 10], phi in [1e-3, 1], k_max in [1, 1000], K(0) in [0.1, k_max],
 /// lambda0 in [1e-3, 0.5], eps in [1e-4, 0.1], psi_max in [1, 1000],
-/// dead-zone 0 or in [0, 0.5], both laws, both observers, with and without a
-/// torque limit.
+/// dead-zone 0 or in [0, 0.5], ESO omega log-uniform in [10, 5000] rad/s and
+/// rate bound log-uniform in [0.1, 1000] N m/s, loop-gain bound 1 or
+/// log-uniform in [0.01, 1], all three laws, all three observers, with and
+/// without a torque limit.
+///
+/// The Digital law adds a constraint that couples the parameters with the
+/// model (`loop_gain_bound mu / ts > lambda`), so these are not all valid
+/// for every model: [`ofa_case`] draws a model with them and skips the
+/// combinations that constraint rejects.
 fn ofastsmc_params() -> impl Strategy<Value = OfastsmcParams<f64>> {
     let gains = (gain(), gain(), gain(), gain(), gain());
     let shape = (
@@ -204,8 +211,16 @@ fn ofastsmc_params() -> impl Strategy<Value = OfastsmcParams<f64>> {
         fraction(),
         prop_oneof![Just(0.0), 0.0..=0.5_f64],
     );
-    let law = prop_oneof![Just(ControlLaw::Paper), Just(ControlLaw::Corrected)];
-    let observer = prop_oneof![Just(ObserverKind::Paper), Just(ObserverKind::None)];
+    let law = prop_oneof![
+        Just(ControlLaw::Paper),
+        Just(ControlLaw::Corrected),
+        Just(ControlLaw::Digital),
+    ];
+    let observer = prop_oneof![
+        Just(ObserverKind::Paper),
+        Just(ObserverKind::Eso),
+        Just(ObserverKind::None),
+    ];
     let misc = (
         sample_time(),
         law,
@@ -215,12 +230,18 @@ fn ofastsmc_params() -> impl Strategy<Value = OfastsmcParams<f64>> {
         log_uniform(1.0, 1000.0),
         torque_limit(),
     );
-    (gains, shape, adapt, misc).prop_map(
+    let new = (
+        log_uniform(10.0, 5000.0),
+        log_uniform(0.1, 1000.0),
+        prop_oneof![1 => Just(1.0), 3 => log_uniform(0.01, 1.0)],
+    );
+    (gains, shape, adapt, misc, new).prop_map(
         |(
             (lambda, alpha1, alpha2, gamma1, gamma2),
             (rho, kappa1, kappa2, phi),
             (k_max, f1, f2, dead_zone),
             (ts, law, observer, lambda0, eps, psi_max, torque_limit),
+            (eso_omega, eso_rate_bound, loop_gain_bound),
         )| {
             let k0 = |f: f64| (0.1 + f * (k_max - 0.1)).min(k_max);
             OfastsmcParams {
@@ -243,8 +264,10 @@ fn ofastsmc_params() -> impl Strategy<Value = OfastsmcParams<f64>> {
                 dead_zone,
                 eps,
                 psi_max,
+                eso_omega,
+                eso_rate_bound,
+                loop_gain_bound,
                 torque_limit,
-                ..OfastsmcParams::default()
             }
         },
     )
@@ -1514,4 +1537,62 @@ fn f32_f64_observed_ratio() {
         worst = worst.max(r);
     }
     println!("largest |u32 - u64| / (u E) over 100000 cases: {worst:.3}");
+}
+
+#[test]
+#[ignore]
+fn zz_experiment() {
+    use controller_core::Manipulator;
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let mut runner = TestRunner::deterministic();
+    let strat = (ofastsmc_params(), model());
+    let (mut dig, mut acc, mut acc32mismatch, mut big, mut d32zero, mut d32inf, mut viol) =
+        (0, 0, 0, 0, 0, 0, 0);
+    let mut deltas = vec![];
+    for _ in 0..200_000 {
+        let (p, m) = strat.new_tree(&mut runner).unwrap().current();
+        if p.law != ControlLaw::Digital {
+            continue;
+        }
+        dig += 1;
+        let r64 = Ofa::<f64>::new(p, m);
+        let r32 = Ofa::<f32>::new(p.cast(), m.cast());
+        if r64.is_ok() != r32.is_ok() {
+            acc32mismatch += 1;
+        }
+        let (Ok(c64), Ok(c32)) = (r64, r32) else {
+            continue;
+        };
+        acc += 1;
+        let d = c64.design().delta;
+        deltas.push(d);
+        let pmin = 1.0 / (1.0 + p.kappa1.max(p.kappa2));
+        if d.ln() > 1.0 / (3.0 - pmin) {
+            big += 1;
+        }
+        if (p.alpha1 + p.alpha2) * p.ts > p.loop_gain_bound {
+            viol += 1;
+        }
+        let d32 = c32.design().delta;
+        if d32 == 0.0 {
+            d32zero += 1;
+            println!("zero {p:?} {m:?} mu {}", m.inertia_lower_bound());
+        }
+        if !d32.is_finite() {
+            d32inf += 1;
+            println!("inf {p:?} {m:?}");
+        }
+    }
+    deltas.sort_by(f64::total_cmp);
+    let n = deltas.len();
+    println!("dig {dig} acc {acc} mismatch {acc32mismatch} big {big} ts*alpha>b {viol} d32zero {d32zero} d32inf {d32inf}");
+    println!(
+        "delta min {:e} p01 {:e} med {:e} p99 {:e} max {:e}",
+        deltas[0],
+        deltas[n / 100],
+        deltas[n / 2],
+        deltas[99 * n / 100],
+        deltas[n - 1]
+    );
 }
