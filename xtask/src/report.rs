@@ -385,37 +385,23 @@ fn digital_sections(
     );
     md.push_str("| target (both joints) | verdict | ofastsmc-digital j1 / j2 vs agitsmc j1 / j2 |\n|---|---|---|\n");
     let vs = |get: Metric| format!("{} vs {}", pair(get, d), pair(get, a));
-    md.push_str(&target_row(
-        "tv <= 3 x AGITSMC's",
-        within(|m| m.tv, d, a, 3.0),
-        vs(|m| m.tv),
-    ));
-    md.push_str(&target_row(
-        "tv_1s <= AGITSMC's",
-        within(|m| m.tv_1s, d, a, 1.0),
-        vs(|m| m.tv_1s),
-    ));
+    // (target, metric, factor): run <= factor x agitsmc on both joints.
+    let relative: [(&str, Metric, f64); 5] = [
+        ("tv <= 3 x AGITSMC's", |m| m.tv, 3.0),
+        ("tv_1s <= AGITSMC's", |m| m.tv_1s, 1.0),
+        ("e_max_1s >= 40 % lower", |m| m.e_max_1s, 0.6),
+        ("e_max_fault >= 40 % lower", |m| m.e_max_fault, 0.6),
+        ("t_settle >= 25 % shorter", |m| m.t_settle, 0.75),
+    ];
+    for (name, get, factor) in relative {
+        md.push_str(&target_row(name, within(get, d, a, factor), vs(get)));
+    }
     let t_end = sc.timing.duration;
     let reach_ok = (0..2).all(|j| d.metrics[j].t_reach < 2.0_f64.min(t_end));
     md.push_str(&target_row(
         "t_reach < 2 s (abs(s) <= phi for good)",
         reach_ok,
         pair(|m| m.t_reach, d),
-    ));
-    md.push_str(&target_row(
-        "e_max_1s >= 40 % lower",
-        within(|m| m.e_max_1s, d, a, 0.6),
-        vs(|m| m.e_max_1s),
-    ));
-    md.push_str(&target_row(
-        "e_max_fault >= 40 % lower",
-        within(|m| m.e_max_fault, d, a, 0.6),
-        vs(|m| m.e_max_fault),
-    ));
-    md.push_str(&target_row(
-        "t_settle >= 25 % shorter",
-        within(|m| m.t_settle, d, a, 0.75),
-        vs(|m| m.t_settle),
     ));
     let obs = [0, 1].map(|j| d.metrics[j].obs_nrmse);
     let obs_ok = obs.iter().all(|o| o.is_some_and(|x| x <= 0.10));
