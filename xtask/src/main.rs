@@ -69,8 +69,8 @@ enum Task {
         out: Option<PathBuf>,
     },
     /// Run every check of CI: cargo fmt --check, clippy -D warnings, all
-    /// workspace tests, and the thumbv7em-none-eabihf build of
-    /// controller-core with each feature alone and all together.
+    /// workspace tests, rustdoc, and the thumbv7em-none-eabihf builds of
+    /// controller-core (each feature alone and all together) and hil-bridge.
     Test,
 }
 

@@ -1,6 +1,6 @@
 //! `cargo xtask test`: every check CI runs, in order, stopping at the first
 //! failure: format, clippy, the workspace tests, rustdoc, and the
-//! `thumbv7em-none-eabihf` builds of `controller-core`.
+//! `thumbv7em-none-eabihf` builds of `controller-core` and `hil-bridge`.
 
 use std::process::Command;
 
@@ -98,6 +98,25 @@ pub fn main() -> Result<(), String> {
                 &mut cmd,
             )?;
         }
+    }
+    // The protocol crate's no_std half, as the firmware will use it.
+    for task in ["build", "clippy"] {
+        let mut cmd = cargo();
+        cmd.args([
+            task,
+            "-p",
+            "hil-bridge",
+            "--target",
+            TARGET,
+            "--no-default-features",
+        ]);
+        if task == "clippy" {
+            cmd.args(["--", "-D", "warnings"]);
+        }
+        run(
+            &format!("cargo {task} hil-bridge --target {TARGET} (no_std)"),
+            &mut cmd,
+        )?;
     }
     println!("all checks passed");
     Ok(())

@@ -1,0 +1,407 @@
+//! The controller side: a sans-I/O device loop around a
+//! [`Controller<f32, 2>`], with the watchdog.
+//!
+//! The firmware (or a host test) owns the I/O. It hands received bytes to
+//! [`Device::receive`], which decodes at most one frame per call and writes
+//! at most one answer frame into a caller buffer, and it calls
+//! [`Device::poll`] at least once per sample period (from a timer, say),
+//! which runs the watchdog and the heartbeat. The torque to apply is
+//! [`Device::torque`].
+//!
+//! Time is the device's own: a [`TickSource`] (a hardware timer on the
+//! board, a fake clock in tests). The watchdog expires when, armed, no valid
+//! `Sample` arrived for more than `watchdog_periods` sample periods (default
+//! 3) of that time base; the device then holds zero torque in the latched
+//! state [`DeviceState::Tripped`], which only an `Arm` leaves. See
+//! `docs/protocol.md` for the state machine.
+
+use core::num::{NonZeroU32, NonZeroU64};
+
+use controller_core::{Controller, Status, StepInput};
+
+use crate::accumulator::{Accumulator, Feed};
+use crate::frame::{Frame, MAX_FRAME_LEN};
+use crate::message::{
+    Command, Configure, ControllerId, DeviceState, ErrorCode, ErrorReport, LinkFlags, Message,
+    Sample, StatusReport,
+};
+
+/// The device's time base.
+pub trait TickSource {
+    /// Ticks per second of [`TickSource::now`].
+    fn ticks_per_second(&self) -> u32;
+
+    /// Ticks since an arbitrary origin, monotonic (a board extends a 32-bit
+    /// hardware timer to 64 bits).
+    fn now(&mut self) -> u64;
+
+    /// A free-running 32-bit CPU cycle counter (the Cortex-M DWT `CYCCNT`),
+    /// read around each controller step for [`Command::step_cycles`]; `None`
+    /// (the default) when the target has none.
+    fn cycles(&mut self) -> Option<u32> {
+        None
+    }
+}
+
+/// What a device runs and how its watchdog and heartbeat are set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct DeviceConfig {
+    /// The controller this device runs; `Configure` must name it.
+    pub controller: ControllerId,
+    /// The parameter set the controller was built with; `Configure` must
+    /// name it.
+    pub param_set: u16,
+    /// Watchdog timeout in sample periods (of `Configure`'s sample time).
+    pub watchdog_periods: NonZeroU32,
+    /// Heartbeat period in ticks: [`Device::poll`] sends a `Status` report
+    /// this often; `None` for no heartbeat.
+    pub heartbeat_ticks: Option<NonZeroU64>,
+}
+
+impl DeviceConfig {
+    /// The default watchdog timeout: 3 sample periods.
+    pub const DEFAULT_WATCHDOG_PERIODS: NonZeroU32 = match NonZeroU32::new(3) {
+        Some(n) => n,
+        None => NonZeroU32::MIN,
+    };
+
+    /// A device running `controller` with `param_set`, the default watchdog
+    /// (3 sample periods) and no heartbeat.
+    pub const fn new(controller: ControllerId, param_set: u16) -> Self {
+        Self {
+            controller,
+            param_set,
+            watchdog_periods: Self::DEFAULT_WATCHDOG_PERIODS,
+            heartbeat_ticks: None,
+        }
+    }
+}
+
+/// The result of one [`Device::receive`] call.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Received<'a> {
+    /// Bytes of the answer frame written to the output buffer (0: none).
+    pub written: usize,
+    /// The unconsumed input, to pass to the next call.
+    pub remaining: &'a [u8],
+}
+
+/// The device loop; see the [module](self) docs.
+#[derive(Debug)]
+pub struct Device<C, K> {
+    controller: C,
+    ticks: K,
+    config: DeviceConfig,
+    rx: Accumulator,
+    state: DeviceState,
+    /// Watchdog timeout in ticks, set by an accepted `Configure`.
+    timeout_ticks: u64,
+    /// When the last valid `Sample` (or the `Arm`) arrived.
+    last_sample_tick: u64,
+    last_heartbeat_tick: u64,
+    /// The torque held until the next sample.
+    torque: [f32; 2],
+    tx_seq: u32,
+    last_rx_seq: Option<u32>,
+    last_sample_seq: u32,
+    seq_gaps: u32,
+    watchdog_trips: u32,
+    /// A sequence gap not yet reported in a `Command`.
+    gap_pending: bool,
+    /// The drop total last reported in a `Command`.
+    drops_reported: u32,
+}
+
+impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
+    /// A device, `Unconfigured` with zero torque, running `controller` on
+    /// the time base `ticks`.
+    pub fn new(controller: C, ticks: K, config: DeviceConfig) -> Self {
+        Self {
+            controller,
+            ticks,
+            config,
+            rx: Accumulator::new(),
+            state: DeviceState::Unconfigured,
+            timeout_ticks: 0,
+            last_sample_tick: 0,
+            last_heartbeat_tick: 0,
+            torque: [0.0; 2],
+            tx_seq: 0,
+            last_rx_seq: None,
+            last_sample_seq: 0,
+            seq_gaps: 0,
+            watchdog_trips: 0,
+            gap_pending: false,
+            drops_reported: 0,
+        }
+    }
+
+    /// Consumes received bytes up to the end of the first frame they
+    /// complete, handles a good one, and writes its answer (if any) into
+    /// `out`. Call again with [`Received::remaining`] until it is empty.
+    ///
+    /// Answers: `Sample` gets a `Command`; `Configure`, `Arm`, `Disarm` and
+    /// `Ping` get a `Status` report, or an `Error` when refused; a
+    /// device-to-host message type gets an `Error`. A dropped frame gets no
+    /// answer (it is counted and flagged in the next `Command`).
+    pub fn receive<'a>(&mut self, input: &'a [u8], out: &mut [u8; MAX_FRAME_LEN]) -> Received<'a> {
+        match self.rx.feed(input) {
+            Feed::Consumed => Received {
+                written: 0,
+                remaining: &[],
+            },
+            Feed::Dropped { remaining, .. } => Received {
+                written: 0,
+                remaining,
+            },
+            Feed::Frame { frame, remaining } => {
+                let answer = self.handle(frame);
+                Received {
+                    written: self.send(answer, out),
+                    remaining,
+                }
+            }
+        }
+    }
+
+    /// Runs the watchdog and the heartbeat; call at least once per sample
+    /// period. Writes into `out` and returns the length of an `Error`
+    /// (`WATCHDOG_TIMEOUT`) frame when the watchdog expires now, else of a
+    /// `Status` report when a heartbeat is due, else 0.
+    pub fn poll(&mut self, out: &mut [u8; MAX_FRAME_LEN]) -> usize {
+        let now = self.ticks.now();
+        if let Some(elapsed) = self.watchdog_expired(now) {
+            self.trip();
+            let report = ErrorReport {
+                code: ErrorCode::WATCHDOG_TIMEOUT,
+                ref_seq: self.last_sample_seq,
+                detail: u32::try_from(elapsed).unwrap_or(u32::MAX),
+            };
+            return self.send(Message::Error(report), out);
+        }
+        if let Some(period) = self.config.heartbeat_ticks {
+            if now.saturating_sub(self.last_heartbeat_tick) >= period.get() {
+                self.last_heartbeat_tick = now;
+                return self.send(Message::Status(self.status_report()), out);
+            }
+        }
+        0
+    }
+
+    /// The torque to apply now: the last command while armed, zero in every
+    /// other state.
+    pub fn torque(&self) -> [f32; 2] {
+        self.torque
+    }
+
+    /// The device's state.
+    pub fn state(&self) -> DeviceState {
+        self.state
+    }
+
+    /// The watchdog timeout in ticks, `None` before an accepted `Configure`.
+    pub fn watchdog_timeout_ticks(&self) -> Option<u64> {
+        (self.state != DeviceState::Unconfigured).then_some(self.timeout_ticks)
+    }
+
+    /// The state and counters, as a `Status` frame carries them.
+    pub fn status_report(&self) -> StatusReport {
+        let rx = self.rx.stats();
+        StatusReport {
+            state: self.state,
+            flags: self.flags(),
+            last_sample_seq: self.last_sample_seq,
+            frames_ok: rx.frames_ok,
+            seq_gaps: self.seq_gaps,
+            watchdog_trips: self.watchdog_trips,
+            dropped: rx.dropped,
+        }
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &C {
+        &self.controller
+    }
+
+    /// The time base (a test advances its fake clock through this).
+    pub fn ticks_mut(&mut self) -> &mut K {
+        &mut self.ticks
+    }
+
+    fn handle(&mut self, frame: Frame) -> Message {
+        let now = self.ticks.now();
+        if let Some(prev) = self.last_rx_seq {
+            if frame.seq != prev.wrapping_add(1) {
+                self.seq_gaps = self.seq_gaps.saturating_add(1);
+                self.gap_pending = true;
+            }
+        }
+        self.last_rx_seq = Some(frame.seq);
+        let refuse = |code: ErrorCode, detail: u32| {
+            Message::Error(ErrorReport {
+                code,
+                ref_seq: frame.seq,
+                detail,
+            })
+        };
+        match frame.message {
+            Message::Sample(s) => Message::Command(self.on_sample(frame.seq, &s, now)),
+            Message::Configure(c) => match self.on_configure(&c) {
+                Ok(()) => Message::Status(self.status_report()),
+                Err((code, detail)) => refuse(code, detail),
+            },
+            Message::Arm => {
+                if self.state == DeviceState::Unconfigured {
+                    return refuse(ErrorCode::NOT_CONFIGURED, 0);
+                }
+                if self.state != DeviceState::Armed {
+                    self.controller.reset();
+                    self.state = DeviceState::Armed;
+                    self.last_sample_tick = now;
+                }
+                Message::Status(self.status_report())
+            }
+            Message::Disarm => {
+                if self.state != DeviceState::Unconfigured {
+                    self.state = DeviceState::Disarmed;
+                }
+                self.torque = [0.0; 2];
+                Message::Status(self.status_report())
+            }
+            Message::Ping => Message::Status(self.status_report()),
+            Message::Command(_) | Message::Status(_) | Message::Error(_) => refuse(
+                ErrorCode::UNEXPECTED_MESSAGE,
+                u32::from(frame.message.kind().code()),
+            ),
+        }
+    }
+
+    fn on_sample(&mut self, seq: u32, sample: &Sample, now: u64) -> Command {
+        self.last_sample_seq = seq;
+        if self.watchdog_expired(now).is_some() {
+            // A late sample does not rescue the link: the watchdog wins.
+            self.trip();
+        }
+        let flags = self.flags();
+        self.gap_pending = false;
+        self.drops_reported = self.rx.stats().dropped.total();
+        if self.state != DeviceState::Armed {
+            self.torque = [0.0; 2];
+            return Command {
+                sample_seq: seq,
+                torque: [0.0; 2],
+                s: [0.0; 2],
+                step_cycles: 0,
+                status: Status::OK,
+                flags,
+            };
+        }
+        self.last_sample_tick = now;
+        let input = StepInput::from(sample);
+        let c0 = self.ticks.cycles();
+        let out = self.controller.step(&input);
+        let c1 = self.ticks.cycles();
+        self.torque = out.torque.into();
+        Command {
+            sample_seq: seq,
+            torque: self.torque,
+            s: out.s.into(),
+            step_cycles: match (c0, c1) {
+                (Some(a), Some(b)) => b.wrapping_sub(a),
+                _ => 0,
+            },
+            status: out.status,
+            flags,
+        }
+    }
+
+    /// Accepts a `Configure` (resets the controller, sets the watchdog
+    /// timeout, leaves the device `Disarmed`) or refuses it with a code and
+    /// detail.
+    fn on_configure(&mut self, c: &Configure) -> Result<(), (ErrorCode, u32)> {
+        if self.state == DeviceState::Armed {
+            return Err((ErrorCode::ARMED, 0));
+        }
+        if c.controller != self.config.controller {
+            return Err((
+                ErrorCode::UNKNOWN_CONTROLLER,
+                u32::from(self.config.controller.0),
+            ));
+        }
+        if c.param_set != self.config.param_set {
+            return Err((
+                ErrorCode::UNKNOWN_PARAM_SET,
+                u32::from(self.config.param_set),
+            ));
+        }
+        let tps = self.ticks.ticks_per_second();
+        let timeout = watchdog_ticks(c.sample_time_us, tps, self.config.watchdog_periods)
+            .ok_or((ErrorCode::INVALID_SAMPLE_TIME, tps))?;
+        // The controller's Ts in us, compared within 0.5 us (plus f32
+        // rounding of the product for long sample times).
+        let own_us = self.controller.sample_time() * 1.0e6;
+        let tolerance = 0.5 + own_us * 1.0e-6;
+        let diff = own_us - c.sample_time_us as f32;
+        if !(-tolerance..=tolerance).contains(&diff) {
+            // `as` saturates (and maps NaN to 0): a detail, never a wrap.
+            return Err((ErrorCode::SAMPLE_TIME_MISMATCH, own_us as u32));
+        }
+        self.controller.reset();
+        self.timeout_ticks = timeout;
+        self.state = DeviceState::Disarmed;
+        self.torque = [0.0; 2];
+        Ok(())
+    }
+
+    /// `Some(ticks since the last valid sample)` when armed and that is more
+    /// than the timeout.
+    fn watchdog_expired(&self, now: u64) -> Option<u64> {
+        let elapsed = now.saturating_sub(self.last_sample_tick);
+        (self.state == DeviceState::Armed && elapsed > self.timeout_ticks).then_some(elapsed)
+    }
+
+    fn trip(&mut self) {
+        self.state = DeviceState::Tripped;
+        self.torque = [0.0; 2];
+        self.watchdog_trips = self.watchdog_trips.saturating_add(1);
+    }
+
+    fn flags(&self) -> LinkFlags {
+        let mut f = LinkFlags::NONE;
+        if self.state != DeviceState::Armed {
+            f.insert(LinkFlags::DISARMED);
+        }
+        if self.state == DeviceState::Tripped {
+            f.insert(LinkFlags::WATCHDOG);
+        }
+        if self.rx.stats().dropped.total() != self.drops_reported {
+            f.insert(LinkFlags::RX_DROPPED);
+        }
+        if self.gap_pending {
+            f.insert(LinkFlags::SEQ_GAP);
+        }
+        f
+    }
+
+    /// Numbers and encodes `message` into `out`; returns its length.
+    fn send(&mut self, message: Message, out: &mut [u8; MAX_FRAME_LEN]) -> usize {
+        let frame = Frame::new(self.tx_seq, message);
+        self.tx_seq = self.tx_seq.wrapping_add(1);
+        // MAX_FRAME_LEN holds every frame (the frame tests prove it), so
+        // this cannot fail; were it to, nothing would be sent.
+        frame.encode(out).unwrap_or(0)
+    }
+}
+
+/// The watchdog timeout in ticks for a sample time of `us` microseconds:
+/// `ceil(periods * us * tps / 1e6)`, saturated to `u64::MAX`. `None` when
+/// the sample period is 0 or shorter than one tick.
+fn watchdog_ticks(us: u32, tps: u32, periods: NonZeroU32) -> Option<u64> {
+    // Products of u32 values in u128: below 2^96, no overflow.
+    let period = u128::from(us) * u128::from(tps);
+    if period < 1_000_000 {
+        return None;
+    }
+    let timeout = (period * u128::from(periods.get())).div_ceil(1_000_000);
+    Some(u64::try_from(timeout).unwrap_or(u64::MAX))
+}
