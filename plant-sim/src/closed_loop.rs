@@ -123,6 +123,9 @@ pub struct PlantSetup<M> {
     pub timing: Timing,
     /// Measurement noise, if any.
     pub noise: Option<MeasurementNoise>,
+    /// The controllers' nominal model, for the logged total uncertainty
+    /// `tau_total`; the plant's own model when `None`.
+    pub nominal: Option<M>,
 }
 
 /// Runs `controller` against the plant and returns the log of every sample.
@@ -170,6 +173,8 @@ where
         });
         let u = to_f64(&out.torque);
         let tau_f = faults.torque(t, &u);
+        let tau_d = plant.disturbance(t);
+        let tau_total = total_uncertainty(setup, &x, &u, &(u + tau_f + tau_d));
         log.rows.push(Sample {
             t,
             q: x.q.into(),
@@ -179,12 +184,13 @@ where
             e: (x.q - r.q).into(),
             s: to_f64(&out.s).into(),
             u: u.into(),
-            tau_d: plant.disturbance(t).into(),
+            tau_d: tau_d.into(),
             tau_f: tau_f.into(),
             tau_hat: to_f64(&out.tau_hat).into(),
             k1: to_f64(&out.gain1).into(),
             k2: to_f64(&out.gain2).into(),
             status: out.status.bits(),
+            tau_total: tau_total.into(),
         });
         if k < n {
             if let Err(e) = plant.advance(t, h, timing.substeps, &(u + tau_f)) {
@@ -193,4 +199,21 @@ where
         }
     }
     Ok(log)
+}
+
+/// `H_nom q'' + C_nom q' + G_nom + Fv_nom q' - u` at the state `x`, with the
+/// plant's true acceleration under the applied torque `applied`: everything
+/// the nominal model does not explain (NaN if the plant's `H` is singular).
+fn total_uncertainty<M: Manipulator<f64, 2>>(
+    setup: &PlantSetup<M>,
+    x: &JointState,
+    u: &Vector2<f64>,
+    applied: &Vector2<f64>,
+) -> Vector2<f64> {
+    let Some(ddq) = setup.model.acceleration(&x.q, &x.dq, applied) else {
+        return Vector2::repeat(f64::NAN);
+    };
+    let nominal = setup.nominal.as_ref().unwrap_or(&setup.model);
+    let d = nominal.dynamics(&x.q, &x.dq);
+    d.h * ddq + d.bias(&x.dq) - u
 }

@@ -40,14 +40,20 @@ pub struct Sample {
     pub k2: [f64; JOINTS],
     /// Controller status bits (`controller_core::Status`), an extra column.
     pub status: u8,
+    /// The whole uncertainty the controller's nominal model sees at `t_k`,
+    /// `H_nom q'' + C_nom q' + G_nom + Fv_nom q' - u` with the plant's true
+    /// `q''` (equal to `tau_d + tau_f` when the nominal model is the plant's),
+    /// an extra column.
+    pub tau_total: [f64; JOINTS],
 }
 
-/// The CSV header, SPEC section 7 order, then the extra `status` column.
+/// The CSV header, SPEC section 7 order, then the extra `status` and
+/// `tau_total` columns.
 pub const CSV_HEADER: &str = "t,q_1,q_2,dq_1,dq_2,qd_1,qd_2,dqd_1,dqd_2,e_1,e_2,s_1,s_2,\
-u_1,u_2,tau_d_1,tau_d_2,tau_f_1,tau_f_2,tau_hat_1,tau_hat_2,k1_1,k1_2,k2_1,k2_2,status";
+u_1,u_2,tau_d_1,tau_d_2,tau_f_1,tau_f_2,tau_hat_1,tau_hat_2,k1_1,k1_2,k2_1,k2_2,status,tau_total_1,tau_total_2";
 
 /// Number of columns of [`CSV_HEADER`].
-const COLUMNS: usize = 26;
+const COLUMNS: usize = 28;
 
 /// A whole run: the controller's name and its samples in time order.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -96,6 +102,7 @@ impl Log {
             "tau_d" => |r| &r.tau_d,
             "tau_f" => |r| &r.tau_f,
             "tau_hat" => |r| &r.tau_hat,
+            "tau_total" => |r| &r.tau_total,
             "k1" => |r| &r.k1,
             "k2" => |r| &r.k2,
             other => panic!("unknown log column `{other}`"),
@@ -118,7 +125,7 @@ impl Log {
                     let _ = write!(out, ",{x}");
                 }
             }
-            let _ = writeln!(out, ",{}", r.status);
+            let _ = writeln!(out, ",{},{},{}", r.status, r.tau_total[0], r.tau_total[1]);
         }
         out
     }
@@ -151,15 +158,19 @@ impl Log {
                     fields.len()
                 )));
             }
-            let mut v = [0.0; COLUMNS - 1];
-            for (slot, f) in v.iter_mut().zip(&fields) {
-                *slot = f
-                    .parse::<f64>()
-                    .map_err(|e| err(format!("`{f}` is not a number: {e}")))?;
+            // 25 numbers, the status byte, then 2 numbers.
+            const STATUS: usize = 25;
+            let mut v = [0.0; COLUMNS];
+            for (k, (slot, f)) in v.iter_mut().zip(&fields).enumerate() {
+                if k != STATUS {
+                    *slot = f
+                        .parse::<f64>()
+                        .map_err(|e| err(format!("`{f}` is not a number: {e}")))?;
+                }
             }
-            let status = fields[COLUMNS - 1]
+            let status = fields[STATUS]
                 .parse::<u8>()
-                .map_err(|e| err(format!("bad status `{}`: {e}", fields[COLUMNS - 1])))?;
+                .map_err(|e| err(format!("bad status `{}`: {e}", fields[STATUS])))?;
             let pair = |k: usize| [v[1 + 2 * k], v[2 + 2 * k]];
             rows.push(Sample {
                 t: v[0],
@@ -176,6 +187,7 @@ impl Log {
                 k1: pair(10),
                 k2: pair(11),
                 status,
+                tau_total: [v[STATUS + 1], v[STATUS + 2]],
             });
         }
         Ok(Log {

@@ -103,6 +103,9 @@ pub struct JointSeries<'a> {
     pub tau_hat: Option<&'a [f64]>,
     /// The lumped torque the observer estimates, `tau_d + tau_f` (N m).
     pub tau_true: &'a [f64],
+    /// The whole uncertainty the nominal model sees (N m): `tau_d + tau_f`
+    /// plus any model mismatch; `None` when not logged.
+    pub tau_total: Option<&'a [f64]>,
     /// Boundary-layer width `phi`, the band of `t_reach`.
     pub phi: f64,
 }
@@ -131,6 +134,10 @@ pub struct JointMetrics {
     /// Total variation of `u` over `[after_transient, T]`, divided by
     /// `T - after_transient` (N m/s).
     pub tv_1s: f64,
+    /// `RMS(tau_hat - tau_total) / RMS(tau_total)` over `[obs_from, T]`: the
+    /// observer against the whole uncertainty (differs from `obs_nrmse` only
+    /// under model mismatch); `None` as for `obs_nrmse`.
+    pub obs_nrmse_total: Option<f64>,
     /// `RMS(tau_hat - tau_true) / RMS(tau_true)` over `[obs_from, T]`;
     /// `None` (serialized as `null`) without an observer or when
     /// `RMS(tau_true)` is 0.
@@ -293,6 +300,9 @@ pub fn joint_metrics(series: &JointSeries<'_>, windows: &Windows) -> JointMetric
     if let Some(hat) = series.tau_hat {
         check_len("joint_metrics", "t", t_all, "tau_hat", hat);
     }
+    if let Some(total) = series.tau_total {
+        check_len("joint_metrics", "t", t_all, "tau_total", total);
+    }
 
     // Time is non-decreasing, so the samples with t <= t_end are a prefix.
     let n = t_all.partition_point(|&tk| tk <= windows.t_end);
@@ -318,6 +328,10 @@ pub fn joint_metrics(series: &JointSeries<'_>, windows: &Windows) -> JointMetric
         obs_nrmse: series
             .tau_hat
             .and_then(|hat| nrmse(&hat[..n], tau_true, t, windows.obs_from)),
+        obs_nrmse_total: series
+            .tau_hat
+            .zip(series.tau_total)
+            .and_then(|(hat, total)| nrmse(&hat[..n], &total[..n], t, windows.obs_from)),
     }
 }
 
@@ -338,6 +352,7 @@ pub fn log_metrics(
         let tau_f = log.series("tau_f", j);
         let tau_true: Vec<f64> = tau_d.iter().zip(&tau_f).map(|(d, f)| d + f).collect();
         let tau_hat = log.series("tau_hat", j);
+        let tau_total = log.series("tau_total", j);
         joint_metrics(
             &JointSeries {
                 t: &t,
@@ -345,6 +360,7 @@ pub fn log_metrics(
                 s: &log.series("s", j),
                 u: &log.series("u", j),
                 tau_hat: has_observer.then_some(tau_hat.as_slice()),
+                tau_total: Some(&tau_total),
                 tau_true: &tau_true,
                 phi,
             },
@@ -690,6 +706,7 @@ mod tests {
             s: &r.s,
             u: &r.u,
             tau_hat: with_observer.then_some(r.hat.as_slice()),
+            tau_total: None,
             tau_true: &r.truth,
             phi: 0.05,
         }
@@ -759,6 +776,7 @@ mod tests {
             s: &empty,
             u: &empty,
             tau_hat: Some(&empty),
+            tau_total: None,
             tau_true: &empty,
             phi: 0.05,
         };

@@ -465,6 +465,7 @@ impl Scenario {
                 substeps: self.timing.substeps,
             },
             noise: self.noise,
+            nominal: self.controller_model,
         }
     }
 }

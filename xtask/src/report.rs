@@ -31,7 +31,7 @@ fn opt(x: Option<f64>) -> String {
 
 /// The metrics in report order: name, unit, accessor.
 type Getter = fn(&JointMetrics) -> Option<f64>;
-const METRICS: [(&str, &str, Getter); 11] = [
+const METRICS: [(&str, &str, Getter); 12] = [
     ("e_max", "rad", |m| Some(m.e_max)),
     ("e_max_1s", "rad", |m| Some(m.e_max_1s)),
     ("e_max_fault", "rad", |m| Some(m.e_max_fault)),
@@ -43,6 +43,7 @@ const METRICS: [(&str, &str, Getter); 11] = [
     ("tv", "N m/s", |m| Some(m.tv)),
     ("tv_1s", "N m/s", |m| Some(m.tv_1s)),
     ("obs_nrmse", "-", |m| m.obs_nrmse),
+    ("obs_nrmse_total", "-", |m| m.obs_nrmse_total),
 ];
 
 fn label(id: RunId) -> String {
