@@ -223,8 +223,11 @@ impl<T: Real> Manipulator<T, 2> for Planar2Dof<T> {
         let half = T::c(0.5);
         let mean = (h.m11 + h.m22) * half;
         let dev = ((h.m11 - h.m22) * half).hypot(h.m12);
-        // mean - dev, in the form without cancellation: det / (mean + dev).
-        (h.m11 * h.m22 - h.m12 * h.m12) / (mean + dev)
+        // mean - dev, in the form without cancellation: det / (mean + dev),
+        // with det at q2 = 0 in closed form, m1 m2 l1^2 l2^2 (h11 h22 - h12^2
+        // cancels).
+        let l12 = self.l1 * self.l2;
+        (self.m1 * self.m2 * l12 * l12) / (mean + dev)
     }
 
     fn validate(&self) -> Result<(), ParamError> {

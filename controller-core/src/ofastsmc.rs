@@ -270,6 +270,10 @@ pub struct OfastsmcState<T: Real, const N: usize> {
     pub started: bool,
 }
 
+/// Smallest half-width of the smoothed core (rad): far below any encoder's
+/// resolution, and far above `f32`'s smallest normal number.
+pub const DELTA_FLOOR: f64 = 1e-15;
+
 /// Constants derived once from the parameters and the nominal model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -300,7 +304,10 @@ impl<T: Real> Design<T> {
     /// dead_zone = max(dead_zone, phi)
     /// ```
     ///
-    /// so that the surface slope at `e1 = 0` obeys `Ts alpha g'(0) <= b` and
+    /// (at least [`DELTA_FLOOR`]; parameters with a base `>= 1` are rejected,
+    /// naming `ts`, since no width could bound the slope then), so that the
+    /// surface slope at `e1 = 0` obeys `Ts alpha g'(0) <= b` for every
+    /// exponent in `[p_min, 1)`, and
     /// the reaching law's largest slope obeys `Ts slope / mu <= b`. When a cap
     /// falls below `K(0)` the gain is held at the cap. Other laws keep
     /// `[K(0), K_max]` and no smoothing.
@@ -335,7 +342,21 @@ impl<T: Real> Design<T> {
         let two = T::c(2.0);
         let p_min = T::one() / (T::one() + p.kappa1.max(p.kappa2));
         let base = p.ts * (p.alpha1 + p.alpha2) * (T::c(3.0) - p_min) / (two * b);
-        let delta = abs_pow(base, T::one() / (T::one() - p_min));
+        // base < 1 (so delta < 1 rad) is what makes p_min the worst case: then
+        // (3 - p)/2 delta^(p-1) decreases in p, and the slope bound holds for
+        // every p in [p_min, 1). Beyond it no delta can bound the slope (at
+        // p -> 1 it tends to alpha1 + alpha2 whatever delta is).
+        if base >= T::one() {
+            return Err(ParamError::OutOfRange {
+                field: "ts",
+                value: p.ts.to_f64(),
+                range: "Ts (alpha1 + alpha2) (3 - p_min) / (2 loop_gain_bound) < 1: \
+                        the surface is too stiff for the sample time",
+            });
+        }
+        // A floor keeps delta representable in f32 (a tiny delta only makes
+        // the core's slope smaller than the bound requires).
+        let delta = abs_pow(base, T::one() / (T::one() - p_min)).max(T::c(DELTA_FLOOR));
         let budget = b * mu / p.ts - p.lambda;
         if budget <= T::zero() {
             return Err(ParamError::OutOfRange {

@@ -24,11 +24,16 @@
 //!   `Controller<f32, 2>` on each `Sample` and answers with a `Command`,
 //!   with a watchdog on its own [`TickSource`] that latches zero torque
 //!   until the host's next `Arm`.
+//! - [`host`] (feature `std`): the host half, a [`host::Transport`] trait,
+//!   an in-memory pipe with fault injection, a synchronous
+//!   [`host::Loopback`] device, and [`host::BridgeController`], a
+//!   `Controller<f64, 2>` that steps the device over the link.
 //!
 //! # Features
 //!
 //! - `std` (default): host-side conveniences that allocate,
-//!   [`Frame::to_vec`] and [`Accumulator::feed_all`]. Without it the crate
+//!   [`Frame::to_vec`] and [`Accumulator::feed_all`], and the [`host`]
+//!   module. Without it the crate
 //!   is `no_std` and never allocates.
 //!
 //! # Example
@@ -52,6 +57,8 @@
 pub mod accumulator;
 pub mod device;
 pub mod frame;
+#[cfg(feature = "std")]
+pub mod host;
 pub mod message;
 
 pub use accumulator::{Accumulator, Feed, Frames, RxStats};

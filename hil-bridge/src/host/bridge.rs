@@ -1,0 +1,403 @@
+//! The host's controller: each step goes over a [`Transport`] to a device.
+
+use std::fmt;
+use std::io;
+use std::time::{Duration, Instant};
+
+use controller_core::{Controller, StepInput, StepOutput};
+use nalgebra::{SVector, Vector2};
+
+use super::pipe::Transport;
+use super::stats::{LinkStats, Rtt};
+use crate::accumulator::{Accumulator, Feed};
+use crate::frame::Frame;
+use crate::message::{
+    Command, Configure, ControllerId, DeviceState, ErrorCode, ErrorReport, LinkFlags, Message,
+    MessageType, Sample, StatusReport,
+};
+
+/// Host-side status bits a [`BridgeController`] adds to a step's
+/// [`Status`](controller_core::Status), in the bits the protocol reserves (4-7 of
+/// `Command.status`): they never go on the wire.
+pub mod link_status {
+    use controller_core::Status;
+
+    /// No matching `Command` arrived in time: the last torque is held
+    /// (at most `hold_samples` steps in a row).
+    pub const REPLY_HELD: Status = Status::from_bits(1 << 4);
+    /// No matching `Command` for more than `hold_samples` steps in a row:
+    /// zero torque.
+    pub const REPLY_LOST: Status = Status::from_bits(1 << 5);
+    /// The `Command` says the device is in the safe state (`DISARMED`
+    /// link flag): its torque is zero.
+    pub const DEVICE_SAFE: Status = Status::from_bits(1 << 6);
+}
+
+/// How a [`BridgeController`] talks to its device.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BridgeConfig {
+    /// The controller the device must run (`Configure`).
+    pub controller: ControllerId,
+    /// Its parameter set (`Configure`).
+    pub param_set: u16,
+    /// Sample time in microseconds (`Configure`); also the period passed
+    /// to [`Transport::advance`] after each step.
+    pub sample_time_us: u32,
+    /// Steps a missing reply is ridden through by holding the last torque
+    /// (default 2); after that, zero torque until a reply arrives.
+    pub hold_samples: u32,
+    /// How long a step waits for its `Command` (default: one sample
+    /// period).
+    pub reply_timeout: Duration,
+    /// How long a handshake request waits for its answer (default 100 ms).
+    pub request_timeout: Duration,
+    /// Attempts per handshake request before giving up (default 5).
+    pub request_attempts: u32,
+}
+
+impl BridgeConfig {
+    /// `controller` with `param_set` at `sample_time_us`, and the defaults.
+    pub fn new(controller: ControllerId, param_set: u16, sample_time_us: u32) -> Self {
+        Self {
+            controller,
+            param_set,
+            sample_time_us,
+            hold_samples: 2,
+            reply_timeout: Duration::from_micros(u64::from(sample_time_us)),
+            request_timeout: Duration::from_millis(100),
+            request_attempts: 5,
+        }
+    }
+}
+
+/// Why a handshake request failed.
+#[derive(Debug)]
+pub enum BridgeError {
+    /// The transport failed.
+    Io(io::Error),
+    /// The device refused the request.
+    Refused(ErrorReport),
+    /// No answer with the expected state after every attempt.
+    NoAnswer(MessageType),
+}
+
+impl fmt::Display for BridgeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BridgeError::Io(e) => write!(f, "transport error: {e}"),
+            BridgeError::Refused(r) => write!(
+                f,
+                "device refused the request: error code {:#04x}, detail {}",
+                r.code.0, r.detail
+            ),
+            BridgeError::NoAnswer(kind) => write!(f, "no answer from the device to {kind:?}"),
+        }
+    }
+}
+
+impl std::error::Error for BridgeError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            BridgeError::Io(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<io::Error> for BridgeError {
+    fn from(e: io::Error) -> Self {
+        BridgeError::Io(e)
+    }
+}
+
+/// A [`Controller<f64, 2>`] whose steps run on a device over a
+/// [`Transport`]; see the [module](super) docs for the policy on missing
+/// replies.
+#[derive(Debug)]
+pub struct BridgeController<T> {
+    transport: T,
+    config: BridgeConfig,
+    rx: Accumulator,
+    tx_seq: u32,
+    /// The sequence number of the current step's `Sample`.
+    sample_seq: Option<u32>,
+    /// Bit `i`: the `Command` for `sample_seq - i` was received.
+    answered: u64,
+    last_torque: [f32; 2],
+    missed_in_row: u32,
+    stats: LinkStats,
+    rtt: Rtt,
+    last_status: Option<StatusReport>,
+    last_error: Option<ErrorReport>,
+}
+
+impl<T: Transport> BridgeController<T> {
+    /// Connects: sends a lone 0x00 and `Ping`, then `Configure` and `Arm`
+    /// (each retried up to [`BridgeConfig::request_attempts`] times), and
+    /// returns the bridge armed.
+    pub fn connect(transport: T, config: BridgeConfig) -> Result<Self, BridgeError> {
+        let mut bridge = Self {
+            transport,
+            config,
+            rx: Accumulator::new(),
+            tx_seq: 0,
+            sample_seq: None,
+            answered: 0,
+            last_torque: [0.0; 2],
+            missed_in_row: 0,
+            stats: LinkStats::default(),
+            rtt: Rtt::default(),
+            last_status: None,
+            last_error: None,
+        };
+        bridge.transport.send(&[0])?;
+        bridge.ping()?;
+        let configure = Message::Configure(Configure {
+            controller: config.controller,
+            param_set: config.param_set,
+            sample_time_us: config.sample_time_us,
+        });
+        bridge.request(configure, Some(DeviceState::Disarmed))?;
+        bridge.arm()?;
+        Ok(bridge)
+    }
+
+    /// Sends `Arm` until the device reports `Armed` (the way out of the
+    /// safe state; the device resets its controller); the host forgets the
+    /// held torque.
+    pub fn arm(&mut self) -> Result<StatusReport, BridgeError> {
+        self.last_torque = [0.0; 2];
+        self.missed_in_row = 0;
+        self.request(Message::Arm, Some(DeviceState::Armed))
+    }
+
+    /// Sends `Disarm` until the device answers with a `Status` (state
+    /// `Disarmed`, or `Unconfigured` if it never was configured).
+    pub fn disarm(&mut self) -> Result<StatusReport, BridgeError> {
+        self.request(Message::Disarm, None)
+    }
+
+    /// Asks the device for its state and counters.
+    pub fn ping(&mut self) -> Result<StatusReport, BridgeError> {
+        self.request(Message::Ping, None)
+    }
+
+    /// The link's counters so far.
+    pub fn stats(&self) -> LinkStats {
+        let mut s = self.stats;
+        s.corrupt = self.rx.stats().dropped;
+        s.latency = self.rtt.summary();
+        s
+    }
+
+    /// The last `Status` report received.
+    pub fn last_status(&self) -> Option<StatusReport> {
+        self.last_status
+    }
+
+    /// The last `Error` report received (a watchdog timeout, say).
+    pub fn last_error(&self) -> Option<ErrorReport> {
+        self.last_error
+    }
+
+    /// The transport.
+    pub fn transport(&self) -> &T {
+        &self.transport
+    }
+
+    /// The transport, mutably.
+    pub fn transport_mut(&mut self) -> &mut T {
+        &mut self.transport
+    }
+
+    fn send(&mut self, message: Message) -> io::Result<u32> {
+        let seq = self.tx_seq;
+        self.tx_seq = self.tx_seq.wrapping_add(1);
+        self.transport.send(&Frame::new(seq, message).to_vec())?;
+        self.stats.frames_sent += 1;
+        Ok(seq)
+    }
+
+    /// Sends `message` and waits for a `Status` (with state `want`, if
+    /// given) or an `Error`, retrying.
+    fn request(
+        &mut self,
+        message: Message,
+        want: Option<DeviceState>,
+    ) -> Result<StatusReport, BridgeError> {
+        for _ in 0..self.config.request_attempts.max(1) {
+            let seq = self.send(message)?;
+            let deadline = Instant::now() + self.config.request_timeout;
+            while let Some(frames) = self.receive(deadline)? {
+                for frame in frames {
+                    match frame.message {
+                        Message::Status(r) if want.is_none_or(|s| s == r.state) => return Ok(r),
+                        // The watchdog's unasked `Error` names the last
+                        // sample, not this request.
+                        Message::Error(e)
+                            if e.ref_seq == seq && e.code != ErrorCode::WATCHDOG_TIMEOUT =>
+                        {
+                            return Err(BridgeError::Refused(e))
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+        Err(BridgeError::NoAnswer(message.kind()))
+    }
+
+    /// Waits until `deadline` for bytes and returns the frames they
+    /// complete (also filing `Status`, `Error` and stray `Command` frames);
+    /// `None` when nothing more arrived.
+    fn receive(&mut self, deadline: Instant) -> io::Result<Option<Vec<Frame>>> {
+        let mut buf = [0u8; 256];
+        let timeout = deadline.saturating_duration_since(Instant::now());
+        let n = self.transport.recv(&mut buf, timeout)?;
+        if n == 0 {
+            return Ok(None);
+        }
+        let mut frames = Vec::new();
+        let mut rest = buf.get(..n).unwrap_or_default();
+        loop {
+            match self.rx.feed(rest) {
+                Feed::Consumed => break,
+                Feed::Dropped { remaining, .. } => rest = remaining,
+                Feed::Frame { frame, remaining } => {
+                    rest = remaining;
+                    self.stats.frames_received += 1;
+                    match frame.message {
+                        Message::Status(r) => self.last_status = Some(r),
+                        Message::Error(e) => {
+                            self.last_error = Some(e);
+                            self.stats.errors += 1;
+                        }
+                        _ => {}
+                    }
+                    frames.push(frame);
+                }
+            }
+        }
+        Ok(Some(frames))
+    }
+
+    /// Classifies a `Command`: `true` when it answers the current sample
+    /// for the first time.
+    fn accept(&mut self, c: &Command) -> bool {
+        let Some(current) = self.sample_seq else {
+            self.stats.late += 1;
+            return false;
+        };
+        let age = current.wrapping_sub(c.sample_seq);
+        let bit = 1u64.checked_shl(age).unwrap_or(0);
+        if self.answered & bit != 0 {
+            self.stats.duplicates += 1;
+            return false;
+        }
+        self.answered |= bit;
+        if age != 0 {
+            self.stats.late += 1;
+            return false;
+        }
+        true
+    }
+
+    /// Sends the sample and waits for its `Command`.
+    fn exchange(&mut self, sample: Sample) -> io::Result<Option<Command>> {
+        let seq = self.send(Message::Sample(sample))?;
+        let sent = Instant::now();
+        self.sample_seq = Some(seq);
+        self.answered <<= 1;
+        let deadline = sent + self.config.reply_timeout;
+        let mut reply = None;
+        while let Some(frames) = self.receive(deadline)? {
+            for frame in frames {
+                if let Message::Command(c) = frame.message {
+                    if self.accept(&c) {
+                        self.rtt.record(sent.elapsed());
+                        reply = Some(c);
+                    }
+                }
+            }
+            if reply.is_some() {
+                break;
+            }
+        }
+        Ok(reply)
+    }
+
+    fn sample_period(&self) -> Duration {
+        Duration::from_micros(u64::from(self.config.sample_time_us))
+    }
+}
+
+/// `x as f32` per element, as `Real::c` rounds for an `f32` controller.
+fn narrow(v: &Vector2<f64>) -> [f32; 2] {
+    [v.x as f32, v.y as f32]
+}
+
+fn widen(v: [f32; 2]) -> SVector<f64, 2> {
+    Vector2::new(f64::from(v[0]), f64::from(v[1]))
+}
+
+impl<T: Transport> Controller<f64, 2> for BridgeController<T> {
+    fn step(&mut self, input: &StepInput<f64, 2>) -> StepOutput<f64, 2> {
+        let sample = Sample {
+            t: input.t as f32,
+            q: narrow(&input.q),
+            dq: narrow(&input.dq),
+            qd: narrow(&input.qd),
+            dqd: narrow(&input.dqd),
+            ddqd: narrow(&input.ddqd),
+        };
+        let reply = self.exchange(sample).unwrap_or_else(|_| {
+            self.stats.io_errors += 1;
+            None
+        });
+        let out = match reply {
+            Some(c) => {
+                self.missed_in_row = 0;
+                self.last_torque = c.torque;
+                self.stats.commands += 1;
+                let mut out = StepOutput::safe(c.status);
+                out.torque = widen(c.torque);
+                out.s = widen(c.s);
+                if c.flags.contains(LinkFlags::DISARMED) {
+                    self.stats.device_safe += 1;
+                    out.status.insert(link_status::DEVICE_SAFE);
+                }
+                out
+            }
+            None => {
+                self.stats.replies_missing += 1;
+                self.missed_in_row = self.missed_in_row.saturating_add(1);
+                if self.missed_in_row <= self.config.hold_samples {
+                    self.stats.held += 1;
+                    let mut out = StepOutput::safe(link_status::REPLY_HELD);
+                    out.torque = widen(self.last_torque);
+                    out
+                } else {
+                    self.stats.zeroed += 1;
+                    self.last_torque = [0.0; 2];
+                    StepOutput::safe(link_status::REPLY_LOST)
+                }
+            }
+        };
+        let period = self.sample_period();
+        self.transport.advance(period);
+        out
+    }
+
+    /// Disarms and re-arms the device (which resets its controller); a
+    /// failure leaves the device in the safe state and is counted in
+    /// [`LinkStats::io_errors`].
+    fn reset(&mut self) {
+        if self.disarm().and_then(|_| self.arm()).is_err() {
+            self.stats.io_errors += 1;
+        }
+    }
+
+    fn sample_time(&self) -> f64 {
+        f64::from(self.config.sample_time_us) * 1e-6
+    }
+}
