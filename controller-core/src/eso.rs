@@ -155,11 +155,61 @@ pub fn implicit_correction<T: Real>(w: T, a: T, b: T, c: T) -> (T, T) {
     }
 }
 
+/// The observer's gains, derived once from [`EsoParams`] (so that the
+/// control step does not recompute them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct EsoGains<T> {
+    /// Sample time `Ts`.
+    pub ts: T,
+    /// `l2 = omega^2`.
+    pub l2: T,
+    /// `k2 = 1.1 L`.
+    pub k2: T,
+    /// `a = 1 + Ts l1 + Ts^2 l2` with `l1 = 2 omega`.
+    pub a: T,
+    /// `b = Ts k1` with `k1 = 1.5 sqrt(L)`.
+    pub b: T,
+    /// `c = Ts^2 k2`.
+    pub c: T,
+}
+
+impl<T: Real> EsoParams<T> {
+    /// The gains of the module docs.
+    pub fn gains(&self) -> EsoGains<T> {
+        let ts = self.ts;
+        let l1 = T::c(2.0) * self.omega;
+        let l2 = self.omega * self.omega;
+        let k1 = T::c(1.5) * self.rate_bound.sqrt();
+        let k2 = T::c(1.1) * self.rate_bound;
+        EsoGains {
+            ts,
+            l2,
+            k2,
+            a: T::one() + ts * l1 + ts * ts * l2,
+            b: ts * k1,
+            c: ts * ts * k2,
+        }
+    }
+}
+
 /// One observer update at sample `k` from the momentum terms `(p, beta)` at
 /// `k` and the command `u_prev` held over the last interval. Pure: returns
-/// the new state (its `d_hat` is the estimate at `k`).
+/// the new state (its `d_hat` is the estimate at `k`). Derives the gains;
+/// [`update_with`] takes them precomputed.
 pub fn update<T: Real, const N: usize>(
     params: &EsoParams<T>,
+    st: &EsoState<T, N>,
+    p: &SVector<T, N>,
+    beta: &SVector<T, N>,
+    u_prev: &SVector<T, N>,
+) -> EsoState<T, N> {
+    update_with(&params.gains(), st, p, beta, u_prev)
+}
+
+/// [`update`] with the gains precomputed by [`EsoParams::gains`].
+pub fn update_with<T: Real, const N: usize>(
+    g: &EsoGains<T>,
     st: &EsoState<T, N>,
     p: &SVector<T, N>,
     beta: &SVector<T, N>,
@@ -173,25 +223,16 @@ pub fn update<T: Real, const N: usize>(
             started: true,
         };
     }
-    let ts = params.ts;
-    let half = T::c(0.5);
-    let l1 = T::c(2.0) * params.omega;
-    let l2 = params.omega * params.omega;
-    let k1 = T::c(1.5) * params.rate_bound.sqrt();
-    let k2 = T::c(1.1) * params.rate_bound;
-    let a = T::one() + ts * l1 + ts * ts * l2;
-    let b = ts * k1;
-    let c = ts * ts * k2;
-    let drift = u_prev + (st.beta_prev + beta) * half + st.d_hat;
-    let w = p - st.p_hat - drift * ts;
+    let drift = u_prev + (st.beta_prev + beta) * T::c(0.5) + st.d_hat;
+    let w = p - st.p_hat - drift * g.ts;
     let mut e = SVector::<T, N>::zeros();
     let mut sigma = SVector::<T, N>::zeros();
     for ((ei, si), &wi) in e.iter_mut().zip(sigma.iter_mut()).zip(w.iter()) {
-        (*ei, *si) = implicit_correction(wi, a, b, c);
+        (*ei, *si) = implicit_correction(wi, g.a, g.b, g.c);
     }
     EsoState {
         p_hat: p - e,
-        d_hat: st.d_hat + (sigma * k2 + e * l2) * ts,
+        d_hat: st.d_hat + (sigma * g.k2 + e * g.l2) * g.ts,
         beta_prev: *beta,
         started: true,
     }

@@ -38,7 +38,7 @@ use nalgebra::SVector;
 
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::{check, ParamError};
-use crate::eso::{self, EsoParams, EsoState};
+use crate::eso::{self, EsoGains, EsoParams, EsoState};
 use crate::model::Manipulator;
 use crate::real::{abs_pow, abs_pow_rho, exp_neg_abs, log2_abs, pow_from_log2, sat, sign};
 use crate::Real;
@@ -289,6 +289,13 @@ pub struct Design<T> {
     pub k2_range: (T, T),
     /// Adaptation dead-zone on `|s|`.
     pub dead_zone: T,
+    /// `log2 delta` (digital law) and `log2 eps` (corrected law), derived
+    /// once for the shared-logarithm powers of the step.
+    pub log2_delta: T,
+    /// `log2 eps`.
+    pub log2_eps: T,
+    /// The ESO's gains ([`ObserverKind::Eso`]).
+    pub eso: EsoGains<T>,
 }
 
 impl<T: Real> Design<T> {
@@ -336,6 +343,9 @@ impl<T: Real> Design<T> {
                 k1_range: (p.k1_0, p.k_max),
                 k2_range: (p.k2_0, p.k_max),
                 dead_zone: p.dead_zone,
+                log2_delta: T::zero(),
+                log2_eps: p.eps.log2(),
+                eso: p.eso().gains(),
             });
         }
         let b = p.loop_gain_bound;
@@ -374,6 +384,9 @@ impl<T: Real> Design<T> {
             k1_range: (p.k1_0.min(k1_hi), k1_hi),
             k2_range: (p.k2_0.min(k2_hi), k2_hi),
             dead_zone: p.dead_zone.max(p.phi),
+            log2_delta: delta.log2(),
+            log2_eps: p.eps.log2(),
+            eso: p.eso().gains(),
         })
     }
 }
@@ -469,7 +482,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         let (s, accel) = if p.law == ControlLaw::Digital {
             // Smoothed surface and its slope, and Psi on it.
             let delta = self.design.delta;
-            let log2_delta = delta.log2();
+            let log2_delta = self.design.log2_delta;
             let g1 = e1.zip_zip_map(&log2_e, &p1, |e, l, p| {
                 smoothed_sig(e, l, p, delta, log2_delta)
             });
@@ -488,7 +501,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
                     // alpha p a^(p-1) = alpha p a^p / a with a = max(|e1|, eps):
                     // for |e1| >= eps, a^p is the |e1|^p of the surface
                     // already computed; only below eps are eps^p evaluated.
-                    let log2_eps = p.eps.log2();
+                    let log2_eps = self.design.log2_eps;
                     let below = e1.zip_zip_map(&p1, &p2, |e, p1, p2| {
                         if e.abs() < p.eps {
                             (p.alpha1 * p1 * pow_from_log2(log2_eps, p1)
@@ -518,7 +531,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         let eso = match p.observer {
             ObserverKind::Eso => {
                 let (mom, beta) = eso::momentum_terms(&d, &inp.dq);
-                eso::update(&p.eso(), &st.eso, &mom, &beta, &st.u_prev)
+                eso::update_with(&self.design.eso, &st.eso, &mom, &beta, &st.u_prev)
             }
             ObserverKind::Paper | ObserverKind::None => st.eso,
         };
