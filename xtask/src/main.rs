@@ -33,7 +33,7 @@ pub enum Scalar {
 }
 
 impl Scalar {
-    fn as_str(self) -> &'static str {
+    pub fn as_str(self) -> &'static str {
         match self {
             Scalar::F64 => "f64",
             Scalar::F32 => "f32",

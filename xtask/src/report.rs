@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use plant_sim::metrics::JointMetrics;
 use plant_sim::{RunId, Scenario};
 
-use crate::sil::{Options, RunResult, SampleTimeRuns};
+use crate::sil::{Options, RunResult, Runner, SampleTimeRuns};
 
 /// A number in 4 significant digits, fixed or scientific by magnitude.
 fn num(x: f64) -> String {
@@ -190,6 +190,7 @@ fn verdict_word(v: &Verdict) -> &'static str {
 pub fn markdown(
     sc: &Scenario,
     opts: &Options,
+    runner: &dyn Runner,
     results: &[RunResult],
     sample_times: &[SampleTimeRuns],
     figs: &[PathBuf],
@@ -200,15 +201,19 @@ pub fn markdown(
     let ids: Vec<&str> = results.iter().map(|r| r.id.as_str()).collect();
     let _ = writeln!(
         md,
-        "Reproduce with `cargo xtask sil --scenario {} --controllers {} --scalar {}`. \
+        "Reproduce with `{}`. \
          Controllers in `{}`; plant in f64, RK4 with {} sub-steps, Ts = {} s, T = {} s. \
          Every number below is computed from the CSV files beside this report.\n",
-        opts.scenario
-            .strip_prefix(crate::sil::workspace_root())
-            .unwrap_or(&opts.scenario)
-            .display(),
-        ids.join(","),
-        opts.scalar.as_str(),
+        runner.command(
+            &opts
+                .scenario
+                .strip_prefix(crate::sil::workspace_root())
+                .unwrap_or(&opts.scenario)
+                .display()
+                .to_string(),
+            &ids.join(","),
+            opts.scalar
+        ),
         opts.scalar.as_str(),
         sc.timing.substeps,
         sc.timing.ts,

@@ -54,6 +54,9 @@ struct MetricsFile<'a> {
     controllers: BTreeMap<&'a str, ControllerMetrics<'a>>,
     /// The sample-time study: per Ts (s), per controller.
     sample_times: Vec<SampleTimeMetrics<'a>>,
+    /// What the runner adds (link statistics, target timing).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    runner: Option<serde_json::Value>,
 }
 
 #[derive(Serialize)]
@@ -70,7 +73,60 @@ struct ControllerMetrics<'a> {
     joint_2: &'a JointMetrics,
 }
 
-fn simulate(sc: &Scenario, id: RunId, scalar: Scalar) -> Result<(Log, Option<String>), String> {
+/// How the controllers of a run are executed: directly on the host (`sil`),
+/// over the bridge (`hil`), on the emulated target (`pil`). The logs,
+/// metrics, report and figures are written the same way for all of them
+/// by [`run_and_report`].
+pub trait Runner {
+    /// Runs controller `id` (in `scalar`) on scenario `sc` (which may be a
+    /// sample-time variant of the one given): the log, and the reason if
+    /// the plant diverged before `T`.
+    fn simulate(
+        &mut self,
+        sc: &Scenario,
+        id: RunId,
+        scalar: Scalar,
+    ) -> Result<(Log, Option<String>), String>;
+
+    /// The command that reproduces the report, given the scenario path (as
+    /// shown), the run ids and the scalar type.
+    fn command(&self, scenario: &str, ids: &str, scalar: Scalar) -> String;
+
+    /// Extra Markdown sections appended to `report.md` (link statistics,
+    /// target timing), written after every run.
+    fn report_sections(&self) -> String {
+        String::new()
+    }
+
+    /// Extra entries of `metrics.json` (under the key `runner`).
+    fn json(&self) -> Option<serde_json::Value> {
+        None
+    }
+}
+
+/// The controllers run directly on the host: `cargo xtask sil`.
+pub struct Direct;
+
+impl Runner for Direct {
+    fn simulate(
+        &mut self,
+        sc: &Scenario,
+        id: RunId,
+        scalar: Scalar,
+    ) -> Result<(Log, Option<String>), String> {
+        simulate(sc, id, scalar)
+    }
+
+    fn command(&self, scenario: &str, ids: &str, scalar: Scalar) -> String {
+        format!(
+            "cargo xtask sil --scenario {scenario} --controllers {ids} --scalar {}",
+            scalar.as_str()
+        )
+    }
+}
+
+/// Runs `id` directly on the host.
+pub fn simulate(sc: &Scenario, id: RunId, scalar: Scalar) -> Result<(Log, Option<String>), String> {
     let setup = sc.plant_setup();
     let param_err = |e: controller_core::ParamError| format!("{id}: {e}");
     let result = match scalar {
@@ -103,13 +159,14 @@ fn controller_metrics(r: &RunResult) -> ControllerMetrics<'_> {
 /// Runs `id` on `sc`, writes `dir/<id>.csv`, and computes the metrics from
 /// the CSV as written, so that reported numbers are those of the files.
 fn run_to_csv(
+    runner: &mut dyn Runner,
     sc: &Scenario,
     id: RunId,
     scalar: Scalar,
     dir: &Path,
     windows: &Windows,
 ) -> Result<RunResult, String> {
-    let (log, diverged) = simulate(sc, id, scalar)?;
+    let (log, diverged) = runner.simulate(sc, id, scalar)?;
     let csv_path = dir.join(format!("{id}.csv"));
     let io = |e: std::io::Error| format!("{}: {e}", csv_path.display());
     fs::write(&csv_path, log.to_csv()).map_err(io)?;
@@ -138,6 +195,7 @@ pub struct SampleTimeRuns {
 /// scenario at each of [`STUDY_SAMPLE_TIMES`] (other than its own), both
 /// controllers, logs in `DIR/ts_<ms>ms/`.
 fn sample_time_study(
+    runner: &mut dyn Runner,
     sc: &Scenario,
     ids: &[RunId],
     opts: &Options,
@@ -158,15 +216,21 @@ fn sample_time_study(
         fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let runs = pair
             .iter()
-            .map(|&id| run_to_csv(&variant, id, opts.scalar, &dir, windows))
+            .map(|&id| run_to_csv(runner, &variant, id, opts.scalar, &dir, windows))
             .collect::<Result<Vec<_>, _>>()?;
         out.push(SampleTimeRuns { ts, runs });
     }
     Ok(out)
 }
 
-/// Runs the scenario for every requested controller and writes all outputs.
+/// `cargo xtask sil`: the controllers run directly on the host.
 pub fn main(opts: &Options) -> Result<(), String> {
+    run_and_report(opts, &mut Direct)
+}
+
+/// Runs the scenario for every requested controller through `runner` and
+/// writes all outputs: `<id>.csv`, `metrics.json`, `report.md`, figures.
+pub fn run_and_report(opts: &Options, runner: &mut dyn Runner) -> Result<(), String> {
     let ids = opts
         .controllers
         .iter()
@@ -184,10 +248,10 @@ pub fn main(opts: &Options) -> Result<(), String> {
     };
     let results = ids
         .iter()
-        .map(|&id| run_to_csv(&sc, id, opts.scalar, &opts.out, &windows))
+        .map(|&id| run_to_csv(runner, &sc, id, opts.scalar, &opts.out, &windows))
         .collect::<Result<Vec<_>, _>>()?;
 
-    let sample_times = sample_time_study(&sc, &ids, opts, &windows)?;
+    let sample_times = sample_time_study(runner, &sc, &ids, opts, &windows)?;
 
     let file = MetricsFile {
         scenario: &sc.name,
@@ -208,6 +272,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
                     .collect(),
             })
             .collect(),
+        runner: runner.json(),
     };
     let json = serde_json::to_string_pretty(&file).map_err(|e| e.to_string())?;
     let json_path = opts.out.join("metrics.json");
@@ -216,7 +281,8 @@ pub fn main(opts: &Options) -> Result<(), String> {
     let logs: Vec<Log> = results.iter().map(|r| r.log.clone()).collect();
     let figs = figures::write_figures(&opts.out, &logs).map_err(|e| format!("figures: {e}"))?;
 
-    let md = report::markdown(&sc, opts, &results, &sample_times, &figs);
+    let mut md = report::markdown(&sc, opts, &*runner, &results, &sample_times, &figs);
+    md.push_str(&runner.report_sections());
     let report_path = opts.out.join("report.md");
     fs::write(&report_path, md).map_err(|e| format!("{}: {e}", report_path.display()))?;
 
