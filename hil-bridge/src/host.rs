@@ -10,6 +10,12 @@
 //! - [`Loopback`]: a [`Device`](crate::Device) behind a [`MemoryPipe`],
 //!   served synchronously on a simulated clock ([`SimClock`]) that
 //!   advances one sample period per step.
+//! - [`TcpTransport`] (`TCP_NODELAY` set), [`SerialTransport`] (a serial
+//!   port via the `serialport` crate, or a pseudo-terminal pair,
+//!   [`SerialTransport::pty_pair`]): real byte streams.
+//! - [`DeviceServer`]: a [`Device`](crate::Device) on a thread, in real
+//!   time on the [`WallClock`], over any transport (the far end of a TCP or
+//!   pty link when no board is attached).
 //! - [`BridgeController`]: connects (lone 0x00, `Ping`, `Configure`, `Arm`,
 //!   each retried), then each [`Controller::step`] rounds the
 //!   [`StepInput`](controller_core::StepInput) to `f32` with `as f32` (as
@@ -50,9 +56,13 @@
 mod bridge;
 mod loopback;
 mod pipe;
+mod server;
 mod stats;
+mod stream;
 
 pub use bridge::{link_status, BridgeConfig, BridgeController, BridgeError};
 pub use loopback::{Loopback, SimClock};
 pub use pipe::{FaultConfig, FaultCounts, MemoryPipe, Transport};
+pub use server::{DeviceServer, ServerReport, WallClock};
 pub use stats::{Latency, LinkStats};
+pub use stream::{SerialTransport, TcpTransport};

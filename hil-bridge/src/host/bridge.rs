@@ -53,6 +53,12 @@ pub struct BridgeConfig {
     pub request_timeout: Duration,
     /// Attempts per handshake request before giving up (default 5).
     pub request_attempts: u32,
+    /// Send the samples in real time, one per sample period of the wall
+    /// clock (default off: as fast as the device answers). A device whose
+    /// watchdog runs on its own clock (a board, an emulator, a
+    /// [`DeviceServer`](super::DeviceServer)) needs it: an unpaced host
+    /// that stalls for three periods trips it.
+    pub pace: bool,
 }
 
 impl BridgeConfig {
@@ -66,6 +72,7 @@ impl BridgeConfig {
             reply_timeout: Duration::from_micros(u64::from(sample_time_us)),
             request_timeout: Duration::from_millis(100),
             request_attempts: 5,
+            pace: false,
         }
     }
 }
@@ -129,6 +136,10 @@ pub struct BridgeController<T> {
     rtt: Rtt,
     last_status: Option<StatusReport>,
     last_error: Option<ErrorReport>,
+    /// When the next paced `Sample` is due.
+    next_send: Option<Instant>,
+    /// `Command::step_cycles` of the accepted replies that measured one.
+    step_cycles: Vec<u32>,
 }
 
 impl<T: Transport> BridgeController<T> {
@@ -149,6 +160,8 @@ impl<T: Transport> BridgeController<T> {
             rtt: Rtt::default(),
             last_status: None,
             last_error: None,
+            next_send: None,
+            step_cycles: Vec::new(),
         };
         bridge.transport.send(&[0])?;
         bridge.ping()?;
@@ -188,6 +201,13 @@ impl<T: Transport> BridgeController<T> {
         s.corrupt = self.rx.stats().dropped;
         s.latency = self.rtt.summary();
         s
+    }
+
+    /// The step cost the device measured (`Command::step_cycles`, in its
+    /// counter's unit), one per accepted reply that carried one (non-zero),
+    /// in order.
+    pub fn step_cycles(&self) -> &[u32] {
+        &self.step_cycles
     }
 
     /// The last `Status` report received.
@@ -302,8 +322,24 @@ impl<T: Transport> BridgeController<T> {
         true
     }
 
+    /// With [`BridgeConfig::pace`], sleeps until the next sample is due
+    /// (never to catch up: a late sample goes at once and the schedule
+    /// restarts from it).
+    fn pace(&mut self) {
+        if !self.config.pace {
+            return;
+        }
+        let now = Instant::now();
+        let due = self.next_send.unwrap_or(now);
+        if due > now {
+            std::thread::sleep(due - now);
+        }
+        self.next_send = Some(due.max(now) + self.sample_period());
+    }
+
     /// Sends the sample and waits for its `Command`.
     fn exchange(&mut self, sample: Sample) -> io::Result<Option<Command>> {
+        self.pace();
         let seq = self.send(Message::Sample(sample))?;
         let sent = Instant::now();
         self.sample_seq = Some(seq);
@@ -359,6 +395,9 @@ impl<T: Transport> Controller<f64, 2> for BridgeController<T> {
                 self.missed_in_row = 0;
                 self.last_torque = c.torque;
                 self.stats.commands += 1;
+                if c.step_cycles != 0 {
+                    self.step_cycles.push(c.step_cycles);
+                }
                 let mut out = StepOutput::safe(c.status);
                 out.torque = widen(c.torque);
                 out.s = widen(c.s);

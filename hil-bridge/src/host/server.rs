@@ -1,0 +1,165 @@
+//! A [`Device`] served on its own thread in real time, over any
+//! [`Transport`]: the far end of a TCP or pseudo-terminal link when no
+//! board is attached.
+
+use std::io;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::thread::{self, JoinHandle};
+use std::time::{Duration, Instant};
+
+use controller_core::Controller;
+
+use super::pipe::Transport;
+use crate::device::{Device, DeviceConfig, TickSource};
+use crate::frame::MAX_FRAME_LEN;
+use crate::message::{DeviceState, StatusReport};
+
+/// The host's monotonic clock in microseconds, as a device time base.
+#[derive(Debug, Clone, Copy)]
+pub struct WallClock {
+    origin: Instant,
+}
+
+impl WallClock {
+    /// Ticks per second: 1 MHz.
+    pub const TICKS_PER_SECOND: u32 = 1_000_000;
+
+    /// A clock at tick 0 now.
+    pub fn new() -> Self {
+        Self {
+            origin: Instant::now(),
+        }
+    }
+}
+
+impl Default for WallClock {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl TickSource for WallClock {
+    fn ticks_per_second(&self) -> u32 {
+        Self::TICKS_PER_SECOND
+    }
+
+    fn now(&mut self) -> u64 {
+        u64::try_from(self.origin.elapsed().as_micros()).unwrap_or(u64::MAX)
+    }
+}
+
+/// One turn of the server loop: receive for up to [`DeviceServer::POLL`],
+/// hand the bytes to the device, send its answers, then poll it.
+fn serve_once<C: Controller<f32, 2>, T: Transport>(
+    device: &mut Device<C, WallClock>,
+    transport: &mut T,
+    buf: &mut [u8; 256],
+    out: &mut [u8; MAX_FRAME_LEN],
+) -> io::Result<()> {
+    let n = transport.recv(buf, DeviceServer::POLL)?;
+    let mut rest = buf.get(..n).unwrap_or_default();
+    while !rest.is_empty() {
+        let r = device.receive(rest, out);
+        if let Some(frame) = out.get(..r.written).filter(|f| !f.is_empty()) {
+            transport.send(frame)?;
+        }
+        rest = r.remaining;
+    }
+    let n = device.poll(out);
+    if let Some(frame) = out.get(..n).filter(|f| !f.is_empty()) {
+        transport.send(frame)?;
+    }
+    Ok(())
+}
+
+/// Whether `e` means the far end closed the link.
+fn hung_up(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        io::ErrorKind::UnexpectedEof | io::ErrorKind::BrokenPipe | io::ErrorKind::ConnectionReset
+    )
+}
+
+/// What the device had done when its server stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ServerReport {
+    /// The device's last state.
+    pub state: DeviceState,
+    /// Its counters.
+    pub status: StatusReport,
+}
+
+/// A [`Device`] on a thread: it polls its transport every
+/// [`DeviceServer::POLL`] (receive with that timeout, then
+/// [`Device::poll`]), so its watchdog runs on the wall clock whether or not
+/// bytes arrive.
+#[derive(Debug)]
+pub struct DeviceServer {
+    stop: Arc<AtomicBool>,
+    handle: Option<JoinHandle<io::Result<ServerReport>>>,
+}
+
+impl DeviceServer {
+    /// The receive timeout of the loop, hence the resolution of the
+    /// watchdog and heartbeat: 100 µs.
+    pub const POLL: Duration = Duration::from_micros(100);
+
+    /// Starts a thread serving a device that runs `controller` with
+    /// `config` over `transport`.
+    pub fn spawn<C, T>(controller: C, config: DeviceConfig, mut transport: T) -> Self
+    where
+        C: Controller<f32, 2> + Send + 'static,
+        T: Transport + Send + 'static,
+    {
+        let stop = Arc::new(AtomicBool::new(false));
+        let flag = Arc::clone(&stop);
+        let handle = thread::spawn(move || {
+            let mut device = Device::new(controller, WallClock::new(), config);
+            let mut out = [0u8; MAX_FRAME_LEN];
+            let mut buf = [0u8; 256];
+            while !flag.load(Ordering::Relaxed) {
+                match serve_once(&mut device, &mut transport, &mut buf, &mut out) {
+                    Ok(()) => {}
+                    // The host hung up (a closed socket reads EOF; the
+                    // master of a closed pty reports a hang-up): a normal
+                    // end of a run.
+                    Err(e) if hung_up(&e) => break,
+                    Err(e) => return Err(e),
+                }
+            }
+            Ok(ServerReport {
+                state: device.state(),
+                status: device.status_report(),
+            })
+        });
+        Self {
+            stop,
+            handle: Some(handle),
+        }
+    }
+
+    /// Stops the thread and returns the device's last state, or the
+    /// transport error that ended it.
+    pub fn stop(mut self) -> io::Result<ServerReport> {
+        self.finish()
+    }
+
+    fn finish(&mut self) -> io::Result<ServerReport> {
+        self.stop.store(true, Ordering::Relaxed);
+        match self.handle.take() {
+            Some(h) => h
+                .join()
+                .map_err(|_| io::Error::other("the device thread panicked"))?,
+            None => Err(io::Error::other("the device server was stopped already")),
+        }
+    }
+}
+
+impl Drop for DeviceServer {
+    fn drop(&mut self) {
+        if self.handle.is_some() {
+            let _ = self.finish();
+        }
+    }
+}

@@ -1,0 +1,117 @@
+//! The bridge over real byte streams, TCP on loopback and a
+//! pseudo-terminal pair, to a [`DeviceServer`] running in real time on its
+//! own thread: the handshake, a paced run, and the trajectories against the
+//! direct `f32` run.
+
+use std::net::TcpListener;
+use std::num::NonZeroU32;
+use std::time::Duration;
+
+use hil_bridge::host::link_status::{REPLY_HELD, REPLY_LOST};
+use hil_bridge::host::{
+    BridgeConfig, BridgeController, DeviceServer, SerialTransport, TcpTransport, Transport,
+};
+use hil_bridge::{ControllerId, DeviceConfig, DeviceState};
+use plant_sim::{Log, RunId, Scenario};
+
+const ID: RunId = RunId::OfastsmcDigital;
+const CID: ControllerId = ControllerId::OFASTSMC_DIGITAL;
+
+/// The paper scenario cut to its first 0.5 s (500 paced samples, 0.5 s of
+/// wall time per run): the reaching phase, the hardest part to track.
+fn scenario() -> Scenario {
+    let mut sc = Scenario::default();
+    sc.timing.duration = 0.5;
+    sc
+}
+
+fn device_config() -> DeviceConfig {
+    DeviceConfig {
+        // The watchdog is tested on a simulated clock (tests/host.rs);
+        // here the device runs on the wall clock of a shared 2-core CI
+        // machine, where a descheduled host thread can miss three 1 ms
+        // periods without the link being lost. 100 periods (0.1 s) keeps a
+        // real loss detectable and scheduling jitter out of the result.
+        watchdog_periods: NonZeroU32::new(100).expect("non-zero"),
+        ..DeviceConfig::new(CID, 0)
+    }
+}
+
+fn bridge_config() -> BridgeConfig {
+    BridgeConfig {
+        pace: true,
+        // Generous for the same reason as the watchdog: a reply later than
+        // this counts as missing and the torque is held, so the run would
+        // no longer be comparable sample by sample.
+        reply_timeout: Duration::from_millis(50),
+        ..BridgeConfig::new(CID, 0, 1000)
+    }
+}
+
+fn direct(sc: &Scenario) -> Log {
+    let mut c = sc.controller::<f32>(ID).expect("valid parameters");
+    plant_sim::run(&sc.plant_setup(), &mut c, ID.as_str()).expect("direct run")
+}
+
+/// Runs the scenario over `host`, the device served over `device`, and
+/// checks the run against the direct `f32` run.
+fn run_over(host: impl Transport, device: impl Transport + Send + 'static) {
+    let sc = scenario();
+    let server = DeviceServer::spawn(
+        sc.controller::<f32>(ID).expect("valid parameters"),
+        device_config(),
+        device,
+    );
+    let mut bridge = BridgeController::connect(host, bridge_config()).expect("handshake");
+    let got = plant_sim::run(&sc.plant_setup(), &mut bridge, ID.as_str()).expect("bridge run");
+    let stats = bridge.stats();
+    drop(bridge);
+    let report = server.stop().expect("device thread");
+
+    let want = direct(&sc);
+    let n = want.rows.len() as u64;
+    assert_eq!(got.rows.len(), want.rows.len());
+    // A byte stream neither drops nor damages bytes: every frame arrives
+    // whole, every sample gets exactly one Command.
+    assert_eq!(stats.corrupt.total(), 0, "{stats:?}");
+    assert_eq!(stats.commands + stats.replies_missing, n, "{stats:?}");
+    assert_eq!(report.status.dropped.total(), 0, "{report:?}");
+    assert_eq!(report.status.watchdog_trips, 0, "{report:?}");
+    assert_eq!(report.state, DeviceState::Armed, "{report:?}");
+    // Until the first reply missing its deadline (if the machine stalled
+    // for 50 ms) the run is the direct f32 run bit for bit: the wire
+    // carries f32 exactly.
+    let first_miss = got
+        .rows
+        .iter()
+        .position(|r| r.status & (REPLY_HELD.bits() | REPLY_LOST.bits()) != 0)
+        .unwrap_or(got.rows.len());
+    if stats.replies_missing == 0 {
+        assert_eq!(first_miss, got.rows.len());
+    }
+    for (k, (g, w)) in got.rows.iter().zip(&want.rows).take(first_miss).enumerate() {
+        assert_eq!(g.q.map(f64::to_bits), w.q.map(f64::to_bits), "q at {k}");
+        assert_eq!(g.u.map(f64::to_bits), w.u.map(f64::to_bits), "u at {k}");
+    }
+    let lat = stats.latency.expect("round trips measured");
+    assert_eq!(lat.count, stats.commands);
+    assert!(lat.min <= lat.median && lat.median <= lat.p99 && lat.p99 <= lat.max);
+}
+
+#[test]
+fn paced_run_over_tcp_matches_the_direct_run() {
+    let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
+    let addr = listener.local_addr().expect("address");
+    let host = TcpTransport::connect(addr).expect("connect");
+    let (stream, _) = listener.accept().expect("accept");
+    let device = TcpTransport::new(stream).expect("device end");
+    assert!(host.stream().nodelay().expect("nodelay"));
+    run_over(host, device);
+}
+
+#[test]
+fn paced_run_over_a_pty_pair_matches_the_direct_run() {
+    let (host, device) = SerialTransport::pty_pair().expect("pty pair");
+    assert!(device.name().is_some_and(|n| n.starts_with("/dev/pts/")));
+    run_over(host, device);
+}
