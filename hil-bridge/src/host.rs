@@ -62,7 +62,7 @@ mod stream;
 
 pub use bridge::{link_status, BridgeConfig, BridgeController, BridgeError};
 pub use loopback::{Loopback, SimClock};
-pub use pipe::{FaultConfig, FaultCounts, MemoryPipe, Transport};
+pub use pipe::{FaultConfig, FaultCounts, Faulty, MemoryPipe, Transport};
 pub use server::{DeviceServer, ServerReport, WallClock};
 pub use stats::{Latency, LinkStats};
 pub use stream::{SerialTransport, TcpTransport};

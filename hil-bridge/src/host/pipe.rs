@@ -96,24 +96,21 @@ pub struct FaultCounts {
     pub delivered_damaged: u64,
 }
 
-/// One direction of the pipe: the bytes in flight and the injector.
+/// A seeded per-frame fault injector ([`FaultConfig`]), counting what it
+/// did ([`FaultCounts`]).
 #[derive(Debug)]
-struct Channel {
-    bytes: VecDeque<u8>,
+struct Injector {
     faults: FaultConfig,
     rng: ChaCha8Rng,
     counts: FaultCounts,
-    down: bool,
 }
 
-impl Channel {
+impl Injector {
     fn new(faults: FaultConfig) -> Self {
         Self {
-            bytes: VecDeque::new(),
             faults,
             rng: ChaCha8Rng::seed_from_u64(faults.seed),
             counts: FaultCounts::default(),
-            down: false,
         }
     }
 
@@ -128,20 +125,21 @@ impl Channel {
         (self.rng.next_u64() % n as u64) as usize
     }
 
-    fn push(&mut self, frame: &[u8]) {
+    /// The bytes delivered for one frame sent: nothing, the frame, a
+    /// damaged copy, or two copies.
+    fn apply(&mut self, frame: &[u8], down: bool) -> Vec<u8> {
         let c = &mut self.counts;
         c.frames += 1;
-        if self.down {
+        if down {
             c.cut += 1;
-            return;
+            return Vec::new();
         }
         if frame.len() <= 1 {
-            self.bytes.extend(frame);
-            return;
+            return frame.to_vec();
         }
         if self.chance(self.faults.drop) {
             self.counts.dropped += 1;
-            return;
+            return Vec::new();
         }
         let mut f = frame.to_vec();
         let mut damaged = false;
@@ -165,15 +163,13 @@ impl Channel {
         } else {
             1
         };
-        for _ in 0..copies {
-            self.bytes.extend(&f);
-        }
         // A truncation to nothing leaves an empty frame, which a receiver
         // ignores without counting.
         let counted = if damaged && f.len() > 1 { copies } else { 0 };
         let intact = if damaged { 0 } else { copies };
         self.counts.delivered_damaged += counted;
         self.counts.delivered_intact += intact;
+        f.repeat(copies as usize)
     }
 
     /// Flips 1 to 3 distinct bits in the non-zero bytes before the
@@ -194,6 +190,29 @@ impl Channel {
                 }
             }
         }
+    }
+}
+
+/// One direction of the pipe: the bytes in flight and the injector.
+#[derive(Debug)]
+struct Channel {
+    bytes: VecDeque<u8>,
+    injector: Injector,
+    down: bool,
+}
+
+impl Channel {
+    fn new(faults: FaultConfig) -> Self {
+        Self {
+            bytes: VecDeque::new(),
+            injector: Injector::new(faults),
+            down: false,
+        }
+    }
+
+    fn push(&mut self, frame: &[u8]) {
+        let delivered = self.injector.apply(frame, self.down);
+        self.bytes.extend(delivered);
     }
 }
 
@@ -233,7 +252,7 @@ impl MemoryPipe {
 
     /// What the injector did to the frames this end sent.
     pub fn tx_faults(&self) -> FaultCounts {
-        lock(&self.tx).counts
+        lock(&self.tx).injector.counts
     }
 }
 
@@ -250,5 +269,52 @@ impl Transport for MemoryPipe {
             *dst = src;
         }
         Ok(n)
+    }
+}
+
+/// Any transport with a seeded fault injector on what it sends (one
+/// [`Transport::send`] call is one frame): faults on a real link, TCP or a
+/// pty, for tests and `cargo xtask hil --fault-rate`.
+#[derive(Debug)]
+pub struct Faulty<T> {
+    inner: T,
+    injector: Injector,
+}
+
+impl<T: Transport> Faulty<T> {
+    /// `inner`, each frame it sends going through `faults`.
+    pub fn new(inner: T, faults: FaultConfig) -> Self {
+        Self {
+            inner,
+            injector: Injector::new(faults),
+        }
+    }
+
+    /// What the injector did to the frames sent so far.
+    pub fn faults(&self) -> FaultCounts {
+        self.injector.counts
+    }
+
+    /// The wrapped transport.
+    pub fn inner(&self) -> &T {
+        &self.inner
+    }
+}
+
+impl<T: Transport> Transport for Faulty<T> {
+    fn send(&mut self, bytes: &[u8]) -> io::Result<()> {
+        let delivered = self.injector.apply(bytes, false);
+        if delivered.is_empty() {
+            return Ok(());
+        }
+        self.inner.send(&delivered)
+    }
+
+    fn recv(&mut self, buf: &mut [u8], timeout: Duration) -> io::Result<usize> {
+        self.inner.recv(buf, timeout)
+    }
+
+    fn advance(&mut self, dt: Duration) {
+        self.inner.advance(dt);
     }
 }
