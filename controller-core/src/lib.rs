@@ -5,6 +5,9 @@
 //!   super-twisting sliding mode control, paper (4)-(9), with the printed and
 //!   the corrected control law ([`ControlLaw`]).
 //! - [`Agitsmc`]: a reconstruction of the paper's AGITSMC baseline.
+//! - Textbook baselines behind the same interface: [`Pid`] (with gravity
+//!   compensation), [`ComputedTorque`], [`BoundarySmc`] (classic sliding
+//!   mode with `sat(s/phi)`) and [`SuperTwisting`] (Levant's STA).
 //! - [`Manipulator`]: the dynamics (1), with [`Planar2Dof`], the paper's arm
 //!   (35)-(37), used both as the controllers' nominal model and by the plant
 //!   simulator.
@@ -22,17 +25,25 @@
 #![warn(missing_docs)]
 
 pub mod agitsmc;
+pub mod boundary_smc;
+pub mod computed_torque;
 pub mod controller;
 pub mod error;
 pub mod eso;
 pub mod model;
 pub mod ofastsmc;
+pub mod pid;
 pub mod real;
+pub mod super_twisting;
 
 pub use agitsmc::{Agitsmc, AgitsmcParams, AgitsmcState};
+pub use boundary_smc::{BoundarySmc, BoundarySmcParams};
+pub use computed_torque::{ComputedTorque, ComputedTorqueParams};
 pub use controller::{Controller, Status, StepInput, StepOutput, Terms};
 pub use error::ParamError;
 pub use eso::{EsoParams, EsoState};
 pub use model::{Dynamics, Manipulator, Planar2Dof};
 pub use ofastsmc::{ControlLaw, ObserverKind, Ofastsmc, OfastsmcParams, OfastsmcState};
+pub use pid::{Pid, PidParams, PidState};
 pub use real::Real;
+pub use super_twisting::{SuperTwisting, SuperTwistingParams, SuperTwistingState};
