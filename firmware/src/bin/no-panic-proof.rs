@@ -1,0 +1,75 @@
+//! Link-time proof that the five controllers' `new`, `step` and `reset` on
+//! the target have no panic path: built with the feature `no-panic-proof`,
+//! whose panic handler calls a function that does not exist. The linker
+//! keeps the handler only if some code can reach it, so this binary links
+//! if and only if no panic path survives optimisation (release, fat LTO)
+//! in the code below: building each controller with parameter set 0 and
+//! stepping and resetting it on inputs the optimiser cannot know (volatile
+//! reads).
+//!
+//! `cargo build --release --features no-panic-proof --bin no-panic-proof`
+//! (run by `cargo xtask test`). The same feature on the firmware itself
+//! (`--bin ofastsmc-firmware`) extends the proof to the whole device loop;
+//! see `firmware/README.md` for where that stands.
+#![no_std]
+#![no_main]
+
+#[path = "../controllers.rs"]
+#[allow(dead_code)]
+mod controllers;
+
+use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
+
+use controller_core::{Controller, StepInput};
+use cortex_m_rt::entry;
+use nalgebra::Vector2;
+
+use controllers::{FirmwareController, PAPER_TS_US, RUN_IDS};
+
+/// Inputs, written by nobody the compiler can see.
+static mut INPUT: [f32; 11] = [0.0; 11];
+/// Outputs, read by nobody the compiler can see.
+static mut OUTPUT: [f32; 4] = [0.0; 4];
+
+fn input() -> StepInput<f32, 2> {
+    // SAFETY: a plain static, single-threaded.
+    let v = unsafe { read_volatile(addr_of!(INPUT)) };
+    StepInput {
+        t: v[0],
+        q: Vector2::new(v[1], v[2]),
+        dq: Vector2::new(v[3], v[4]),
+        qd: Vector2::new(v[5], v[6]),
+        dqd: Vector2::new(v[7], v[8]),
+        ddqd: Vector2::new(v[9], v[10]),
+    }
+}
+
+#[entry]
+fn main() -> ! {
+    let mut all = RUN_IDS.map(|(_, id)| FirmwareController::build(id, PAPER_TS_US));
+    loop {
+        let x = input();
+        for c in all.iter_mut().flatten().flatten() {
+            let out = c.step(&x);
+            // SAFETY: a plain static, single-threaded.
+            unsafe {
+                write_volatile(
+                    addr_of_mut!(OUTPUT),
+                    [out.torque.x, out.torque.y, out.s.x, out.s.y],
+                )
+            };
+            if x.t < 0.0 {
+                c.reset();
+            }
+        }
+    }
+}
+
+#[panic_handler]
+fn panic(_info: &core::panic::PanicInfo) -> ! {
+    extern "Rust" {
+        fn ofastsmc_firmware_has_a_panic_path() -> !;
+    }
+    // SAFETY: never runs; the symbol does not exist (see the crate docs).
+    unsafe { ofastsmc_firmware_has_a_panic_path() }
+}

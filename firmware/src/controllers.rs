@@ -1,0 +1,134 @@
+//! The controllers this firmware carries, chosen at boot by run id.
+//!
+//! One ELF holds all five run ids of `cargo xtask sil`. The
+//! [`hil_bridge::Device`] takes one controller at construction and refuses a
+//! `Configure` naming another, so the firmware picks the controller once at
+//! boot (from the semihosting command line on QEMU; on a real board from a
+//! build setting or a configuration word) and wraps the two controller types
+//! in [`FirmwareController`], an enum implementing
+//! `Controller<f32, 2>`: one `Device` type, no trait object, no allocation,
+//! and a single well-predicted branch per step. Building one ELF per
+//! controller would give the same timing and five times the build and flash
+//! work.
+//!
+//! Parameter set 0 is the `Default` of each parameter struct of
+//! `controller-core` in `f32`, with the nominal model `Planar2Dof::default()`:
+//! these are the values of `scenarios/paper.toml` (the scenario loader starts
+//! from the same `Default`s and the file repeats them), so the firmware and
+//! `cargo xtask sil --scalar f32` step identical controllers.
+
+use controller_core::{
+    Agitsmc, AgitsmcParams, ControlLaw, Controller, ObserverKind, Ofastsmc, OfastsmcParams,
+    ParamError, Planar2Dof, StepInput, StepOutput,
+};
+use hil_bridge::ControllerId;
+
+/// Run ids and their protocol ids (`docs/protocol.md` section 7.3).
+pub const RUN_IDS: [(&str, ControllerId); 5] = [
+    ("ofastsmc-paper", ControllerId::OFASTSMC_PAPER),
+    ("ofastsmc-corrected", ControllerId::OFASTSMC_CORRECTED),
+    ("ofastsmc-eso", ControllerId::OFASTSMC_ESO),
+    ("ofastsmc-digital", ControllerId::OFASTSMC_DIGITAL),
+    ("agitsmc", ControllerId::AGITSMC),
+];
+
+/// The sample time of parameter set 0 (the paper's), microseconds.
+pub const PAPER_TS_US: u32 = 1000;
+
+/// The parameter set of the paper's parameters at sample time `ts_us`:
+/// set 0 is the paper's 1 ms; set `n` in 1..=65535 (other than 1000) is the
+/// same parameters at `Ts = n` us (the sample-time study of
+/// `cargo xtask sil`). `None` when `ts_us` has no set.
+pub fn param_set(ts_us: u32) -> Option<u16> {
+    if ts_us == PAPER_TS_US {
+        Some(0)
+    } else {
+        u16::try_from(ts_us).ok().filter(|&n| n != 0)
+    }
+}
+
+/// `ts_us` in seconds, rounded once to `f32` from the correctly rounded
+/// `f64` quotient, as the host rounds its `f64` sample time.
+fn seconds(ts_us: u32) -> f32 {
+    (f64::from(ts_us) / 1e6) as f32
+}
+
+/// Any of the firmware's controllers, in `f32` for the 2-DOF arm.
+#[derive(Debug, Clone)]
+pub enum FirmwareController {
+    /// OFASTSMC (any law and observer).
+    Ofastsmc(Ofastsmc<f32, Planar2Dof<f32>, 2>),
+    /// AGITSMC (reconstruction).
+    Agitsmc(Agitsmc<f32, Planar2Dof<f32>, 2>),
+}
+
+/// The protocol id of run id `name`, `None` for an unknown name.
+pub fn controller_id(name: &str) -> Option<ControllerId> {
+    RUN_IDS.iter().find(|(n, _)| *n == name).map(|&(_, id)| id)
+}
+
+/// The run id of protocol id `id` (`"?"` when unknown).
+pub fn run_id(id: ControllerId) -> &'static str {
+    RUN_IDS
+        .iter()
+        .find(|(_, i)| *i == id)
+        .map_or("?", |&(n, _)| n)
+}
+
+impl FirmwareController {
+    /// Builds the controller `id` with the paper's parameters at sample
+    /// time `ts_us` (see [`param_set`]); `None` for an id this firmware
+    /// does not carry.
+    pub fn build(id: ControllerId, ts_us: u32) -> Option<Result<Self, ParamError>> {
+        let ts = seconds(ts_us);
+        let ofastsmc = |law, observer| {
+            let params = OfastsmcParams::<f32> {
+                ts,
+                law,
+                observer,
+                ..Default::default()
+            };
+            Ofastsmc::new(params, Planar2Dof::default()).map(Self::Ofastsmc)
+        };
+        Some(match id {
+            ControllerId::OFASTSMC_PAPER => ofastsmc(ControlLaw::Paper, ObserverKind::Paper),
+            ControllerId::OFASTSMC_CORRECTED => {
+                ofastsmc(ControlLaw::Corrected, ObserverKind::Paper)
+            }
+            ControllerId::OFASTSMC_ESO => ofastsmc(ControlLaw::Paper, ObserverKind::Eso),
+            ControllerId::OFASTSMC_DIGITAL => ofastsmc(ControlLaw::Digital, ObserverKind::Eso),
+            ControllerId::AGITSMC => {
+                let params = AgitsmcParams::<f32> {
+                    ts,
+                    ..Default::default()
+                };
+                Agitsmc::new(params, Planar2Dof::default()).map(Self::Agitsmc)
+            }
+            _ => return None,
+        })
+    }
+}
+
+impl Controller<f32, 2> for FirmwareController {
+    #[inline]
+    fn step(&mut self, input: &StepInput<f32, 2>) -> StepOutput<f32, 2> {
+        match self {
+            Self::Ofastsmc(c) => c.step(input),
+            Self::Agitsmc(c) => c.step(input),
+        }
+    }
+
+    fn reset(&mut self) {
+        match self {
+            Self::Ofastsmc(c) => c.reset(),
+            Self::Agitsmc(c) => c.reset(),
+        }
+    }
+
+    fn sample_time(&self) -> f32 {
+        match self {
+            Self::Ofastsmc(c) => c.sample_time(),
+            Self::Agitsmc(c) => c.sample_time(),
+        }
+    }
+}
