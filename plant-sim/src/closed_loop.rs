@@ -5,6 +5,12 @@
 //! hold `u_k + tau_f,k` and integrate the plant to `t_{k+1}` with RK4. The
 //! controller also runs at `t = T`; that command is logged but not applied.
 //!
+//! The plant-only effects of [`crate::effects`] enter here: the payload
+//! swaps the plant's model from the first sample after its onset, the
+//! actuator saturates `u_k + tau_f,k`, and the sensor chain (after the
+//! measurement noise) quantises and delays what the controller sees. The log
+//! keeps the true state, the command `u_k` and the fault torque `tau_f,k`.
+//!
 //! The controller may run in `f32` or `f64` (`T`): the plant always runs in
 //! `f64`, and the measurements are rounded to `T` as a target's ADC/encoder
 //! pipeline would deliver them.
@@ -15,6 +21,7 @@ use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
+use crate::effects::{ActuatorSaturation, CoulombFriction, SensorChain, SensorModel};
 use crate::fault::{ActuatorFault, FaultSet};
 use crate::log::{Log, Sample};
 use crate::plant::{JointState, Plant, SingularInertia};
@@ -126,6 +133,15 @@ pub struct PlantSetup<M> {
     /// The controllers' nominal model, for the logged total uncertainty
     /// `tau_total`; the plant's own model when `None`.
     pub nominal: Option<M>,
+    /// Coulomb friction in the plant, if any.
+    pub friction: Option<CoulombFriction>,
+    /// A payload step: from the first sample with `t_k > onset` (the first
+    /// field) the plant's model is the second field.
+    pub payload: Option<(f64, M)>,
+    /// Actuator saturation, if any.
+    pub actuator: Option<ActuatorSaturation>,
+    /// Encoder quantisation and measurement delay, if any.
+    pub sensor: Option<SensorModel>,
 }
 
 /// Runs `controller` against the plant and returns the log of every sample.
@@ -149,7 +165,10 @@ where
         setup.model.clone(),
         setup.disturbance.clone(),
         setup.initial,
-    );
+    )
+    .with_friction(setup.friction);
+    let mut loaded = false;
+    let mut sensor = setup.sensor.map(SensorChain::new);
     let mut faults = FaultSet::new(setup.faults.clone());
     let mut noise = setup.noise.as_ref().map(NoiseSource::new);
     let mut log = Log {
@@ -160,8 +179,15 @@ where
     let to_f64 = |v: &nalgebra::SVector<T, 2>| v.map(|x| x.to_f64());
     for k in 0..=n {
         let t = k as f64 * timing.ts;
+        if let Some((onset, model)) = &setup.payload {
+            if !loaded && t > *onset {
+                plant.set_model(model.clone());
+                loaded = true;
+            }
+        }
         let x = plant.state();
         let measured = noise.as_mut().map_or(x, |n| n.corrupt(&x));
+        let measured = sensor.as_mut().map_or(measured, |s| s.measure(&measured));
         let r = setup.trajectory.at(t);
         let out = controller.step(&StepInput {
             t: T::c(t),
@@ -174,7 +200,13 @@ where
         let u = to_f64(&out.torque);
         let tau_f = faults.torque(t, &u);
         let tau_d = plant.disturbance(t);
-        let tau_total = total_uncertainty(setup, &x, &u, &(u + tau_f + tau_d));
+        let delivered = setup.actuator.map_or(u + tau_f, |a| a.apply(&(u + tau_f)));
+        let true_model = if loaded {
+            setup.payload.as_ref().map_or(&setup.model, |(_, m)| m)
+        } else {
+            &setup.model
+        };
+        let tau_total = total_uncertainty(setup, true_model, &x, &u, &(delivered + tau_d));
         log.rows.push(Sample {
             t,
             q: x.q.into(),
@@ -193,7 +225,7 @@ where
             tau_total: tau_total.into(),
         });
         if k < n {
-            if let Err(e) = plant.advance(t, h, timing.substeps, &(u + tau_f)) {
+            if let Err(e) = plant.advance(t, h, timing.substeps, &delivered) {
                 return Err((log, e));
             }
         }
@@ -202,15 +234,19 @@ where
 }
 
 /// `H_nom q'' + C_nom q' + G_nom + Fv_nom q' - u` at the state `x`, with the
-/// plant's true acceleration under the applied torque `applied`: everything
-/// the nominal model does not explain (NaN if the plant's `H` is singular).
+/// plant's true acceleration (model `plant`, with its Coulomb friction) under
+/// the applied torque `applied`: everything the nominal model does not
+/// explain (NaN if the plant's `H` is singular).
 fn total_uncertainty<M: Manipulator<f64, 2>>(
     setup: &PlantSetup<M>,
+    plant: &M,
     x: &JointState,
     u: &Vector2<f64>,
     applied: &Vector2<f64>,
 ) -> Vector2<f64> {
-    let Some(ddq) = setup.model.acceleration(&x.q, &x.dq, applied) else {
+    let friction = setup.friction.map(|f| f.torque(&x.dq));
+    let applied = friction.map_or(*applied, |f| applied + f);
+    let Some(ddq) = plant.acceleration(&x.q, &x.dq, &applied) else {
         return Vector2::repeat(f64::NAN);
     };
     let nominal = setup.nominal.as_ref().unwrap_or(&setup.model);

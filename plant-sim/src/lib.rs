@@ -1,10 +1,13 @@
 //! Host simulator of the paper's manipulator: the plant with its disturbance
 //! and actuator-fault models, the reference trajectory, the sampled loop
-//! (zero-order hold, RK4), scenario files, the run log and the metrics.
+//! (zero-order hold, RK4), plant-only effects (friction, payload, actuator
+//! saturation, sensor quantisation and delay), scenario files, the run log
+//! and the metrics.
 #![warn(missing_docs)]
 
 pub mod closed_loop;
 pub mod disturbance;
+pub mod effects;
 pub mod fault;
 pub mod log;
 pub mod metrics;
@@ -13,6 +16,7 @@ pub mod trajectory;
 
 pub use closed_loop::{run, MeasurementNoise, PlantSetup, Timing};
 pub use disturbance::{Disturbance, DisturbanceTerm};
+pub use effects::{ActuatorSaturation, CoulombFriction, Payload, SensorChain, SensorModel};
 pub use fault::{ActuatorFault, FaultSet};
 pub use log::{Log, Sample, JOINTS};
 pub use plant::{JointState, Plant};

@@ -5,6 +5,7 @@ use controller_core::Manipulator;
 use nalgebra::Vector2;
 
 use crate::disturbance::Disturbance;
+use crate::effects::CoulombFriction;
 
 /// Joint state `(q, q')`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,6 +21,7 @@ pub struct JointState {
 pub struct Plant<M> {
     model: M,
     disturbance: Disturbance,
+    friction: Option<CoulombFriction>,
     state: JointState,
 }
 
@@ -48,8 +50,21 @@ impl<M: Manipulator<f64, 2>> Plant<M> {
         Self {
             model,
             disturbance,
+            friction: None,
             state,
         }
+    }
+
+    /// The same plant with Coulomb friction (a plant-only torque, see
+    /// [`crate::effects`]).
+    pub fn with_friction(mut self, friction: Option<CoulombFriction>) -> Self {
+        self.friction = friction;
+        self
+    }
+
+    /// Replaces the model (a payload step), keeping the state.
+    pub fn set_model(&mut self, model: M) {
+        self.model = model;
     }
 
     /// The current state.
@@ -68,13 +83,22 @@ impl<M: Manipulator<f64, 2>> Plant<M> {
     }
 
     /// The state derivative `(q', q'')` under the total applied torque `tau`
-    /// (command plus fault plus disturbance) at time `t`.
+    /// (command plus fault plus disturbance) at time `t`, plus the Coulomb
+    /// friction torque when the plant has one.
     fn derivative(
         &self,
         t: f64,
         s: &JointState,
         tau: &Vector2<f64>,
     ) -> Result<JointState, SingularInertia> {
+        let with_friction;
+        let tau = match &self.friction {
+            Some(f) => {
+                with_friction = tau + f.torque(&s.dq);
+                &with_friction
+            }
+            None => tau,
+        };
         let ddq = self
             .model
             .acceleration(&s.q, &s.dq, tau)

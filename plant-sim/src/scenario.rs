@@ -7,15 +7,20 @@
 //! out of range are rejected with a [`ScenarioError`] naming the key, its line
 //! and the allowed range. The controllers' sample time is `[timing].ts`; the
 //! control law and observer are chosen by the run id ([`RunId`]), so
-//! `ts`, `law` and `observer` are not accepted in `[ofastsmc]`/`[agitsmc]`.
+//! `ts`, `law` and `observer` are not accepted in `[ofastsmc]`/`[agitsmc]`,
+//! nor `ts` in the baselines' sections `[pid]`, `[computed_torque]`,
+//! `[smc]`, `[sta]`. The plant-only effects have their own sections:
+//! `[friction]`, `[payload]`, `[actuator]`, `[sensor]` (see
+//! [`crate::effects`]).
 
 use std::fmt;
 use std::ops::Range;
 use std::path::Path;
 
 use controller_core::{
-    Agitsmc, AgitsmcParams, ControlLaw, Controller, Manipulator, ObserverKind, Ofastsmc,
-    OfastsmcParams, ParamError, Planar2Dof, Real, StepInput, StepOutput,
+    Agitsmc, AgitsmcParams, BoundarySmc, BoundarySmcParams, ComputedTorque, ComputedTorqueParams,
+    ControlLaw, Controller, Manipulator, ObserverKind, Ofastsmc, OfastsmcParams, ParamError, Pid,
+    PidParams, Planar2Dof, Real, StepInput, StepOutput, SuperTwisting, SuperTwistingParams,
 };
 use nalgebra::Vector2;
 use serde::Deserialize;
@@ -24,6 +29,7 @@ use toml::Spanned;
 
 use crate::closed_loop::{MeasurementNoise, PlantSetup, Timing};
 use crate::disturbance::{Disturbance, DisturbanceTerm};
+use crate::effects::{ActuatorSaturation, CoulombFriction, Payload, SensorModel};
 use crate::fault::ActuatorFault;
 use crate::plant::JointState;
 use crate::trajectory::Trajectory;
@@ -89,6 +95,22 @@ pub struct Scenario {
     pub agitsmc: AgitsmcParams<f64>,
     /// Measurement noise (`[noise]`); none when absent.
     pub noise: Option<MeasurementNoise>,
+    /// PID with gravity compensation (`ts` excluded).
+    pub pid: PidParams<f64>,
+    /// Computed-torque control (`ts` excluded).
+    pub computed_torque: ComputedTorqueParams<f64>,
+    /// Boundary-layer SMC (`ts` excluded).
+    pub smc: BoundarySmcParams<f64>,
+    /// Super-twisting algorithm (`ts` excluded).
+    pub sta: SuperTwistingParams<f64>,
+    /// Coulomb friction in the plant (`[friction]`); none when absent.
+    pub friction: Option<CoulombFriction>,
+    /// Payload step on link 2 (`[payload]`); none when absent.
+    pub payload: Option<Payload>,
+    /// Actuator saturation (`[actuator]`); none when absent.
+    pub actuator: Option<ActuatorSaturation>,
+    /// Encoder quantisation and measurement delay (`[sensor]`); none when absent.
+    pub sensor: Option<SensorModel>,
 }
 
 impl Default for Scenario {
@@ -107,6 +129,14 @@ impl Default for Scenario {
             ofastsmc: OfastsmcParams::default(),
             agitsmc: AgitsmcParams::default(),
             noise: None,
+            pid: PidParams::default(),
+            computed_torque: ComputedTorqueParams::default(),
+            smc: BoundarySmcParams::default(),
+            sta: SuperTwistingParams::default(),
+            friction: None,
+            payload: None,
+            actuator: None,
+            sensor: None,
         }
     }
 }
@@ -156,17 +186,32 @@ pub enum RunId {
     OfastsmcDigital,
     /// AGITSMC (reconstruction).
     Agitsmc,
+    /// PID with gravity compensation (baseline).
+    Pid,
+    /// Computed-torque control (baseline).
+    ComputedTorque,
+    /// Classic boundary-layer sliding mode control (baseline).
+    Smc,
+    /// Super-twisting algorithm (baseline).
+    Sta,
 }
 
 impl RunId {
     /// Every run id, in report order.
-    pub const ALL: [RunId; 5] = [
+    pub const ALL: [RunId; 9] = [
         RunId::OfastsmcPaper,
         RunId::OfastsmcCorrected,
         RunId::OfastsmcEso,
         RunId::OfastsmcDigital,
         RunId::Agitsmc,
+        RunId::Pid,
+        RunId::ComputedTorque,
+        RunId::Smc,
+        RunId::Sta,
     ];
+
+    /// The textbook baselines (not of the paper).
+    pub const BASELINES: [RunId; 4] = [RunId::Pid, RunId::ComputedTorque, RunId::Smc, RunId::Sta];
 
     /// The id as written on the command line and in file names.
     pub fn as_str(self) -> &'static str {
@@ -176,23 +221,44 @@ impl RunId {
             RunId::OfastsmcEso => "ofastsmc-eso",
             RunId::OfastsmcDigital => "ofastsmc-digital",
             RunId::Agitsmc => "agitsmc",
+            RunId::Pid => "pid",
+            RunId::ComputedTorque => "computed-torque",
+            RunId::Smc => "smc",
+            RunId::Sta => "sta",
         }
     }
 
-    /// The OFASTSMC law and observer of this run (`None` for AGITSMC).
+    /// The OFASTSMC law and observer of this run (`None` for the others).
     pub fn ofastsmc_variant(self) -> Option<(ControlLaw, ObserverKind)> {
         match self {
             RunId::OfastsmcPaper => Some((ControlLaw::Paper, ObserverKind::Paper)),
             RunId::OfastsmcCorrected => Some((ControlLaw::Corrected, ObserverKind::Paper)),
             RunId::OfastsmcEso => Some((ControlLaw::Paper, ObserverKind::Eso)),
             RunId::OfastsmcDigital => Some((ControlLaw::Digital, ObserverKind::Eso)),
-            RunId::Agitsmc => None,
+            _ => None,
         }
     }
 
-    /// `true` when the controller has a disturbance observer.
+    /// `true` for the OFASTSMC variants.
+    pub fn is_ofastsmc(self) -> bool {
+        self.ofastsmc_variant().is_some()
+    }
+
+    /// `true` when the controller reports a disturbance estimate: the
+    /// OFASTSMC variants, and the STA (its integral term, `-H z`).
     pub fn has_observer(self) -> bool {
-        !matches!(self, RunId::Agitsmc)
+        self.is_ofastsmc() || self == RunId::Sta
+    }
+
+    /// The band of `t_reach` for this run: the boundary layer `phi` of the
+    /// sliding mode controllers; for PID, CTC and STA (which have none), the
+    /// OFASTSMC `phi` of the scenario, so that `t_reach` compares alike.
+    pub fn phi(self, sc: &Scenario) -> f64 {
+        match self {
+            RunId::Agitsmc => sc.agitsmc.phi,
+            RunId::Smc => sc.smc.phi,
+            _ => sc.ofastsmc.phi,
+        }
     }
 }
 
@@ -216,11 +282,15 @@ impl std::str::FromStr for RunId {
 }
 
 /// Keys that the run id or `[timing]` decide, refused in controller sections.
-const RESERVED: [(&str, &str); 4] = [
+const RESERVED: [(&str, &str); 8] = [
     ("ofastsmc", "ts"),
     ("ofastsmc", "law"),
     ("ofastsmc", "observer"),
     ("agitsmc", "ts"),
+    ("pid", "ts"),
+    ("computed_torque", "ts"),
+    ("smc", "ts"),
+    ("sta", "ts"),
 ];
 
 /// One step of a path into the TOML document.
@@ -419,6 +489,40 @@ impl Scenario {
         let a = self.agitsmc_params();
         a.validate()
             .map_err(|e| err(&["agitsmc", e.field()], strip_field(&e)))?;
+        let ts = self.timing.ts;
+        let baselines: [(&str, Result<(), ParamError>); 4] = [
+            ("pid", PidParams { ts, ..self.pid }.validate()),
+            (
+                "computed_torque",
+                ComputedTorqueParams {
+                    ts,
+                    ..self.computed_torque
+                }
+                .validate(),
+            ),
+            ("smc", BoundarySmcParams { ts, ..self.smc }.validate()),
+            ("sta", SuperTwistingParams { ts, ..self.sta }.validate()),
+        ];
+        for (section, r) in baselines {
+            r.map_err(|e| err(&[section, e.field()], strip_field(&e)))?;
+        }
+        self.trajectory
+            .validate()
+            .map_err(|(key, m)| err(&["trajectory", key], m))?;
+        if let Some(f) = &self.friction {
+            f.validate()
+                .map_err(|(key, m)| err(&["friction", key], m))?;
+        }
+        if let Some(p) = &self.payload {
+            p.validate().map_err(|(key, m)| err(&["payload", key], m))?;
+        }
+        if let Some(a) = &self.actuator {
+            a.validate()
+                .map_err(|(key, m)| err(&["actuator", key], m))?;
+        }
+        if let Some(s) = &self.sensor {
+            s.validate().map_err(|(key, m)| err(&["sensor", key], m))?;
+        }
         Ok(())
     }
 
@@ -466,6 +570,18 @@ impl Scenario {
             },
             noise: self.noise,
             nominal: self.controller_model,
+            friction: self.friction,
+            payload: self.payload.map(|p| {
+                (
+                    p.onset,
+                    Planar2Dof {
+                        m2: self.plant.m2 + p.mass,
+                        ..self.plant
+                    },
+                )
+            }),
+            actuator: self.actuator,
+            sensor: self.sensor,
         }
     }
 }
@@ -486,26 +602,39 @@ pub enum RunController<T: Real> {
     Ofastsmc(Ofastsmc<T, Planar2Dof<T>, 2>),
     /// AGITSMC (reconstruction).
     Agitsmc(Agitsmc<T, Planar2Dof<T>, 2>),
+    /// PID with gravity compensation.
+    Pid(Pid<T, Planar2Dof<T>, 2>),
+    /// Computed-torque control.
+    ComputedTorque(ComputedTorque<T, Planar2Dof<T>, 2>),
+    /// Boundary-layer SMC.
+    Smc(BoundarySmc<T, Planar2Dof<T>, 2>),
+    /// Super-twisting algorithm.
+    Sta(SuperTwisting<T, Planar2Dof<T>, 2>),
+}
+
+/// Evaluates `$e` with `$c` bound to the controller inside a [`RunController`].
+macro_rules! dispatch {
+    ($self:expr, $c:ident => $e:expr) => {
+        match $self {
+            RunController::Ofastsmc($c) => $e,
+            RunController::Agitsmc($c) => $e,
+            RunController::Pid($c) => $e,
+            RunController::ComputedTorque($c) => $e,
+            RunController::Smc($c) => $e,
+            RunController::Sta($c) => $e,
+        }
+    };
 }
 
 impl<T: Real> Controller<T, 2> for RunController<T> {
     fn step(&mut self, input: &StepInput<T, 2>) -> StepOutput<T, 2> {
-        match self {
-            RunController::Ofastsmc(c) => c.step(input),
-            RunController::Agitsmc(c) => c.step(input),
-        }
+        dispatch!(self, c => c.step(input))
     }
     fn reset(&mut self) {
-        match self {
-            RunController::Ofastsmc(c) => c.reset(),
-            RunController::Agitsmc(c) => c.reset(),
-        }
+        dispatch!(self, c => c.reset())
     }
     fn sample_time(&self) -> T {
-        match self {
-            RunController::Ofastsmc(c) => c.sample_time(),
-            RunController::Agitsmc(c) => c.sample_time(),
-        }
+        dispatch!(self, c => c.sample_time())
     }
 }
 
@@ -514,12 +643,32 @@ impl Scenario {
     /// scenario's parameters and nominal model.
     pub fn controller<T: Real>(&self, id: RunId) -> Result<RunController<T>, ParamError> {
         let model = self.nominal_model().cast::<T>();
-        Ok(match id.ofastsmc_variant() {
-            Some((law, observer)) => RunController::Ofastsmc(Ofastsmc::new(
+        let ts = self.timing.ts;
+        if let Some((law, observer)) = id.ofastsmc_variant() {
+            return Ok(RunController::Ofastsmc(Ofastsmc::new(
                 self.ofastsmc_params(law, observer).cast(),
                 model,
+            )?));
+        }
+        Ok(match id {
+            RunId::Pid => RunController::Pid(Pid::new(PidParams { ts, ..self.pid }.cast(), model)?),
+            RunId::ComputedTorque => RunController::ComputedTorque(ComputedTorque::new(
+                ComputedTorqueParams {
+                    ts,
+                    ..self.computed_torque
+                }
+                .cast(),
+                model,
             )?),
-            None => RunController::Agitsmc(Agitsmc::new(self.agitsmc_params().cast(), model)?),
+            RunId::Smc => RunController::Smc(BoundarySmc::new(
+                BoundarySmcParams { ts, ..self.smc }.cast(),
+                model,
+            )?),
+            RunId::Sta => RunController::Sta(SuperTwisting::new(
+                SuperTwistingParams { ts, ..self.sta }.cast(),
+                model,
+            )?),
+            _ => RunController::Agitsmc(Agitsmc::new(self.agitsmc_params().cast(), model)?),
         })
     }
 }

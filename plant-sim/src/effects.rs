@@ -1,0 +1,273 @@
+//! Plant-only effects that the controllers never see directly: Coulomb
+//! friction, a payload step on link 2, actuator saturation, and the sensor
+//! chain (encoder quantisation and measurement delay). Each is off unless
+//! its scenario section is present, and a run without them is bit-identical
+//! to one from before they existed.
+//!
+//! * Coulomb friction ([`CoulombFriction`]), a plant torque
+//!   `tau_c = -Fc tanh(q' / v_s)` per joint, added to (1) at every RK4 stage:
+//!   the `tanh` regularises `-Fc sign(q')` over the velocity `v_s`, which
+//!   keeps the ODE smooth for RK4.
+//! * Payload ([`Payload`]): from the first sample with `t_k > onset` on, link
+//!   2 carries `mass` more at its tip (the arm's masses are lumped at the
+//!   tips, so the plant's `m2` becomes `m2 + mass`); the state is continuous
+//!   across the step.
+//! * Actuator saturation ([`ActuatorSaturation`]): the torque the actuator
+//!   delivers over a sample interval is
+//!   `clamp(u_k + tau_f,k, -limit, limit)` per joint.
+//! * Sensor chain ([`SensorModel`]): the controller at `t_k` sees
+//!   `y_{k-delay}`, where `y = Q(x + noise)` and
+//!   `Q_r(x) = r round(x / r)` is an encoder of resolution `r` (no
+//!   quantisation for `r = 0`); before `delay` samples exist it sees `y_0`.
+
+use std::collections::VecDeque;
+
+use nalgebra::Vector2;
+use serde::Deserialize;
+
+use crate::plant::JointState;
+
+/// `[friction]`: Coulomb friction in the plant.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoulombFriction {
+    /// Coulomb friction torque `Fc` per joint (N m), >= 0.
+    pub coulomb: [f64; 2],
+    /// Regularisation velocity `v_s` of `tanh(q' / v_s)` (rad/s), > 0.
+    #[serde(default = "CoulombFriction::default_smoothing")]
+    pub smoothing: f64,
+}
+
+impl CoulombFriction {
+    /// 0.01 rad/s: well below the reference's velocities (0.25-1 rad/s), and
+    /// with `Fc / (v_s mu)` (`mu` the smallest inertia, 0.08 kg m^2) about
+    /// 600 1/s for `Fc = 0.5 N m`, far inside RK4's stability region at the
+    /// sub-step `h = 0.1 ms` (`h x 600 = 0.06 < 2.78`).
+    fn default_smoothing() -> f64 {
+        0.01
+    }
+
+    /// The friction torque at the velocities `dq`.
+    pub fn torque(&self, dq: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(
+            -self.coulomb[0] * (dq.x / self.smoothing).tanh(),
+            -self.coulomb[1] * (dq.y / self.smoothing).tanh(),
+        )
+    }
+
+    /// Checks the values; the error names the key.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        if let Some(f) = self.coulomb.iter().find(|f| !(f.is_finite() && **f >= 0.0)) {
+            return Err((
+                "coulomb",
+                format!("= {f} is not allowed: must be in [0, inf)"),
+            ));
+        }
+        if !(self.smoothing.is_finite() && self.smoothing > 0.0) {
+            return Err((
+                "smoothing",
+                format!("= {} is not allowed: must be in (0, inf)", self.smoothing),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// `[payload]`: a mass picked up by link 2.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Payload {
+    /// The payload acts on the samples with `t_k > onset` (s), finite.
+    pub onset: f64,
+    /// Added mass at the tip of link 2 (kg), >= 0.
+    pub mass: f64,
+}
+
+impl Payload {
+    /// Checks the values; the error names the key.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        if !self.onset.is_finite() {
+            return Err(("onset", "must be a finite number".into()));
+        }
+        if !(self.mass.is_finite() && self.mass >= 0.0) {
+            return Err((
+                "mass",
+                format!("= {} is not allowed: must be in [0, inf)", self.mass),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// `[actuator]`: the actuators' torque limit.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSaturation {
+    /// Largest torque each actuator delivers (N m), > 0.
+    pub torque_limit: [f64; 2],
+}
+
+impl ActuatorSaturation {
+    /// The delivered torque for the requested `tau` (command plus fault).
+    pub fn apply(&self, tau: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(
+            tau.x.clamp(-self.torque_limit[0], self.torque_limit[0]),
+            tau.y.clamp(-self.torque_limit[1], self.torque_limit[1]),
+        )
+    }
+
+    /// Checks the values; the error names the key.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        match self
+            .torque_limit
+            .iter()
+            .find(|l| !(l.is_finite() && **l > 0.0))
+        {
+            Some(l) => Err((
+                "torque_limit",
+                format!("= {l} is not allowed: must be in (0, inf)"),
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Largest measurement delay a scenario may ask for (samples).
+pub const MAX_DELAY: u32 = 1000;
+
+/// `[sensor]`: encoder quantisation and measurement delay.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorModel {
+    /// Position resolution per joint (rad), >= 0 (0: not quantised).
+    pub q_resolution: [f64; 2],
+    /// Velocity resolution per joint (rad/s), >= 0 (0: not quantised).
+    pub dq_resolution: [f64; 2],
+    /// Measurement delay (whole samples), in [0, MAX_DELAY].
+    pub delay: u32,
+}
+
+impl SensorModel {
+    /// Checks the values; the error names the key.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        for (key, v) in [
+            ("q_resolution", self.q_resolution),
+            ("dq_resolution", self.dq_resolution),
+        ] {
+            if let Some(x) = v.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
+                return Err((key, format!("= {x} is not allowed: must be in [0, inf)")));
+            }
+        }
+        if self.delay > MAX_DELAY {
+            return Err((
+                "delay",
+                format!(
+                    "= {} is not allowed: must be in [0, {MAX_DELAY}]",
+                    self.delay
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// `Q_r(x)` per joint.
+    fn quantise(x: &Vector2<f64>, r: &[f64; 2]) -> Vector2<f64> {
+        let q = |v: f64, r: f64| if r > 0.0 { r * (v / r).round() } else { v };
+        Vector2::new(q(x.x, r[0]), q(x.y, r[1]))
+    }
+}
+
+/// The sensor chain of a run: quantisation, then the delay line.
+#[derive(Debug, Clone)]
+pub struct SensorChain {
+    model: SensorModel,
+    line: VecDeque<JointState>,
+}
+
+impl SensorChain {
+    /// An empty chain for `model`.
+    pub fn new(model: SensorModel) -> Self {
+        Self {
+            model,
+            line: VecDeque::with_capacity(model.delay as usize + 1),
+        }
+    }
+
+    /// Feeds the (noisy) measurement of this sample and returns what the
+    /// controller sees now.
+    pub fn measure(&mut self, x: &JointState) -> JointState {
+        let y = JointState {
+            q: SensorModel::quantise(&x.q, &self.model.q_resolution),
+            dq: SensorModel::quantise(&x.dq, &self.model.dq_resolution),
+        };
+        if self.line.is_empty() {
+            // Before `delay` samples exist, the first measurement is held.
+            for _ in 0..self.model.delay {
+                self.line.push_back(y);
+            }
+        }
+        self.line.push_back(y);
+        // `delay + 1` entries after the push: the oldest is y_{k - delay}.
+        self.line.pop_front().unwrap_or(y)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(q: f64) -> JointState {
+        JointState {
+            q: Vector2::new(q, -q),
+            dq: Vector2::new(2.0 * q, 0.0),
+        }
+    }
+
+    #[test]
+    fn one_sample_delay_shows_the_previous_measurement() {
+        let mut c = SensorChain::new(SensorModel {
+            delay: 1,
+            ..Default::default()
+        });
+        assert_eq!(c.measure(&state(1.0)), state(1.0)); // k = 0: y_0 held
+        assert_eq!(c.measure(&state(2.0)), state(1.0));
+        assert_eq!(c.measure(&state(3.0)), state(2.0));
+    }
+
+    #[test]
+    fn no_delay_no_quantisation_is_the_identity() {
+        let mut c = SensorChain::new(SensorModel::default());
+        for k in 0..5 {
+            let x = state(0.1 * f64::from(k) + 1e-9);
+            assert_eq!(c.measure(&x), x);
+        }
+    }
+
+    #[test]
+    fn quantisation_rounds_to_the_resolution() {
+        // r = 2^-10 is exact in binary: 0.3 -> 307/1024 (0.2998), -0.3 -> -307/1024.
+        let r = 1.0 / 1024.0;
+        let mut c = SensorChain::new(SensorModel {
+            q_resolution: [r, r],
+            ..Default::default()
+        });
+        let y = c.measure(&state(0.3));
+        assert_eq!(y.q, Vector2::new(307.0 * r, -307.0 * r));
+        assert_eq!(y.dq, state(0.3).dq);
+    }
+
+    #[test]
+    fn saturation_and_friction() {
+        let a = ActuatorSaturation {
+            torque_limit: [10.0, 2.0],
+        };
+        assert_eq!(a.apply(&Vector2::new(-15.0, 1.5)), Vector2::new(-10.0, 1.5));
+        let f = CoulombFriction {
+            coulomb: [0.5, 0.2],
+            smoothing: 0.01,
+        };
+        // Opposes motion, saturates at Fc well above v_s: tanh(100) = 1 in f64.
+        assert_eq!(f.torque(&Vector2::new(1.0, -1.0)), Vector2::new(-0.5, 0.2));
+        assert_eq!(f.torque(&Vector2::zeros()), Vector2::new(-0.0, -0.0));
+    }
+}
