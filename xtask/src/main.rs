@@ -3,10 +3,14 @@
 //! - `cargo xtask sil`: the paper reproduction (software in the loop): runs
 //!   the scenario for each controller, writes the CSV logs, `metrics.json`,
 //!   `report.md` and the figures.
+//! - `cargo xtask pil`: processor in the loop: the firmware on QEMU
+//!   (`mps2-an386`), the same outputs as `sil` plus the target's step cost,
+//!   size and stack.
 //! - `cargo xtask test`: every check CI runs (format, clippy, tests, the
 //!   `no_std` target build and feature combinations).
 
 mod figures;
+mod pil;
 mod report;
 mod sil;
 mod test;
@@ -72,6 +76,29 @@ enum Task {
     /// workspace tests, rustdoc, and the thumbv7em-none-eabihf builds of
     /// controller-core (each feature alone and all together) and hil-bridge.
     Test,
+    /// Processor in the loop: build the firmware, boot it on QEMU
+    /// (mps2-an386, Cortex-M4F), run the scenario over its UART, and write
+    /// the outputs of `sil` plus the step cost counted on the target, the
+    /// firmware's size and stack, and the agreement with `sil --scalar f32`.
+    /// Needs qemu-system-arm and binutils-arm-none-eabi.
+    Pil {
+        /// Scenario file (TOML) [default: <workspace>/scenarios/paper.toml].
+        /// Its controller parameters and nominal model must be the paper's
+        /// (the firmware's parameter set 0).
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Comma-separated run ids the firmware carries: ofastsmc-paper,
+        /// ofastsmc-corrected, ofastsmc-eso, ofastsmc-digital, agitsmc.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
+        )]
+        controllers: Vec<String>,
+        /// Output directory, created if missing [default: <workspace>/runs/pil].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -89,6 +116,15 @@ fn main() -> ExitCode {
             out: sil::resolve(out, "runs/paper"),
         }),
         Task::Test => test::main(),
+        Task::Pil {
+            scenario,
+            controllers,
+            out,
+        } => pil::main(&pil::Options {
+            scenario: sil::resolve(scenario, "scenarios/paper.toml"),
+            controllers,
+            out: sil::resolve(out, "runs/pil"),
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,6 +1,8 @@
 //! `cargo xtask test`: every check CI runs, in order, stopping at the first
-//! failure: format, clippy, the workspace tests, rustdoc, and the
-//! `thumbv7em-none-eabihf` builds of `controller-core` and `hil-bridge`.
+//! failure: format, clippy, the workspace tests, rustdoc, the
+//! `thumbv7em-none-eabihf` builds of `controller-core` and `hil-bridge`,
+//! the firmware's checks and no-panic proof, and a processor-in-the-loop
+//! run on QEMU (skipped, saying so, when `qemu-system-arm` is missing).
 
 use std::process::Command;
 
@@ -117,6 +119,19 @@ pub fn main() -> Result<(), String> {
             &format!("cargo {task} hil-bridge --target {TARGET} (no_std)"),
             &mut cmd,
         )?;
+    }
+    // The firmware (outside the workspace) and processor in the loop.
+    crate::pil::check_firmware()?;
+    if crate::pil::qemu_available() {
+        crate::pil::main(&crate::pil::Options {
+            scenario: crate::sil::workspace_root().join("scenarios/paper.toml"),
+            controllers: vec!["ofastsmc-digital".into()],
+            out: crate::sil::workspace_root().join("target/xtask-test-pil"),
+        })?;
+    } else {
+        println!(
+            "PIL test skipped: qemu-system-arm not found (install: apt-get install -y qemu-system-arm)"
+        );
     }
     println!("all checks passed");
     Ok(())

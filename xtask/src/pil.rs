@@ -1,0 +1,887 @@
+//! `cargo xtask pil`: processor in the loop. The firmware (`firmware/`)
+//! runs on QEMU's `mps2-an386` (Cortex-M4); the host simulates the arm and
+//! steps the controller over the emulated UART through the `hil-bridge`
+//! protocol; the outputs are those of `cargo xtask sil`, plus the
+//! controller's step cost counted on the target, the firmware's size and
+//! stack, and the agreement with the host's `f32` run.
+//!
+//! Timing: QEMU runs with `-icount shift=ICOUNT_SHIFT`: each instruction
+//! advances virtual time by `2^ICOUNT_SHIFT` ns, and SysTick counts the
+//! 25 MHz board clock on that time, so a SysTick difference is
+//! `instructions * 2^ICOUNT_SHIFT / 40` ticks. The firmware puts the
+//! SysTick difference around each step into `Command.step_cycles`; this
+//! module converts it back to instructions.
+
+use std::fs;
+use std::io::Read as _;
+use std::net::{TcpListener, TcpStream};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+use controller_core::{AgitsmcParams, Controller, OfastsmcParams, Planar2Dof, StepInput};
+use hil_bridge::host::{BridgeConfig, BridgeController, LinkStats, TcpTransport};
+use hil_bridge::ControllerId;
+use nalgebra::Vector2;
+use plant_sim::{run, Log, RunId, Scenario};
+
+use crate::sil::{self, Runner};
+use crate::Scalar;
+
+/// `-icount shift`: 256 ns per instruction, 6.4 SysTick ticks per
+/// instruction. A tick difference is exact to +-1 tick (each end is the
+/// floor of virtual ns / 40), +-0.16 instruction, so rounding gives the
+/// exact instruction count (with shift 6, 1.6 ticks per instruction, it
+/// would not).
+const ICOUNT_SHIFT: u32 = 8;
+/// `-semihosting-config` argument: the watchdog in sample periods. Under
+/// `-icount ... sleep=off` virtual time jumps to the next timer deadline
+/// whenever the CPU sleeps, so the device's time between two samples has
+/// nothing to do with the host's: the PIL run turns the watchdog off
+/// (`u32::MAX` periods); `hil-bridge`'s tests cover it.
+const WATCHDOG_ARG: &str = "watchdog=4294967295";
+/// The board clock SysTick counts (Hz).
+const SYSCLK_HZ: f64 = 25e6;
+/// The clock of the real target the counts are scaled to (STM32F407, Hz).
+const TARGET_HZ: f64 = 168e6;
+/// The firmware's target triple.
+const TARGET: &str = "thumbv7em-none-eabihf";
+/// The firmware ELF, relative to `firmware/target`.
+const ELF: &str = "thumbv7em-none-eabihf/release/ofastsmc-firmware";
+/// The worst-case step budget of the issue, instructions.
+const STEP_BUDGET: f64 = 2500.0;
+/// Random states per controller in the stress pass.
+const STRESS_STATES: usize = 2000;
+/// Seed of the stress states.
+const STRESS_SEED: u64 = 0x0FA5_75AC;
+/// Longest wait for QEMU to connect to the host's socket.
+const CONNECT_TIMEOUT: Duration = Duration::from_secs(20);
+/// How long one step waits for its `Command`: far above the round trip
+/// (about 0.5 ms), so that a slow host never makes the bridge hold a torque.
+const REPLY_TIMEOUT: Duration = Duration::from_millis(250);
+
+/// Options of `cargo xtask pil`.
+pub struct Options {
+    pub scenario: PathBuf,
+    pub controllers: Vec<String>,
+    pub out: PathBuf,
+}
+
+/// The message when QEMU is missing.
+pub const QEMU_MISSING: &str =
+    "qemu-system-arm not found (install: apt-get install -y qemu-system-arm)";
+
+/// `true` when `qemu-system-arm` can be started.
+pub fn qemu_available() -> bool {
+    Command::new("qemu-system-arm")
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// The firmware's directory.
+fn firmware_dir() -> PathBuf {
+    sil::workspace_root().join("firmware")
+}
+
+/// Runs `cargo <args>` in `firmware/` for the target with warnings denied
+/// (its own target directory, so the ELF is at a known place).
+fn firmware_cargo(what: &str, args: &[&str]) -> Result<(), String> {
+    let dir = firmware_dir();
+    println!("==> {what}");
+    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+        .current_dir(&dir)
+        .args(args)
+        .args(["--target", TARGET])
+        .env("CARGO_TARGET_DIR", dir.join("target"))
+        .env_remove("RUSTFLAGS")
+        .env(
+            "CARGO_ENCODED_RUSTFLAGS",
+            "-Dwarnings\x1f-Clink-arg=-Tlink.x\x1f-Clink-arg=-Tdefmt.x\x1f-Ctarget-cpu=cortex-m4",
+        )
+        .status()
+        .map_err(|e| format!("{what}: cannot start: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{what} failed ({status})"))
+    }
+}
+
+/// Builds the firmware in release for the target, warnings denied; returns
+/// the ELF path.
+pub fn build_firmware() -> Result<PathBuf, String> {
+    firmware_cargo(
+        &format!("cargo build --release (firmware, {TARGET})"),
+        &["build", "--release", "--bin", "ofastsmc-firmware"],
+    )?;
+    Ok(firmware_dir().join("target").join(ELF))
+}
+
+/// The firmware's own checks (it is outside the workspace): `cargo fmt
+/// --check`, clippy with warnings denied, the release build, and the
+/// link-time proof that the controllers have no panic path (`firmware/src/bin/no-panic-proof.rs`).
+pub fn check_firmware() -> Result<(), String> {
+    let dir = firmware_dir();
+    println!("==> cargo fmt --check (firmware)");
+    let fmt = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+        .current_dir(&dir)
+        .args(["fmt", "--", "--check"])
+        .status()
+        .map_err(|e| format!("cargo fmt (firmware): {e}"))?;
+    if !fmt.success() {
+        return Err(format!("cargo fmt --check (firmware) failed ({fmt})"));
+    }
+    firmware_cargo(
+        "cargo clippy (firmware, warnings denied)",
+        &[
+            "clippy",
+            "--release",
+            "--bins",
+            "--all-features",
+            "--",
+            "-D",
+            "warnings",
+        ],
+    )?;
+    build_firmware()?;
+    firmware_cargo(
+        "no-panic proof (firmware, controllers): links only if no panic path remains",
+        &[
+            "build",
+            "--release",
+            "--features",
+            "no-panic-proof",
+            "--bin",
+            "no-panic-proof",
+        ],
+    )
+}
+
+/// Flash and RAM use of the ELF, from `arm-none-eabi-size -A`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Sizes {
+    pub vector_table: u64,
+    pub text: u64,
+    pub rodata: u64,
+    pub data: u64,
+    pub bss: u64,
+    pub uninit: u64,
+}
+
+impl Sizes {
+    /// Bytes of flash: vector table, code, constants, `.data`'s initial
+    /// values.
+    pub fn flash(&self) -> u64 {
+        self.vector_table + self.text + self.rodata + self.data
+    }
+    /// Bytes of static RAM (the stack takes the rest).
+    pub fn ram(&self) -> u64 {
+        self.data + self.bss + self.uninit
+    }
+}
+
+/// Section sizes of `elf` with `arm-none-eabi-size -A`.
+pub fn sizes(elf: &Path) -> Result<Sizes, String> {
+    let out = Command::new("arm-none-eabi-size")
+        .arg("-A")
+        .arg(elf)
+        .output()
+        .map_err(|e| {
+            format!("arm-none-eabi-size: {e} (install: apt-get install -y binutils-arm-none-eabi)")
+        })?;
+    let mut s = Sizes::default();
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let mut it = line.split_whitespace();
+        let (Some(name), Some(size)) = (it.next(), it.next().and_then(|v| v.parse().ok())) else {
+            continue;
+        };
+        match name {
+            ".vector_table" => s.vector_table = size,
+            ".text" => s.text = size,
+            ".rodata" => s.rodata = size,
+            ".data" => s.data = size,
+            ".bss" => s.bss = size,
+            ".uninit" => s.uninit = size,
+            _ => {}
+        }
+    }
+    Ok(s)
+}
+
+/// How many `vsqrt.f32` instructions the ELF holds.
+fn vsqrt_count(elf: &Path) -> Option<usize> {
+    let out = Command::new("arm-none-eabi-objdump")
+        .arg("-d")
+        .arg(elf)
+        .output()
+        .ok()?;
+    Some(
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter(|l| l.contains("vsqrt.f32"))
+            .count(),
+    )
+}
+
+/// SysTick ticks as instructions, rounded (exact, see [`ICOUNT_SHIFT`]).
+fn ticks_to_instructions(ticks: u32) -> i64 {
+    (f64::from(ticks) * (1e9 / SYSCLK_HZ) / f64::from(1u32 << ICOUNT_SHIFT)).round() as i64
+}
+
+/// Instructions of a step from its `step_cycles`, less those of reading
+/// the counter (`overhead`, back-to-back reads, in ticks).
+fn instructions(ticks: u32, overhead: u32) -> i64 {
+    ticks_to_instructions(ticks) - ticks_to_instructions(overhead)
+}
+
+/// Min, median and max.
+#[derive(Debug, Clone, Copy, Default)]
+struct Spread {
+    n: usize,
+    min: f64,
+    median: f64,
+    max: f64,
+}
+
+fn spread(values: &[f64]) -> Spread {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    Spread {
+        n: v.len(),
+        min: v.first().copied().unwrap_or(0.0),
+        median: v.get(v.len() / 2).copied().unwrap_or(0.0),
+        max: v.last().copied().unwrap_or(0.0),
+    }
+}
+
+/// What the firmware wrote to `pil-target.txt`.
+#[derive(Debug, Clone, Default)]
+struct TargetFacts {
+    cycles_read_overhead: u32,
+    step_stack_bytes: u64,
+    stack_high_water_bytes: u64,
+    stack_region_bytes: u64,
+    rx_overruns: u64,
+}
+
+fn read_facts(path: &Path) -> Result<TargetFacts, String> {
+    let text = fs::read_to_string(path)
+        .map_err(|e| format!("{}: {e} (the firmware writes it at Disarm)", path.display()))?;
+    let mut f = TargetFacts::default();
+    for line in text.lines() {
+        let Some((k, v)) = line.split_once('=') else {
+            continue;
+        };
+        let n: u64 = v.trim().parse().unwrap_or(0);
+        match k {
+            "cycles_read_overhead" => f.cycles_read_overhead = u32::try_from(n).unwrap_or(0),
+            "step_stack_bytes" => f.step_stack_bytes = n,
+            "stack_high_water_bytes" => f.stack_high_water_bytes = n,
+            "stack_region_bytes" => f.stack_region_bytes = n,
+            "rx_overruns" => f.rx_overruns = n,
+            _ => {}
+        }
+    }
+    Ok(f)
+}
+
+/// One controller's PIL run (a scenario, possibly a sample-time variant).
+struct RunRecord {
+    id: RunId,
+    ts: f64,
+    /// Instructions per step over the scenario.
+    steps: Spread,
+    /// Instructions per step over the stress states (first run of an id).
+    stress: Option<Spread>,
+    /// The stress pass repeated with the same states gave the same counts.
+    deterministic: Option<bool>,
+    stats: LinkStats,
+    facts: TargetFacts,
+    /// Per-sample agreement with `cargo xtask sil --scalar f32`.
+    agreement: Agreement,
+    wall: Duration,
+}
+
+/// How the PIL log agrees with the host's direct `f32` run.
+#[derive(Debug, Clone, Copy, Default)]
+struct Agreement {
+    samples: usize,
+    /// Samples whose q (both joints) is bit-identical.
+    identical: usize,
+    max_abs_q: f64,
+    max_abs_u: f64,
+}
+
+fn agreement(pil: &Log, sil: &Log) -> Agreement {
+    let mut a = Agreement {
+        samples: pil.rows.len().min(sil.rows.len()),
+        ..Agreement::default()
+    };
+    for (p, s) in pil.rows.iter().zip(&sil.rows) {
+        let mut same = true;
+        for j in 0..2 {
+            let dq = (p.q[j] - s.q[j]).abs();
+            let du = (p.u[j] - s.u[j]).abs();
+            a.max_abs_q = a.max_abs_q.max(dq);
+            a.max_abs_u = a.max_abs_u.max(du);
+            same &= p.q[j].to_bits() == s.q[j].to_bits();
+        }
+        a.identical += usize::from(same);
+    }
+    a
+}
+
+/// QEMU, killed and reaped when dropped (also on error).
+struct Qemu {
+    child: Child,
+}
+
+impl Qemu {
+    /// Boots the firmware running `run_id` with parameter set Ts `ts_us`;
+    /// its UART connects to `port`, its semihosting output goes to
+    /// `dir/defmt.bin`, files it writes land in `dir`.
+    fn start(elf: &Path, run_id: &str, ts_us: u32, port: u16, dir: &Path) -> Result<Qemu, String> {
+        let file = |name: &str| {
+            fs::File::create(dir.join(name)).map_err(|e| format!("{}: {e}", dir.display()))
+        };
+        let child = Command::new("qemu-system-arm")
+            .current_dir(dir)
+            .args(["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+            .args(["-monitor", "none"])
+            .arg("-semihosting-config")
+            .arg(format!(
+                "enable=on,target=native,arg=firmware,arg={run_id},arg=ts_us={ts_us},arg={WATCHDOG_ARG}"
+            ))
+            .arg("-icount")
+            .arg(format!("shift={ICOUNT_SHIFT},align=off,sleep=off"))
+            .arg("-serial")
+            .arg(format!("tcp:127.0.0.1:{port},nodelay=on"))
+            .arg("-kernel")
+            .arg(elf)
+            .stdin(Stdio::null())
+            .stdout(file("defmt.bin")?)
+            .stderr(file("qemu-stderr.txt")?)
+            .spawn()
+            .map_err(|e| format!("qemu-system-arm: {e}; {QEMU_MISSING}"))?;
+        Ok(Qemu { child })
+    }
+
+    /// `Some(status)` when QEMU has exited.
+    fn exited(&mut self) -> Option<ExitStatus> {
+        self.child.try_wait().ok().flatten()
+    }
+}
+
+impl Drop for Qemu {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Waits for QEMU's UART to connect.
+fn accept(listener: &TcpListener, qemu: &mut Qemu, dir: &Path) -> Result<TcpStream, String> {
+    listener
+        .set_nonblocking(true)
+        .map_err(|e| format!("listener: {e}"))?;
+    let deadline = Instant::now() + CONNECT_TIMEOUT;
+    loop {
+        match listener.accept() {
+            Ok((stream, _)) => {
+                stream
+                    .set_nonblocking(false)
+                    .map_err(|e| format!("socket: {e}"))?;
+                return Ok(stream);
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {}
+            Err(e) => return Err(format!("accept: {e}")),
+        }
+        if let Some(status) = qemu.exited() {
+            let err = fs::read_to_string(dir.join("qemu-stderr.txt")).unwrap_or_default();
+            return Err(format!("QEMU exited before connecting ({status}): {err}"));
+        }
+        if Instant::now() > deadline {
+            return Err(format!("QEMU did not connect within {CONNECT_TIMEOUT:?}"));
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// A small seeded generator (SplitMix64) for the stress states.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [-a, a].
+    fn sym(&mut self, a: f64) -> f64 {
+        let u = (self.next() >> 11) as f64 / (1u64 << 53) as f64;
+        (2.0 * u - 1.0) * a
+    }
+    fn vec(&mut self, a: f64) -> Vector2<f64> {
+        Vector2::new(self.sym(a), self.sym(a))
+    }
+}
+
+/// The stress states: uniform over the working ranges of the protocol's
+/// table (|q| < 4 rad, |q'| < 16 rad/s, |q''_d| < 64 rad/s^2), time in
+/// [0, 16) s, so errors and sliding variables span small to large values
+/// and the gains reach their limits.
+fn stress_states(n: usize) -> Vec<StepInput<f64, 2>> {
+    let mut g = SplitMix(STRESS_SEED);
+    (0..n)
+        .map(|_| StepInput {
+            t: 8.0 + g.sym(8.0),
+            q: g.vec(4.0),
+            dq: g.vec(16.0),
+            qd: g.vec(4.0),
+            dqd: g.vec(16.0),
+            ddqd: g.vec(64.0),
+        })
+        .collect()
+}
+
+/// The `cargo xtask pil` runner.
+struct Pil {
+    elf: PathBuf,
+    out: PathBuf,
+    records: Vec<RunRecord>,
+}
+
+/// The firmware's parameter set for sample time `ts` (s): 0 for the
+/// paper's 1 ms, else the sample time in microseconds (the firmware's
+/// registry, `firmware/README.md`).
+fn param_set(ts: f64) -> Result<(u32, u16), String> {
+    let us = (ts * 1e6).round();
+    if !(1.0..=65535.0).contains(&us) || (us * 1e-6 - ts).abs() > 1e-12 {
+        return Err(format!(
+            "Ts = {ts} s is not a whole number of microseconds up to 65535: the firmware has no parameter set for it"
+        ));
+    }
+    let us = us as u32;
+    Ok((us, if us == 1000 { 0 } else { us as u16 }))
+}
+
+/// Checks that the scenario's controller parameters and nominal model are
+/// the firmware's (the `Default`s of `controller-core`).
+fn check_firmware_params(sc: &Scenario, id: RunId) -> Result<(), String> {
+    if sc.nominal_model() != Planar2Dof::default() {
+        return Err(format!("{id}: the scenario's nominal model is not the paper's arm, which is all the firmware carries"));
+    }
+    let same = match id.ofastsmc_variant() {
+        Some((law, observer)) => {
+            sc.ofastsmc_params(law, observer)
+                == OfastsmcParams {
+                    ts: sc.timing.ts,
+                    law,
+                    observer,
+                    ..OfastsmcParams::default()
+                }
+        }
+        None => {
+            sc.agitsmc_params()
+                == AgitsmcParams {
+                    ts: sc.timing.ts,
+                    ..AgitsmcParams::default()
+                }
+        }
+    };
+    if same {
+        Ok(())
+    } else {
+        Err(format!("{id}: the scenario's controller parameters differ from the paper's, which are all the firmware carries (parameter set 0)"))
+    }
+}
+
+/// The protocol id of a run id the firmware carries (docs/protocol.md
+/// section 7.3).
+fn controller_id(id: RunId) -> Result<ControllerId, String> {
+    Ok(match id.as_str() {
+        "ofastsmc-paper" => ControllerId::OFASTSMC_PAPER,
+        "ofastsmc-corrected" => ControllerId::OFASTSMC_CORRECTED,
+        "ofastsmc-eso" => ControllerId::OFASTSMC_ESO,
+        "ofastsmc-digital" => ControllerId::OFASTSMC_DIGITAL,
+        "agitsmc" => ControllerId::AGITSMC,
+        _ => return Err(format!("{id}: the firmware does not carry this controller")),
+    })
+}
+
+impl Pil {
+    fn run_one(&mut self, sc: &Scenario, id: RunId) -> Result<(Log, Option<String>), String> {
+        let cid = controller_id(id)?;
+        check_firmware_params(sc, id)?;
+        let (ts_us, set) = param_set(sc.timing.ts)?;
+        let stress = !self.records.iter().any(|r| r.id == id);
+        let dir = self.out.join("pil").join(format!("{id}_ts{ts_us}us"));
+        fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let _ = fs::remove_file(dir.join("pil-target.txt"));
+
+        let started = Instant::now();
+        let listener =
+            TcpListener::bind("127.0.0.1:0").map_err(|e| format!("bind 127.0.0.1:0: {e}"))?;
+        let port = listener
+            .local_addr()
+            .map_err(|e| format!("socket: {e}"))?
+            .port();
+        let mut qemu = Qemu::start(&self.elf, id.as_str(), ts_us, port, &dir)?;
+        let stream = accept(&listener, &mut qemu, &dir)?;
+        let transport = TcpTransport::new(stream).map_err(|e| format!("socket: {e}"))?;
+        let mut config = BridgeConfig::new(cid, set, ts_us);
+        config.reply_timeout = REPLY_TIMEOUT;
+        config.request_timeout = Duration::from_millis(500);
+        let mut bridge = BridgeController::connect(transport, config)
+            .map_err(|e| format!("{id}: connecting to the firmware: {e}"))?;
+
+        let result = run(&sc.plant_setup(), &mut bridge, id.as_str());
+        let scenario_steps = bridge.step_cycles().len();
+        let stats = bridge.stats();
+
+        // The stress pass, twice over the same states: the counts must
+        // repeat exactly.
+        let mut stress_counts: Vec<Vec<u32>> = Vec::new();
+        if stress {
+            let states = stress_states(STRESS_STATES);
+            for _ in 0..2 {
+                // Disarm first: an `Arm` while armed does not reset the
+                // controller, and each pass must start from the initial
+                // state.
+                bridge
+                    .disarm()
+                    .map_err(|e| format!("{id}: disarming for the stress pass: {e}"))?;
+                bridge
+                    .arm()
+                    .map_err(|e| format!("{id}: re-arming for the stress pass: {e}"))?;
+                let before = bridge.step_cycles().len();
+                for s in &states {
+                    bridge.step(s);
+                }
+                stress_counts.push(
+                    bridge
+                        .step_cycles()
+                        .get(before..)
+                        .unwrap_or_default()
+                        .to_vec(),
+                );
+            }
+        }
+        bridge
+            .disarm()
+            .map_err(|e| format!("{id}: disarming: {e}"))?;
+        // The firmware writes its report when it leaves Armed, before it
+        // reads the next frame: the Ping's answer comes after the report.
+        bridge.ping().map_err(|e| format!("{id}: ping: {e}"))?;
+        if let Some(status) = qemu.exited() {
+            return Err(format!(
+                "{id}: the firmware exited during the run ({status}); see {}",
+                dir.display()
+            ));
+        }
+        let cycles = bridge.step_cycles().to_vec();
+        drop(bridge);
+        drop(qemu);
+        let wall = started.elapsed();
+        decode_log(&self.elf, &dir);
+
+        let facts = read_facts(&dir.join("pil-target.txt"))?;
+        let insns = |c: &[u32]| -> Vec<f64> {
+            c.iter()
+                .map(|&t| instructions(t, facts.cycles_read_overhead) as f64)
+                .collect()
+        };
+        let steps = spread(&insns(cycles.get(..scenario_steps).unwrap_or_default()));
+        let (stress_spread, deterministic) = match stress_counts.as_slice() {
+            [a, b] => (
+                Some(spread(&insns(a))),
+                Some(insns(a) == insns(b) && a.len() == STRESS_STATES),
+            ),
+            _ => (None, None),
+        };
+        let (log, diverged) = match result {
+            Ok(log) => (log, None),
+            Err((log, e)) => (log, Some(e.to_string())),
+        };
+        let (sil_log, _) = sil::simulate(sc, id, Scalar::F32)?;
+        let record = RunRecord {
+            id,
+            ts: sc.timing.ts,
+            steps,
+            stress: stress_spread,
+            deterministic,
+            stats,
+            facts,
+            agreement: agreement(&log, &sil_log),
+            wall,
+        };
+        print_record(&record);
+        self.records.push(record);
+        Ok((log, diverged))
+    }
+}
+
+/// Decodes the firmware's `defmt` log with `defmt-print` when it is
+/// installed (`cargo install defmt-print`), into `dir/firmware.log`.
+fn decode_log(elf: &Path, dir: &Path) {
+    let target = dir.join("firmware.log");
+    let Ok(input) = fs::File::open(dir.join("defmt.bin")) else {
+        return;
+    };
+    let decoded = Command::new("defmt-print")
+        .arg("-e")
+        .arg(elf)
+        .stdin(input)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .and_then(|mut child| {
+            let mut text = String::new();
+            if let Some(out) = child.stdout.as_mut() {
+                out.read_to_string(&mut text)?;
+            }
+            child.wait()?;
+            Ok(text)
+        });
+    let text = decoded.unwrap_or_else(|e| {
+        format!(
+            "defmt-print not available ({e}): install it with `cargo install defmt-print`, then\n\
+             defmt-print -e {} < {}\n",
+            elf.display(),
+            dir.join("defmt.bin").display()
+        )
+    });
+    let _ = fs::write(target, text);
+}
+
+fn print_record(r: &RunRecord) {
+    println!(
+        "pil {} (Ts {} ms): {} steps, instructions min/median/max {:.0}/{:.0}/{:.0}; q bit-identical to the f32 SIL run in {}/{} samples (max |dq| {:.3e} rad); {:.1} s",
+        r.id,
+        r.ts * 1e3,
+        r.steps.n,
+        r.steps.min,
+        r.steps.median,
+        r.steps.max,
+        r.agreement.identical,
+        r.agreement.samples,
+        r.agreement.max_abs_q,
+        r.wall.as_secs_f64()
+    );
+}
+
+/// Share of a 1 ms period that `insns` instructions take at 168 MHz, for
+/// 1 and 3 cycles per instruction.
+fn period_share(insns: f64) -> (f64, f64) {
+    let one = insns / TARGET_HZ / 1e-3 * 100.0;
+    (one, 3.0 * one)
+}
+
+impl Runner for Pil {
+    fn simulate(
+        &mut self,
+        sc: &Scenario,
+        id: RunId,
+        scalar: Scalar,
+    ) -> Result<(Log, Option<String>), String> {
+        if scalar != Scalar::F32 {
+            return Err("the firmware runs the controllers in f32 only".into());
+        }
+        self.run_one(sc, id)
+    }
+
+    fn command(&self, scenario: &str, ids: &str, _scalar: Scalar) -> String {
+        format!("cargo xtask pil --scenario {scenario} --controllers {ids}")
+    }
+
+    fn report_sections(&self) -> String {
+        let mut md = String::from("\n## Target timing (PIL)\n\n");
+        md.push_str(&format!(
+            "The firmware on QEMU `mps2-an386` (Cortex-M4F, f32), `-icount shift={ICOUNT_SHIFT}`: \
+             the counts are **instructions executed** by one `Controller::step` (SysTick ticks \
+             x 40 / 2^{ICOUNT_SHIFT}, rounded, less the {} ticks of reading the counter), not CPU cycles. \
+             A Cortex-M4F needs at least one cycle per instruction, more for loads, taken \
+             branches, `vdiv.f32`/`vsqrt.f32` (14 cycles) and flash wait states; the share of \
+             the 1 ms period at 168 MHz is given for 1 and for 3 cycles per instruction. \
+             Stress: {STRESS_STATES} seeded random states (|q| < 4, |q'| < 16, |qd''| < 64), \
+             run twice. Budget: {STEP_BUDGET:.0} instructions.\n\n",
+            self.records.first().map_or(0, |r| r.facts.cycles_read_overhead)
+        ));
+        md.push_str("| run id | Ts (ms) | steps | min | median | max | stress min | stress median | stress max | stress repeatable | 1 ms at 168 MHz (1-3 CPI) | within budget |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        for r in &self.records {
+            let worst = r.stress.map_or(r.steps.max, |s| s.max.max(r.steps.max));
+            let (lo, hi) = period_share(worst);
+            let (smin, smed, smax) = r.stress.map_or(("-".into(), "-".into(), "-".into()), |s| {
+                (
+                    format!("{:.0}", s.min),
+                    format!("{:.0}", s.median),
+                    format!("{:.0}", s.max),
+                )
+            });
+            md.push_str(&format!(
+                "| `{}` | {} | {} | {:.0} | {:.0} | {:.0} | {smin} | {smed} | {smax} | {} | {lo:.2} %-{hi:.2} % | {} |\n",
+                r.id,
+                r.ts * 1e3,
+                r.steps.n,
+                r.steps.min,
+                r.steps.median,
+                r.steps.max,
+                r.deterministic.map_or("-", |d| if d { "yes" } else { "**no**" }),
+                if worst <= STEP_BUDGET { "yes" } else { "**no**" },
+            ));
+        }
+        md.push_str("\n## PIL against the host f32 run\n\nPer sample, the PIL log against `cargo xtask sil --scalar f32` (same scenario, same controller, stepped directly on the host).\n\n| run id | Ts (ms) | samples | q bit-identical | max abs q difference (rad) | max abs torque difference (N m) | replies missing | round trip median / p99 / max (ms) | wall time (s) |\n|---|---|---|---|---|---|---|---|---|\n");
+        for r in &self.records {
+            let rtt = r.stats.latency.map_or("-".into(), |l| {
+                let ms = |d: Duration| d.as_secs_f64() * 1e3;
+                format!("{:.3} / {:.3} / {:.3}", ms(l.median), ms(l.p99), ms(l.max))
+            });
+            md.push_str(&format!(
+                "| `{}` | {} | {} | {} | {:.3e} | {:.3e} | {} | {rtt} | {:.1} |\n",
+                r.id,
+                r.ts * 1e3,
+                r.agreement.samples,
+                r.agreement.identical,
+                r.agreement.max_abs_q,
+                r.agreement.max_abs_u,
+                r.stats.replies_missing,
+                r.wall.as_secs_f64(),
+            ));
+        }
+        md.push_str("\nThe bridge carries only the torque and s back: the CSV's gains and observer estimate are 0 in a PIL run, so the metrics and figures that use them (observer error, gains) are not the controller's.\n");
+        md.push_str(&firmware_section(&self.elf, &self.records));
+        md
+    }
+
+    fn json(&self) -> Option<serde_json::Value> {
+        let runs: Vec<serde_json::Value> = self
+            .records
+            .iter()
+            .map(|r| {
+                serde_json::json!({
+                    "controller": r.id.as_str(),
+                    "ts": r.ts,
+                    "instructions": {"n": r.steps.n, "min": r.steps.min, "median": r.steps.median, "max": r.steps.max},
+                    "stress_instructions": r.stress.map(|s| serde_json::json!({"n": s.n, "min": s.min, "median": s.median, "max": s.max})),
+                    "stress_repeatable": r.deterministic,
+                    "q_bit_identical_samples": r.agreement.identical,
+                    "samples": r.agreement.samples,
+                    "max_abs_q_difference": r.agreement.max_abs_q,
+                    "max_abs_torque_difference": r.agreement.max_abs_u,
+                    "replies_missing": r.stats.replies_missing,
+                    "step_stack_bytes": r.facts.step_stack_bytes,
+                    "stack_high_water_bytes": r.facts.stack_high_water_bytes,
+                    "rx_overruns": r.facts.rx_overruns,
+                })
+            })
+            .collect();
+        let s = sizes(&self.elf).unwrap_or_default();
+        Some(serde_json::json!({
+            "pil": {
+                "icount_shift": ICOUNT_SHIFT,
+                "flash_bytes": s.flash(),
+                "ram_bytes": s.ram(),
+                "runs": runs,
+            }
+        }))
+    }
+}
+
+/// The "Firmware size and stack" section.
+fn firmware_section(elf: &Path, records: &[RunRecord]) -> String {
+    let mut md = String::from("\n## Firmware size and stack\n\n");
+    match sizes(elf) {
+        Ok(s) => md.push_str(&format!(
+            "`arm-none-eabi-size -A {}`: flash {} B (vector table {}, .text {}, .rodata {}, .data {}) of 1 MiB; static RAM {} B (.data {}, .bss {}, .uninit {}) of 128 KiB.\n\n",
+            ELF, s.flash(), s.vector_table, s.text, s.rodata, s.data, s.ram(), s.data, s.bss, s.uninit
+        )),
+        Err(e) => md.push_str(&format!("sizes not available: {e}\n\n")),
+    }
+    match vsqrt_count(elf) {
+        Some(n) => md.push_str(&format!("`vsqrt.f32` instructions in the ELF: {n}.\n\n")),
+        None => md.push_str("`arm-none-eabi-objdump` not available: `vsqrt.f32` not checked.\n\n"),
+    }
+    md.push_str("Stack (painted with a pattern; the deepest word overwritten): one controller step below its caller, measured at boot, and the whole firmware's high-water mark at the end of the run.\n\n| run id | Ts (ms) | step stack (B) | high-water (B) | stack region (B) | rx overruns |\n|---|---|---|---|---|---|\n");
+    for r in records {
+        md.push_str(&format!(
+            "| `{}` | {} | {} | {} | {} | {} |\n",
+            r.id,
+            r.ts * 1e3,
+            r.facts.step_stack_bytes,
+            r.facts.stack_high_water_bytes,
+            r.facts.stack_region_bytes,
+            r.facts.rx_overruns
+        ));
+    }
+    md
+}
+
+/// `cargo xtask pil`.
+pub fn main(opts: &Options) -> Result<(), String> {
+    if !qemu_available() {
+        return Err(QEMU_MISSING.into());
+    }
+    let elf = build_firmware()?;
+    let mut pil = Pil {
+        elf: elf.clone(),
+        out: opts.out.clone(),
+        records: Vec::new(),
+    };
+    let started = Instant::now();
+    sil::run_and_report(
+        &sil::Options {
+            scenario: opts.scenario.clone(),
+            controllers: opts.controllers.clone(),
+            scalar: Scalar::F32,
+            out: opts.out.clone(),
+        },
+        &mut pil,
+    )?;
+    let s = sizes(&elf)?;
+    println!(
+        "firmware: flash {} B, static RAM {} B; vsqrt.f32 instructions: {}",
+        s.flash(),
+        s.ram(),
+        vsqrt_count(&elf).map_or("not checked".into(), |n| n.to_string())
+    );
+    for r in &pil.records {
+        println!(
+            "  {} Ts {} ms: step stack {} B, high-water {} B of {} B",
+            r.id,
+            r.ts * 1e3,
+            r.facts.step_stack_bytes,
+            r.facts.stack_high_water_bytes,
+            r.facts.stack_region_bytes
+        );
+    }
+    println!("pil: {:.1} s", started.elapsed().as_secs_f64());
+    let names = |f: &dyn Fn(&RunRecord) -> bool| -> Vec<String> {
+        pil.records
+            .iter()
+            .filter(|r| f(r))
+            .map(|r| format!("{} (Ts {} ms)", r.id, r.ts * 1e3))
+            .collect()
+    };
+    let unrepeatable = names(&|r| r.deterministic == Some(false));
+    if !unrepeatable.is_empty() {
+        return Err(format!(
+            "step counts did not repeat over the same states: {}",
+            unrepeatable.join(", ")
+        ));
+    }
+    // Over a fault-free link the run is the host's f32 run bit for bit
+    // (docs/protocol.md section 6.1); anything else is a defect.
+    let differ = names(&|r| r.agreement.identical != r.agreement.samples);
+    if !differ.is_empty() {
+        return Err(format!(
+            "the PIL run differs from `cargo xtask sil --scalar f32`: {}",
+            differ.join(", ")
+        ));
+    }
+    Ok(())
+}
