@@ -591,6 +591,12 @@ impl Pil {
         decode_log(&self.elf, &dir);
 
         let facts = read_facts(&dir.join("pil-target.txt"))?;
+        let counts: String = cycles
+            .iter()
+            .map(|&t| format!("{}\n", instructions(t, facts.cycles_read_overhead)))
+            .collect();
+        let counts_path = dir.join("step_instructions.txt");
+        fs::write(&counts_path, counts).map_err(|e| format!("{}: {e}", counts_path.display()))?;
         let insns = |c: &[u32]| -> Vec<f64> {
             c.iter()
                 .map(|&t| instructions(t, facts.cycles_read_overhead) as f64)
