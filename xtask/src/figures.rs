@@ -38,9 +38,9 @@ const ROBUST: (f64, f64) = (0.005, 0.995);
 /// The bundled font, registered as plotters' `sans-serif` family.
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 /// Font family used for all text.
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 /// Controller colours (from Tableau 10), by position of the log in the run set.
-const PALETTE: [RGBColor; 8] = [
+const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -49,6 +49,8 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
     RGBColor(23, 190, 207),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
 ];
 
 /// Errors of this module; boxed plotters errors are wrapped with the file.
@@ -92,8 +94,9 @@ pub fn write_figures(dir: &Path, logs: &[Log]) -> Result<Vec<PathBuf>, Box<dyn E
     })
 }
 
-/// Registers the bundled font once per process.
-fn ensure_font() -> Res<()> {
+/// Registers the bundled font once per process (also for the sweep's box
+/// plots).
+pub(crate) fn ensure_font() -> Res<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     if *REGISTERED.get_or_init(|| register_font(FAMILY, FontStyle::Normal, FONT).is_ok()) {
         Ok(())

@@ -3,6 +3,10 @@
 //! - `cargo xtask sil`: the paper reproduction (software in the loop): runs
 //!   the scenario for each controller, writes the CSV logs, `metrics.json`,
 //!   `report.md` and the figures.
+//! - `cargo xtask sweep`: Monte-Carlo over randomised plants, disturbances
+//!   and faults, in parallel; per-run metrics CSV, statistics, box plots.
+//! - `cargo xtask report`: every shipped scenario for every controller, one
+//!   report with the paper's claims checked per scenario.
 //! - `cargo xtask pil`: processor in the loop: the firmware on QEMU
 //!   (`mps2-an386`), the same outputs as `sil` plus the target's step cost,
 //!   size and stack.
@@ -12,7 +16,9 @@
 mod figures;
 mod pil;
 mod report;
+mod report_all;
 mod sil;
+mod sweep;
 mod test;
 
 use std::path::PathBuf;
@@ -58,7 +64,9 @@ enum Task {
         /// observer (7)), ofastsmc-corrected (with the equivalent control
         /// (20)-(22) need), ofastsmc-eso (printed law with the finite-time
         /// ESO), ofastsmc-digital (designed for the sampled loop, with the
-        /// ESO), agitsmc (reconstruction of the baseline).
+        /// ESO), agitsmc (reconstruction of the baseline), and the textbook
+        /// baselines pid (with gravity compensation), computed-torque, smc
+        /// (boundary layer), sta (super-twisting).
         #[arg(
             long,
             value_delimiter = ',',
@@ -69,6 +77,40 @@ enum Task {
         #[arg(long, value_enum, default_value_t = Scalar::F64)]
         scalar: Scalar,
         /// Output directory, created if missing [default: <workspace>/runs/paper].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Monte-Carlo sweep: randomised plant parameters, disturbance amplitudes
+    /// and frequencies, fault onset and severity (ranges in a TOML file), every
+    /// controller on every draw, in parallel. Writes runs.csv (per-run metrics),
+    /// report.md (median, 95th percentile, worst, divergence share) and box
+    /// plots. The same seed gives the same bytes on any number of threads.
+    Sweep {
+        /// Number of random draws (each run for every controller).
+        #[arg(long, default_value_t = 1000)]
+        runs: usize,
+        /// Seed: draw i uses ChaCha8 seeded with it, on stream i.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Comma-separated run ids (see `sil --help`).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "ofastsmc-digital,agitsmc,sta"
+        )]
+        controllers: Vec<String>,
+        /// Ranges file [default: <workspace>/scenarios/sweep/sweep.toml].
+        #[arg(long)]
+        ranges: Option<PathBuf>,
+        /// Output directory, created if missing [default: <workspace>/runs/sweep].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run every shipped scenario (scenarios/*.toml) for every controller and
+    /// write one report: a table per scenario, the paper's claims checked,
+    /// and where OFASTSMC wins or loses, by how much.
+    Report {
+        /// Output directory, created if missing [default: <workspace>/runs/all].
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -114,6 +156,24 @@ fn main() -> ExitCode {
             controllers,
             scalar,
             out: sil::resolve(out, "runs/paper"),
+        }),
+        Task::Sweep {
+            runs,
+            seed,
+            controllers,
+            ranges,
+            out,
+        } => sweep::main(&sweep::Options {
+            ranges: sil::resolve(ranges, "scenarios/sweep/sweep.toml"),
+            runs,
+            seed,
+            controllers,
+            out: sil::resolve(out, "runs/sweep"),
+            progress: true,
+        }),
+        Task::Report { out } => report_all::main(&report_all::Options {
+            scenarios: sil::resolve(None, "scenarios"),
+            out: sil::resolve(out, "runs/all"),
         }),
         Task::Test => test::main(),
         Task::Pil {

@@ -10,7 +10,7 @@ use plant_sim::{RunId, Scenario};
 use crate::sil::{Options, RunResult, Runner, SampleTimeRuns};
 
 /// A number in 4 significant digits, fixed or scientific by magnitude.
-fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     if !x.is_finite() {
         return format!("{x}");
     }
@@ -178,6 +178,23 @@ const CLAIMS: [Claim; 5] = [
     },
 ];
 
+/// Every claim of the paper checked for `run` against `base` (AGITSMC):
+/// the claim's text, the verdict word and the numbers (for `cargo xtask
+/// report`).
+pub(crate) fn claim_verdicts(
+    run: &RunResult,
+    base: Option<&RunResult>,
+    t_end: f64,
+) -> Vec<(&'static str, &'static str, String)> {
+    CLAIMS
+        .iter()
+        .map(|c| {
+            let v = (c.check)(run, base, t_end);
+            (c.text, verdict_word(&v), v.evidence)
+        })
+        .collect()
+}
+
 fn verdict_word(v: &Verdict) -> &'static str {
     match v.holds {
         Some(true) => "holds",
@@ -259,7 +276,7 @@ pub fn markdown(
 
     let _ = writeln!(md, "\n## The paper's claims\n");
     let base = results.iter().find(|r| r.id == RunId::Agitsmc);
-    let ofast: Vec<&RunResult> = results.iter().filter(|r| r.id != RunId::Agitsmc).collect();
+    let ofast: Vec<&RunResult> = results.iter().filter(|r| r.id.is_ofastsmc()).collect();
     if ofast.is_empty() {
         let _ = writeln!(md, "No OFASTSMC run in this set: no claim to check.");
     }
@@ -332,7 +349,7 @@ pub fn summary(sc: &Scenario, results: &[RunResult]) -> String {
         );
     }
     let base = results.iter().find(|r| r.id == RunId::Agitsmc);
-    for r in results.iter().filter(|r| r.id != RunId::Agitsmc) {
+    for r in results.iter().filter(|r| r.id.is_ofastsmc()) {
         let verdicts: Vec<String> = CLAIMS
             .iter()
             .enumerate()

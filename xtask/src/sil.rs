@@ -305,8 +305,5 @@ pub fn run_and_report(opts: &Options, runner: &mut dyn Runner) -> Result<(), Str
 
 /// The boundary layer of run `id`, the band of `t_reach`.
 pub fn phi_of(sc: &Scenario, id: RunId) -> f64 {
-    match id {
-        RunId::Agitsmc => sc.agitsmc.phi,
-        _ => sc.ofastsmc.phi,
-    }
+    id.phi(sc)
 }

@@ -1,0 +1,683 @@
+//! `cargo xtask sweep`: Monte-Carlo over randomised plants, disturbances and
+//! faults (ranges in `scenarios/sweep/sweep.toml`), every requested
+//! controller on every draw, in parallel.
+//!
+//! Draw `i` comes from its own generator, ChaCha8 seeded with `seed` on the
+//! stream `i`, and depends on nothing else (not the controller list, not the
+//! thread count); results are collected in index order, so the same seed
+//! gives byte-identical `runs.csv` and `report.md` on any number of threads.
+//!
+//! Per draw, with `U(a, b)` uniform: each plant mass and length
+//! `x = x_0 (1 + U(-r, r))`, each viscous coefficient likewise; every
+//! disturbance term's amplitude and frequency times `U(lo, hi)` (one factor
+//! each per draw); one loss-of-effectiveness fault with onset `U(lo, hi)` and
+//! per-joint severity `U(lo, hi)`. The controllers keep the base scenario's
+//! nominal model.
+//!
+//! A run counts as diverged when the plant diverged (non-finite state), any
+//! metric is not finite, or `max |e1|` over `[1 s, T]` exceeds
+//! `divergence_bound`. Statistics (median, 95th percentile, worst) are over
+//! the runs that did not diverge, per controller, of the larger of the two
+//! joints' values; percentiles by the nearest-rank rule (the value of rank
+//! `ceil(p n)` in ascending order).
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
+use plant_sim::{ActuatorFault, DisturbanceTerm, RunId, Scenario};
+use plotters::prelude::*;
+use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Deserialize;
+
+use crate::figures;
+use crate::report::num;
+
+/// Options of `cargo xtask sweep`.
+pub struct Options {
+    /// Ranges file.
+    pub ranges: PathBuf,
+    /// Number of draws.
+    pub runs: usize,
+    /// Seed of every draw's generator.
+    pub seed: u64,
+    /// Run ids.
+    pub controllers: Vec<String>,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+/// `lo..hi` of a uniform draw.
+type Range2 = [f64; 2];
+
+/// `[plant]` of the ranges file: relative half-ranges.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlantRanges {
+    m1: f64,
+    m2: f64,
+    l1: f64,
+    l2: f64,
+    fv: f64,
+}
+
+/// `[disturbance]`: factors on the base terms.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DisturbanceRanges {
+    amplitude: Range2,
+    omega: Range2,
+}
+
+/// `[fault]`: onset and per-joint severity.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FaultRanges {
+    onset: Range2,
+    severity: Range2,
+}
+
+/// The ranges file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Ranges {
+    base: PathBuf,
+    duration: f64,
+    divergence_bound: f64,
+    plant: PlantRanges,
+    disturbance: DisturbanceRanges,
+    fault: FaultRanges,
+}
+
+impl Ranges {
+    fn load(path: &Path) -> Result<(Ranges, Scenario), String> {
+        let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+        let text = fs::read_to_string(path).map_err(|e| at(&e))?;
+        let r: Ranges = toml::from_str(&text).map_err(|e| at(&e))?;
+        let bad = |key: &str, why: &str| Err(at(&format!("key `{key}`: {why}")));
+        for (key, v) in [
+            ("plant.m1", r.plant.m1),
+            ("plant.m2", r.plant.m2),
+            ("plant.l1", r.plant.l1),
+            ("plant.l2", r.plant.l2),
+            ("plant.fv", r.plant.fv),
+        ] {
+            if !(0.0..1.0).contains(&v) {
+                return bad(key, "must be in [0, 1)");
+            }
+        }
+        for (key, [lo, hi], min) in [
+            ("disturbance.amplitude", r.disturbance.amplitude, 0.0),
+            ("disturbance.omega", r.disturbance.omega, 0.0),
+            ("fault.onset", r.fault.onset, 0.0),
+            ("fault.severity", r.fault.severity, 0.0),
+        ] {
+            if !(lo.is_finite() && hi.is_finite() && min <= lo && lo <= hi) {
+                return bad(key, "must be [lo, hi] with 0 <= lo <= hi, finite");
+            }
+        }
+        if r.fault.severity[1] > 1.0 {
+            return bad("fault.severity", "must lie in [0, 1]");
+        }
+        if !(r.divergence_bound.is_finite() && r.divergence_bound > 0.0) {
+            return bad("divergence_bound", "must be in (0, inf)");
+        }
+        let base_path = path.parent().unwrap_or(Path::new(".")).join(&r.base);
+        let mut base = Scenario::load(&base_path).map_err(|e| e.to_string())?;
+        // The scenario files' rule: a positive whole number of samples.
+        let n = (r.duration / base.timing.ts).round();
+        if !(r.duration > 0.0 && (n * base.timing.ts - r.duration).abs() <= 1e-9 * r.duration) {
+            return bad("duration", "must be a positive whole number of samples");
+        }
+        base.timing.duration = r.duration;
+        Ok((r, base))
+    }
+}
+
+/// The parameters of one draw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Draw {
+    m1: f64,
+    m2: f64,
+    l1: f64,
+    l2: f64,
+    fv: [f64; 2],
+    amplitude: f64,
+    omega: f64,
+    onset: f64,
+    severity: [f64; 2],
+}
+
+/// A uniform draw in `[0, 1)` from the top 53 bits.
+fn unit(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+fn uniform(rng: &mut ChaCha8Rng, [lo, hi]: Range2) -> f64 {
+    lo + (hi - lo) * unit(rng)
+}
+
+impl Draw {
+    /// Draw `index` of `seed`: its own ChaCha8 stream.
+    fn new(r: &Ranges, base: &Scenario, seed: u64, index: u64) -> Draw {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(index);
+        let mut rel = |x: f64, h: f64| x * (1.0 + uniform(&mut rng, [-h, h]));
+        let p = &base.plant;
+        let (m1, m2, l1, l2) = (
+            rel(p.m1, r.plant.m1),
+            rel(p.m2, r.plant.m2),
+            rel(p.l1, r.plant.l1),
+            rel(p.l2, r.plant.l2),
+        );
+        let fv = [rel(p.fv[0], r.plant.fv), rel(p.fv[1], r.plant.fv)];
+        Draw {
+            m1,
+            m2,
+            l1,
+            l2,
+            fv,
+            amplitude: uniform(&mut rng, r.disturbance.amplitude),
+            omega: uniform(&mut rng, r.disturbance.omega),
+            onset: uniform(&mut rng, r.fault.onset),
+            severity: [
+                uniform(&mut rng, r.fault.severity),
+                uniform(&mut rng, r.fault.severity),
+            ],
+        }
+    }
+
+    /// The base scenario with this draw applied.
+    fn scenario(&self, base: &Scenario) -> Scenario {
+        let mut sc = base.clone();
+        sc.controller_model = Some(base.nominal_model());
+        sc.plant.m1 = self.m1;
+        sc.plant.m2 = self.m2;
+        sc.plant.l1 = self.l1;
+        sc.plant.l2 = self.l2;
+        sc.plant.fv = self.fv;
+        let (a, w) = (self.amplitude, self.omega);
+        for term in &mut sc.disturbance {
+            match term {
+                DisturbanceTerm::Sine {
+                    amplitude, omega, ..
+                }
+                | DisturbanceTerm::Cosine {
+                    amplitude, omega, ..
+                } => {
+                    *amplitude *= a;
+                    *omega *= w;
+                }
+                DisturbanceTerm::Constant { value, .. } => *value *= a,
+            }
+        }
+        sc.fault = vec![ActuatorFault::LossOfEffectiveness {
+            onset: self.onset,
+            end: None,
+            factor: self.severity,
+        }];
+        sc
+    }
+
+    const CSV_HEADER: &'static str =
+        "m1,m2,l1,l2,fv_1,fv_2,dist_amplitude,dist_omega,fault_onset,fault_1,fault_2";
+
+    fn csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{}",
+            self.m1,
+            self.m2,
+            self.l1,
+            self.l2,
+            self.fv[0],
+            self.fv[1],
+            self.amplitude,
+            self.omega,
+            self.onset,
+            self.severity[0],
+            self.severity[1]
+        )
+    }
+}
+
+/// The metrics of the sweep, in CSV and report order.
+type Getter = fn(&JointMetrics) -> f64;
+const METRICS: [(&str, &str, Getter); 8] = [
+    ("e_max_1s", "rad", |m| m.e_max_1s),
+    ("e_max_fault", "rad", |m| m.e_max_fault),
+    ("e_rms", "rad", |m| m.e_rms),
+    ("t_settle", "s", |m| m.t_settle),
+    ("u_max", "N m", |m| m.u_max),
+    ("u_rms", "N m", |m| m.u_rms),
+    ("tv", "N m/s", |m| m.tv),
+    ("tv_1s", "N m/s", |m| m.tv_1s),
+];
+
+/// One controller on one scenario: the metrics of both joints, and why the
+/// run counts as diverged, if it does.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// Per-joint metrics (SPEC section 6).
+    pub metrics: [JointMetrics; 2],
+    /// `Some(reason)` when the run diverged (see the module docs).
+    pub diverged: Option<String>,
+}
+
+/// Runs `id` on `sc` (f64) and computes its metrics in memory, with the
+/// windows of `cargo xtask sil`; `bound` is the divergence bound on
+/// `max |e1|` over `[1 s, T]` (rad).
+pub fn outcome(sc: &Scenario, id: RunId, bound: f64) -> Result<Outcome, String> {
+    let (log, plant) = crate::sil::simulate(sc, id, crate::Scalar::F64)?;
+    let windows = windows(sc);
+    let metrics = log_metrics(&log, id.phi(sc), &windows, id.has_observer());
+    let diverged = plant.or_else(|| {
+        let finite = metrics
+            .iter()
+            .all(|m| METRICS.iter().all(|(_, _, get)| get(m).is_finite()));
+        let e = metrics[0].e_max_1s.max(metrics[1].e_max_1s);
+        if !finite {
+            Some("a metric is not finite".into())
+        } else if e > bound {
+            Some(format!(
+                "max |e1| over [1 s, T] = {} rad > {bound} rad",
+                num(e)
+            ))
+        } else {
+            None
+        }
+    });
+    Ok(Outcome { metrics, diverged })
+}
+
+/// The metric windows of a scenario, as `cargo xtask sil` uses them.
+pub fn windows(sc: &Scenario) -> Windows {
+    Windows {
+        fault_onset: sc.fault.first().map_or(3.0, |f| f.window().0),
+        ..Windows::paper(sc.timing.duration)
+    }
+}
+
+/// Everything `cargo xtask sweep` writes, as text, so that the determinism
+/// test can compare it.
+struct SweepOutput {
+    csv: String,
+    report: String,
+    /// Per controller (in the order given), per metric: the values of the
+    /// runs that did not diverge (larger joint).
+    values: Vec<(RunId, Vec<Vec<f64>>)>,
+}
+
+/// Runs the sweep on the current rayon pool.
+fn sweep(
+    ranges: &Ranges,
+    base: &Scenario,
+    ids: &[RunId],
+    opts: &Options,
+) -> Result<SweepOutput, String> {
+    let draws: Vec<Draw> = (0..opts.runs as u64)
+        .map(|i| Draw::new(ranges, base, opts.seed, i))
+        .collect();
+    let bar = if opts.progress {
+        let b = ProgressBar::new((draws.len() * ids.len()) as u64);
+        if let Ok(style) =
+            ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, ETA {eta}")
+        {
+            b.set_style(style);
+        }
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let jobs: Vec<(usize, RunId)> = (0..draws.len())
+        .flat_map(|i| ids.iter().map(move |&id| (i, id)))
+        .collect();
+    let outcomes: Vec<Outcome> = jobs
+        .par_iter()
+        .map(|&(i, id)| {
+            let r = outcome(&draws[i].scenario(base), id, ranges.divergence_bound);
+            bar.inc(1);
+            r
+        })
+        .collect::<Result<_, _>>()?;
+    bar.finish_and_clear();
+
+    let mut csv = format!("run,controller,{},diverged", Draw::CSV_HEADER);
+    for (name, _, _) in METRICS {
+        let _ = write!(csv, ",{name}_1,{name}_2");
+    }
+    csv.push('\n');
+    for (&(i, id), o) in jobs.iter().zip(&outcomes) {
+        let _ = write!(
+            csv,
+            "{i},{id},{},{}",
+            draws[i].csv(),
+            u8::from(o.diverged.is_some())
+        );
+        for (_, _, get) in METRICS {
+            let _ = write!(csv, ",{},{}", get(&o.metrics[0]), get(&o.metrics[1]));
+        }
+        csv.push('\n');
+    }
+
+    let values: Vec<(RunId, Vec<Vec<f64>>)> = ids
+        .iter()
+        .map(|&id| {
+            let ok: Vec<&Outcome> = jobs
+                .iter()
+                .zip(&outcomes)
+                .filter(|((_, j), o)| *j == id && o.diverged.is_none())
+                .map(|(_, o)| o)
+                .collect();
+            let per_metric = METRICS
+                .iter()
+                .map(|(_, _, get)| {
+                    ok.iter()
+                        .map(|o| get(&o.metrics[0]).max(get(&o.metrics[1])))
+                        .collect()
+                })
+                .collect();
+            (id, per_metric)
+        })
+        .collect();
+    let diverged: Vec<usize> = ids
+        .iter()
+        .map(|&id| {
+            jobs.iter()
+                .zip(&outcomes)
+                .filter(|((_, j), o)| *j == id && o.diverged.is_some())
+                .count()
+        })
+        .collect();
+    let report = report(ranges, opts, &values, &diverged);
+    Ok(SweepOutput {
+        csv,
+        report,
+        values,
+    })
+}
+
+/// The value of nearest rank `ceil(p n)` of `sorted` (ascending), `NaN` if empty.
+fn rank(sorted: &[f64], p: f64) -> f64 {
+    let n = sorted.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let k = ((p * n as f64).ceil() as usize).clamp(1, n);
+    sorted[k - 1]
+}
+
+fn sorted(v: &[f64]) -> Vec<f64> {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s
+}
+
+fn report(
+    ranges: &Ranges,
+    opts: &Options,
+    values: &[(RunId, Vec<Vec<f64>>)],
+    diverged: &[usize],
+) -> String {
+    let mut md = String::new();
+    let ids: Vec<&str> = values.iter().map(|(id, _)| id.as_str()).collect();
+    let _ = writeln!(md, "# Monte-Carlo sweep\n");
+    let _ = writeln!(
+        md,
+        "Reproduce with `cargo xtask sweep --runs {} --seed {} --controllers {}` \
+         (ranges: `scenarios/sweep/sweep.toml`, base `{}`, {} s per run). \
+         Per-run metrics of both joints in `runs.csv`.\n",
+        opts.runs,
+        opts.seed,
+        ids.join(","),
+        ranges.base.display(),
+        ranges.duration
+    );
+    let _ = writeln!(
+        md,
+        "A run diverged when the plant state became non-finite, a metric is not finite, \
+         or max |e1| over [1 s, T] > {} rad. Statistics are over the runs that did not \
+         diverge, of the larger of the two joints' values; percentiles by nearest rank.\n",
+        ranges.divergence_bound
+    );
+    md.push_str("| controller | diverged |\n|---|---:|\n");
+    for ((id, _), d) in values.iter().zip(diverged) {
+        let _ = writeln!(
+            md,
+            "| {id} | {d} of {} ({:.1} %) |",
+            opts.runs,
+            100.0 * *d as f64 / opts.runs.max(1) as f64
+        );
+    }
+    for (m, (name, unit, _)) in METRICS.iter().enumerate() {
+        let _ = writeln!(
+            md,
+            "\n## {name} ({unit})\n\n| controller | median | 95th percentile | worst |\n|---|---:|---:|---:|"
+        );
+        for (id, per_metric) in values {
+            let s = sorted(&per_metric[m]);
+            let _ = writeln!(
+                md,
+                "| {id} | {} | {} | {} |",
+                num(rank(&s, 0.5)),
+                num(rank(&s, 0.95)),
+                num(s.last().copied().unwrap_or(f64::NAN))
+            );
+        }
+        let _ = writeln!(md, "\n![{name}](box_{name}.png)");
+    }
+    md
+}
+
+/// One box plot per metric: quartiles (box), median (bar), min and max
+/// (whiskers) of the non-diverged runs, on a log10 axis.
+fn box_plots(dir: &Path, values: &[(RunId, Vec<Vec<f64>>)]) -> Result<Vec<PathBuf>, String> {
+    figures::ensure_font().map_err(|e| e.to_string())?;
+    let mut files = Vec::new();
+    for (m, (name, unit, _)) in METRICS.iter().enumerate() {
+        let path = dir.join(format!("box_{name}.png"));
+        let stats: Vec<Option<[f64; 5]>> = values
+            .iter()
+            .map(|(_, v)| {
+                let s: Vec<f64> = sorted(&v[m])
+                    .into_iter()
+                    .filter(|x| *x > 0.0)
+                    .map(f64::log10)
+                    .collect();
+                (!s.is_empty()).then(|| {
+                    [
+                        s[0],
+                        rank(&s, 0.25),
+                        rank(&s, 0.5),
+                        rank(&s, 0.75),
+                        s[s.len() - 1],
+                    ]
+                })
+            })
+            .collect();
+        let lo = stats
+            .iter()
+            .flatten()
+            .map(|s| s[0])
+            .fold(f64::INFINITY, f64::min);
+        let hi = stats
+            .iter()
+            .flatten()
+            .map(|s| s[4])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = if lo.is_finite() && hi > lo {
+            (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
+        } else {
+            (lo - 1.0, lo + 1.0)
+        };
+        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+        let draw = || -> Result<(), Box<dyn std::error::Error>> {
+            let root = BitMapBackend::new(&path, (900, 500)).into_drawing_area();
+            root.fill(&WHITE)?;
+            let n = values.len();
+            let mut chart = ChartBuilder::on(&root)
+                .caption(
+                    format!("{name}: min, quartiles, max over the runs that did not diverge"),
+                    (figures::FAMILY, 20),
+                )
+                .margin(15)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), lo..hi)?;
+            let labels: Vec<String> = values.iter().map(|(id, _)| id.to_string()).collect();
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(n)
+                .x_label_formatter(&|x| {
+                    let i = x.round();
+                    if (x - i).abs() < 1e-6 && i >= 0.0 {
+                        labels.get(i as usize).cloned().unwrap_or_default()
+                    } else {
+                        String::new()
+                    }
+                })
+                .y_desc(format!("log10({name} / {unit})"))
+                .label_style((figures::FAMILY, 14))
+                .draw()?;
+            for (i, s) in stats.iter().enumerate() {
+                let Some([mn, q1, med, q3, mx]) = *s else {
+                    continue;
+                };
+                let x = i as f64;
+                let black = BLACK.stroke_width(1);
+                chart.draw_series([
+                    Rectangle::new([(x - 0.25, q1), (x + 0.25, q3)], black),
+                    Rectangle::new([(x - 0.25, med), (x + 0.25, med)], BLACK.stroke_width(3)),
+                ])?;
+                chart.draw_series([
+                    PathElement::new(vec![(x, q3), (x, mx)], black),
+                    PathElement::new(vec![(x, q1), (x, mn)], black),
+                    PathElement::new(vec![(x - 0.1, mx), (x + 0.1, mx)], black),
+                    PathElement::new(vec![(x - 0.1, mn), (x + 0.1, mn)], black),
+                ])?;
+            }
+            root.present()?;
+            Ok(())
+        };
+        draw().map_err(|e| format!("{}: {e}", path.display()))?;
+        files.push(path);
+    }
+    Ok(files)
+}
+
+/// `cargo xtask sweep`.
+pub fn main(opts: &Options) -> Result<(), String> {
+    let ids = opts
+        .controllers
+        .iter()
+        .map(|s| s.trim().parse::<RunId>())
+        .collect::<Result<Vec<_>, _>>()?;
+    if ids.is_empty() {
+        return Err("--controllers is empty".into());
+    }
+    let (ranges, base) = Ranges::load(&opts.ranges)?;
+    fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
+    let start = std::time::Instant::now();
+    let out = sweep(&ranges, &base, &ids, opts)?;
+    let elapsed = start.elapsed().as_secs_f64();
+    let write = |name: &str, text: &str| {
+        let p = opts.out.join(name);
+        fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
+    };
+    write("runs.csv", &out.csv)?;
+    write("report.md", &out.report)?;
+    let figs = box_plots(&opts.out, &out.values)?;
+    println!(
+        "{} runs x {} controllers in {elapsed:.1} s on {} threads; wrote to {}: runs.csv, report.md, {} box plots",
+        opts.runs,
+        ids.len(),
+        rayon::current_num_threads(),
+        opts.out.display(),
+        figs.len()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn options(runs: usize) -> Options {
+        Options {
+            ranges: crate::sil::workspace_root().join("scenarios/sweep/sweep.toml"),
+            runs,
+            seed: 7,
+            controllers: vec!["ofastsmc-digital".into(), "pid".into()],
+            out: PathBuf::new(),
+            progress: false,
+        }
+    }
+
+    /// The same seed gives byte-identical CSV and report on 1 and 2 threads.
+    /// 6 draws of 1 s (short runs: the claim is about ordering and
+    /// seeding, which the duration does not affect), so that the two
+    /// threads of the second pool interleave jobs.
+    #[test]
+    fn same_seed_same_bytes_on_one_and_two_threads() {
+        let opts = options(6);
+        let (mut ranges, mut base) = Ranges::load(&opts.ranges).unwrap();
+        ranges.duration = 1.0;
+        base.timing.duration = 1.0;
+        let ids = [RunId::OfastsmcDigital, RunId::Pid];
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| sweep(&ranges, &base, &ids, &opts).unwrap())
+        };
+        let (one, two) = (run(1), run(2));
+        assert_eq!(one.csv, two.csv);
+        assert_eq!(one.report, two.report);
+        // A header plus one line per draw and controller.
+        assert_eq!(one.csv.lines().count(), 1 + 6 * 2);
+        // A different seed gives different draws.
+        let other = Options {
+            seed: 8,
+            ..options(6)
+        };
+        let three = sweep(&ranges, &base, &ids, &other).unwrap();
+        assert_ne!(one.csv, three.csv);
+    }
+
+    /// Draws stay in their ranges and depend only on (seed, index).
+    #[test]
+    fn draws_are_in_range_and_reproducible() {
+        let opts = options(1);
+        let (ranges, base) = Ranges::load(&opts.ranges).unwrap();
+        for i in 0..200 {
+            let d = Draw::new(&ranges, &base, 1, i);
+            assert_eq!(d, Draw::new(&ranges, &base, 1, i));
+            let within = |x: f64, x0: f64, r: f64| (x / x0 - 1.0).abs() <= r;
+            assert!(within(d.m1, base.plant.m1, ranges.plant.m1), "{d:?}");
+            assert!(within(d.l2, base.plant.l2, ranges.plant.l2), "{d:?}");
+            let [lo, hi] = ranges.fault.onset;
+            assert!((lo..hi).contains(&d.onset), "{d:?}");
+            for s in d.severity {
+                let [lo, hi] = ranges.fault.severity;
+                assert!((lo..hi).contains(&s), "{d:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn nearest_rank_percentiles() {
+        let s = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0];
+        // ceil(0.5 * 10) = 5th, ceil(0.95 * 10) = 10th.
+        assert_eq!(rank(&s, 0.5), 5.0);
+        assert_eq!(rank(&s, 0.95), 10.0);
+        assert_eq!(rank(&s[..3], 0.5), 2.0);
+        assert!(rank(&[], 0.5).is_nan());
+    }
+}
