@@ -10,10 +10,14 @@
 //! - `cargo xtask pil`: processor in the loop: the firmware on QEMU
 //!   (`mps2-an386`), the same outputs as `sil` plus the target's step cost,
 //!   size and stack.
+//! - `cargo xtask hil`: the same, each controller step run over the
+//!   `hil-bridge` link (in memory, TCP, a serial port, a pty), with link
+//!   statistics and fault injection.
 //! - `cargo xtask test`: every check CI runs (format, clippy, tests, the
 //!   `no_std` target build and feature combinations).
 
 mod figures;
+mod hil;
 mod pil;
 mod report;
 mod report_all;
@@ -114,6 +118,45 @@ enum Task {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run a scenario over the hil-bridge link: each controller step goes
+    /// as a `Sample` frame to a device running the same controller in f32
+    /// and comes back as a `Command`. Writes what `sil` writes, plus link
+    /// statistics and the metrics' change against the direct f32 run.
+    Hil {
+        /// Scenario file (TOML) [default: <workspace>/scenarios/paper.toml].
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Comma-separated run ids (as for `sil`).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
+        )]
+        controllers: Vec<String>,
+        /// Output directory [default: <workspace>/runs/hil].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// mem (in-process device on simulated time, deterministic), tcp
+        /// (in-process device thread in real time over loopback TCP),
+        /// tcp:ADDR (a device listening at ADDR), serial:PATH@BAUD (a
+        /// device on a serial port), pty (in-process device thread on a
+        /// pseudo-terminal pair). All but mem send one sample per period of
+        /// the wall clock.
+        #[arg(long, default_value = "mem")]
+        transport: hil::TransportSpec,
+        /// Probability, per frame and direction, that a frame is dropped,
+        /// and (independently) that it is corrupted.
+        #[arg(long, default_value_t = 0.0)]
+        fault_rate: f64,
+        /// Seed of the fault injector.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Watchdog timeout of an in-process device (mem, tcp, pty), in
+        /// sample periods. Over a real-time link on a loaded machine a
+        /// host stall of 3 periods trips the default.
+        #[arg(long, default_value_t = 3)]
+        watchdog_periods: u32,
+    },
     /// Run every check of CI: cargo fmt --check, clippy -D warnings, all
     /// workspace tests, rustdoc, and the thumbv7em-none-eabihf builds of
     /// controller-core (each feature alone and all together) and hil-bridge.
@@ -175,6 +218,27 @@ fn main() -> ExitCode {
             scenarios: sil::resolve(None, "scenarios"),
             out: sil::resolve(out, "runs/all"),
         }),
+        Task::Hil {
+            scenario,
+            controllers,
+            out,
+            transport,
+            fault_rate,
+            seed,
+            watchdog_periods,
+        } => hil::Bridge::new(transport, fault_rate, seed, watchdog_periods).and_then(
+            |mut runner| {
+                hil::main(
+                    &sil::Options {
+                        scenario: sil::resolve(scenario, "scenarios/paper.toml"),
+                        controllers,
+                        scalar: Scalar::F32,
+                        out: sil::resolve(out, "runs/hil"),
+                    },
+                    &mut runner,
+                )
+            },
+        ),
         Task::Test => test::main(),
         Task::Pil {
             scenario,

@@ -242,10 +242,7 @@ pub fn run_and_report(opts: &Options, runner: &mut dyn Runner) -> Result<(), Str
     let sc = Scenario::load(&opts.scenario).map_err(|e| e.to_string())?;
     fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
 
-    let windows = Windows {
-        fault_onset: sc.fault.first().map_or(3.0, |f| f.window().0),
-        ..Windows::paper(sc.timing.duration)
-    };
+    let windows = windows_of(&sc);
     let results = ids
         .iter()
         .map(|&id| run_to_csv(runner, &sc, id, opts.scalar, &opts.out, &windows))
@@ -301,6 +298,15 @@ pub fn run_and_report(opts: &Options, runner: &mut dyn Runner) -> Result<(), Str
         );
     }
     Ok(())
+}
+
+/// The metric windows of `sc`: the paper's, with the fault window from the
+/// first fault's onset.
+pub fn windows_of(sc: &Scenario) -> Windows {
+    Windows {
+        fault_onset: sc.fault.first().map_or(3.0, |f| f.window().0),
+        ..Windows::paper(sc.timing.duration)
+    }
 }
 
 /// The boundary layer of run `id`, the band of `t_reach`.

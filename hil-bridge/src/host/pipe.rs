@@ -33,6 +33,20 @@ pub trait Transport {
     }
 }
 
+impl<T: Transport + ?Sized> Transport for Box<T> {
+    fn send(&mut self, bytes: &[u8]) -> io::Result<()> {
+        (**self).send(bytes)
+    }
+
+    fn recv(&mut self, buf: &mut [u8], timeout: Duration) -> io::Result<usize> {
+        (**self).recv(buf, timeout)
+    }
+
+    fn advance(&mut self, dt: Duration) {
+        (**self).advance(dt);
+    }
+}
+
 /// Per-frame fault rates of one direction of a [`MemoryPipe`], each a
 /// probability in [0, 1] drawn independently per frame from a ChaCha8
 /// generator seeded with `seed` (the same seed gives the same faults).

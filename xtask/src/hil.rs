@@ -1,0 +1,518 @@
+//! `cargo xtask hil`: the scenario with each controller's steps run over
+//! the `hil-bridge` link (in memory, TCP, a serial port or a pty), the same
+//! outputs as `cargo xtask sil`, plus link statistics and, with faults, how
+//! much each metric degrades against the direct `f32` run.
+
+use std::fmt::Write as _;
+use std::net::TcpListener;
+use std::num::NonZeroU32;
+use std::str::FromStr;
+use std::time::Duration;
+
+use hil_bridge::host::{
+    BridgeConfig, BridgeController, DeviceServer, FaultConfig, FaultCounts, Faulty, LinkStats,
+    Loopback, SerialTransport, TcpTransport, Transport,
+};
+use hil_bridge::{ControllerId, DeviceConfig, StatusReport};
+use plant_sim::metrics::{log_metrics, JointMetrics};
+use plant_sim::{Log, RunId, Scenario};
+use serde_json::json;
+
+use crate::sil::{self, Runner};
+use crate::Scalar;
+
+/// Where the device is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TransportSpec {
+    /// `mem`: in-process device on simulated time behind an in-memory pipe
+    /// (deterministic; unpaced).
+    Mem,
+    /// `tcp`: in-process device thread in real time behind a loopback TCP
+    /// connection; `tcp:ADDR`: a device (an emulator's UART, say)
+    /// listening at `ADDR`. Paced.
+    Tcp(Option<String>),
+    /// `serial:PATH@BAUD`: a device on a serial port. Paced.
+    Serial {
+        /// Device path.
+        path: String,
+        /// Baud rate.
+        baud: u32,
+    },
+    /// `pty`: in-process device thread in real time on the other end of a
+    /// pseudo-terminal pair (the serial path without hardware). Paced.
+    Pty,
+}
+
+impl FromStr for TransportSpec {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || {
+            format!("unknown transport `{s}`: expected mem, tcp, tcp:ADDR, serial:PATH@BAUD or pty")
+        };
+        Ok(match s {
+            "mem" => Self::Mem,
+            "tcp" => Self::Tcp(None),
+            "pty" => Self::Pty,
+            _ => {
+                if let Some(addr) = s.strip_prefix("tcp:") {
+                    Self::Tcp(Some(addr.to_string()))
+                } else if let Some(rest) = s.strip_prefix("serial:") {
+                    let (path, baud) = rest.rsplit_once('@').ok_or_else(bad)?;
+                    let baud = baud.parse().map_err(|_| {
+                        format!("transport `{s}`: baud rate `{baud}` is not a number")
+                    })?;
+                    Self::Serial {
+                        path: path.to_string(),
+                        baud,
+                    }
+                } else {
+                    return Err(bad());
+                }
+            }
+        })
+    }
+}
+
+impl std::fmt::Display for TransportSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Mem => write!(f, "mem"),
+            Self::Tcp(None) => write!(f, "tcp"),
+            Self::Tcp(Some(a)) => write!(f, "tcp:{a}"),
+            Self::Serial { path, baud } => write!(f, "serial:{path}@{baud}"),
+            Self::Pty => write!(f, "pty"),
+        }
+    }
+}
+
+/// The protocol's id of a run id: its place in [`RunId::ALL`], from 1
+/// (`ControllerId::OFASTSMC_PAPER` = 1 ... `ControllerId::AGITSMC` = 5).
+pub fn controller_id(id: RunId) -> ControllerId {
+    let index = RunId::ALL.iter().position(|&r| r == id).unwrap_or(0);
+    ControllerId(u8::try_from(index + 1).unwrap_or(0))
+}
+
+/// One run over the link.
+struct LinkRecord {
+    id: RunId,
+    ts: f64,
+    stats: LinkStats,
+    to_device: Option<FaultCounts>,
+    to_host: Option<FaultCounts>,
+    device: Option<StatusReport>,
+    direct: [JointMetrics; 2],
+    bridged: [JointMetrics; 2],
+}
+
+/// What a run's link ends counted.
+#[derive(Default)]
+struct LinkEnd {
+    stats: LinkStats,
+    to_device: Option<FaultCounts>,
+    to_host: Option<FaultCounts>,
+    device: Option<StatusReport>,
+}
+
+/// Runs each controller over the bridge.
+pub struct Bridge {
+    transport: TransportSpec,
+    fault_rate: f64,
+    seed: u64,
+    watchdog_periods: NonZeroU32,
+    records: Vec<LinkRecord>,
+}
+
+impl Bridge {
+    /// A runner over `transport` with frames dropped and (independently)
+    /// corrupted at `fault_rate` each, per direction, seeded with `seed`.
+    /// An in-process device (`mem`, `tcp`, `pty`) trips its watchdog after
+    /// `watchdog_periods` sample periods without a valid `Sample`.
+    pub fn new(
+        transport: TransportSpec,
+        fault_rate: f64,
+        seed: u64,
+        watchdog_periods: u32,
+    ) -> Result<Self, String> {
+        let watchdog_periods =
+            NonZeroU32::new(watchdog_periods).ok_or("--watchdog-periods 0: must be at least 1")?;
+        if !(0.0..=1.0).contains(&fault_rate) {
+            return Err(format!("--fault-rate {fault_rate}: must be in [0, 1]"));
+        }
+        Ok(Self {
+            transport,
+            fault_rate,
+            seed,
+            watchdog_periods,
+            records: Vec::new(),
+        })
+    }
+
+    /// The faults of one direction (`stream` 0: host to device, 1: back),
+    /// with a seed per run and direction so that runs are independent.
+    fn faults(&self, stream: u64) -> FaultConfig {
+        FaultConfig {
+            drop: self.fault_rate,
+            corrupt: self.fault_rate,
+            seed: self
+                .seed
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .wrapping_add(self.records.len() as u64 * 2 + stream),
+            ..FaultConfig::NONE
+        }
+    }
+}
+
+/// The faulted host end, or the plain one.
+fn host_end<T: Transport + 'static>(t: T, faults: FaultConfig) -> Box<dyn Transport> {
+    if faults == FaultConfig::NONE || (faults.drop == 0.0 && faults.corrupt == 0.0) {
+        Box::new(t)
+    } else {
+        Box::new(Faulty::new(t, faults))
+    }
+}
+
+impl Runner for Bridge {
+    fn simulate(
+        &mut self,
+        sc: &Scenario,
+        id: RunId,
+        _scalar: Scalar,
+    ) -> Result<(Log, Option<String>), String> {
+        let setup = sc.plant_setup();
+        let controller = sc.controller::<f32>(id).map_err(|e| format!("{id}: {e}"))?;
+        let cid = controller_id(id);
+        let ts_us = (sc.timing.ts * 1e6).round() as u32;
+        let device_config = DeviceConfig {
+            watchdog_periods: self.watchdog_periods,
+            ..DeviceConfig::new(cid, 0)
+        };
+        let (to_device, to_host) = (self.faults(0), self.faults(1));
+        let link = |e: &dyn std::fmt::Display| format!("{id} over {}: {e}", self.transport);
+
+        let paced = BridgeConfig {
+            pace: true,
+            ..BridgeConfig::new(cid, 0, ts_us)
+        };
+        let mut link_end = LinkEnd::default();
+        let record = &mut link_end;
+        let result = match &self.transport {
+            TransportSpec::Mem => {
+                let device = Loopback::new(controller, device_config, to_device, to_host);
+                let mut bridge =
+                    BridgeController::connect(device, BridgeConfig::new(cid, 0, ts_us))
+                        .map_err(|e| link(&e))?;
+                let r = plant_sim::run(&setup, &mut bridge, id.as_str());
+                record.stats = bridge.stats();
+                let lb = bridge.transport();
+                record.to_device = Some(lb.host_pipe().tx_faults());
+                record.to_host = Some(lb.device_pipe().tx_faults());
+                record.device = Some(lb.device().status_report());
+                r
+            }
+            TransportSpec::Tcp(None) | TransportSpec::Pty => {
+                let (host, device): (Box<dyn Transport>, Box<dyn Transport + Send>) =
+                    if self.transport == TransportSpec::Pty {
+                        let (h, d) = SerialTransport::pty_pair().map_err(|e| link(&e))?;
+                        (Box::new(h), Box::new(d))
+                    } else {
+                        let listener = TcpListener::bind("127.0.0.1:0").map_err(|e| link(&e))?;
+                        let addr = listener.local_addr().map_err(|e| link(&e))?;
+                        let h = TcpTransport::connect(addr).map_err(|e| link(&e))?;
+                        let (stream, _) = listener.accept().map_err(|e| link(&e))?;
+                        (
+                            Box::new(h),
+                            Box::new(TcpTransport::new(stream).map_err(|e| link(&e))?),
+                        )
+                    };
+                let device: Box<dyn Transport + Send> = if self.fault_rate > 0.0 {
+                    Box::new(Faulty::new(device, to_host))
+                } else {
+                    device
+                };
+                let server = DeviceServer::spawn(controller, device_config, device);
+                let mut bridge = BridgeController::connect(host_end(host, to_device), paced)
+                    .map_err(|e| link(&e))?;
+                let r = plant_sim::run(&setup, &mut bridge, id.as_str());
+                record.stats = bridge.stats();
+                drop(bridge);
+                record.device = Some(server.stop().map_err(|e| link(&e))?.status);
+                r
+            }
+            TransportSpec::Tcp(Some(addr)) => {
+                let host = TcpTransport::connect(addr.as_str()).map_err(|e| link(&e))?;
+                let mut bridge = BridgeController::connect(host_end(host, to_device), paced)
+                    .map_err(|e| link(&e))?;
+                let r = plant_sim::run(&setup, &mut bridge, id.as_str());
+                record.stats = bridge.stats();
+                record.device = bridge.ping().ok();
+                r
+            }
+            TransportSpec::Serial { path, baud } => {
+                let host = SerialTransport::open(path, *baud).map_err(|e| link(&e))?;
+                let mut bridge = BridgeController::connect(host_end(host, to_device), paced)
+                    .map_err(|e| link(&e))?;
+                let r = plant_sim::run(&setup, &mut bridge, id.as_str());
+                record.stats = bridge.stats();
+                record.device = bridge.ping().ok();
+                r
+            }
+        };
+        let (log, diverged) = match result {
+            Ok(log) => (log, None),
+            Err((log, e)) => (log, Some(e.to_string())),
+        };
+        // The direct f32 run of the same scenario, the reference of the
+        // degradation table.
+        let (direct, _) = sil::simulate(sc, id, Scalar::F32)?;
+        let windows = sil::windows_of(sc);
+        let phi = sil::phi_of(sc, id);
+        self.records.push(LinkRecord {
+            id,
+            ts: sc.timing.ts,
+            stats: link_end.stats,
+            to_device: link_end.to_device,
+            to_host: link_end.to_host,
+            device: link_end.device,
+            direct: log_metrics(&direct, phi, &windows, id.has_observer()),
+            bridged: log_metrics(&log, phi, &windows, id.has_observer()),
+        });
+        Ok((log, diverged))
+    }
+
+    fn command(&self, scenario: &str, ids: &str, _scalar: Scalar) -> String {
+        let mut c = format!(
+            "cargo xtask hil --scenario {scenario} --controllers {ids} --transport {}",
+            self.transport
+        );
+        if self.watchdog_periods != DeviceConfig::DEFAULT_WATCHDOG_PERIODS {
+            let _ = write!(c, " --watchdog-periods {}", self.watchdog_periods);
+        }
+        if self.fault_rate > 0.0 {
+            let _ = write!(c, " --fault-rate {} --seed {}", self.fault_rate, self.seed);
+        }
+        c
+    }
+
+    fn report_sections(&self) -> String {
+        let mut md = String::new();
+        let _ = writeln!(md, "\n## The link\n");
+        let _ = writeln!(
+            md,
+            "Transport `{}`; controllers in `f32` on the device side{}; watchdog {} sample \
+             periods. Faults: {}. \
+             Missing replies: the host holds the last torque for 2 samples, then applies zero \
+             (docs/protocol.md). Round-trip time: send of a `Sample` to receipt of its \
+             `Command`, wall clock{}.\n",
+            self.transport,
+            if self.transport == TransportSpec::Mem {
+                " (in-process, on simulated time)"
+            } else {
+                ", samples sent in real time, one per period"
+            },
+            self.watchdog_periods,
+            if self.fault_rate > 0.0 {
+                format!(
+                    "each frame, in each direction, dropped with probability {r}, else \
+                     corrupted (1-3 bits) with probability {r}; seed {s}",
+                    r = self.fault_rate,
+                    s = self.seed
+                )
+            } else {
+                "none injected".to_string()
+            },
+            if self.transport == TransportSpec::Mem {
+                " (the device runs in the host's thread: this is codec and controller time)"
+            } else {
+                ""
+            }
+        );
+        let _ = writeln!(
+            md,
+            "| run | Ts (ms) | sent | received | corrupt (host) | dropped (device) | \
+             injected damaged / dropped | replies missing | held | zeroed | late | duplicates | \
+             device safe | watchdog trips | RTT min / median / p99 / max (us) |"
+        );
+        let _ = writeln!(
+            md,
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        );
+        for r in &self.records {
+            let s = &r.stats;
+            let injected = match (r.to_device, r.to_host) {
+                (Some(a), Some(b)) => format!(
+                    "{} / {}",
+                    a.delivered_damaged + b.delivered_damaged,
+                    a.dropped + b.dropped
+                ),
+                _ => "-".to_string(),
+            };
+            let rtt = s.latency.map_or("-".to_string(), |l| {
+                let us = |d: Duration| format!("{:.1}", d.as_secs_f64() * 1e6);
+                format!(
+                    "{} / {} / {} / {}",
+                    us(l.min),
+                    us(l.median),
+                    us(l.p99),
+                    us(l.max)
+                )
+            });
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                r.id,
+                r.ts * 1e3,
+                s.frames_sent,
+                s.frames_received,
+                s.corrupt.total(),
+                r.device
+                    .map_or("-".to_string(), |d| d.dropped.total().to_string()),
+                injected,
+                s.replies_missing,
+                s.held,
+                s.zeroed,
+                s.late,
+                s.duplicates,
+                s.device_safe,
+                r.device
+                    .map_or("-".to_string(), |d| d.watchdog_trips.to_string()),
+                rtt
+            );
+        }
+        let tripped: Vec<String> = self
+            .records
+            .iter()
+            .filter(|r| r.stats.device_safe > 0)
+            .map(|r| {
+                format!(
+                    "{} at Ts = {} ms ({} samples)",
+                    r.id,
+                    r.ts * 1e3,
+                    r.stats.device_safe
+                )
+            })
+            .collect();
+        if !tripped.is_empty() {
+            let _ = writeln!(
+                md,
+                "\n**The device's watchdog tripped** in {}: no valid `Sample` for {} sample \
+                 periods (frames lost in a row, or, over a real-time link, the host stalled); \
+                 the device then holds zero torque until an \
+                 explicit `Arm`, which this runner never sends on its own, so the arm is \
+                 unactuated from then on and the metrics below show it.",
+                tripped.join(", "),
+                self.watchdog_periods
+            );
+        }
+        let _ = writeln!(
+            md,
+            "\n### Against the direct run\n\nEach metric over the link against the same \
+             controller run directly in `f32` (`cargo xtask sil --scalar f32`), joint 1 / joint 2; \
+             change in % of the direct value.\n"
+        );
+        let _ = writeln!(
+            md,
+            "| run | Ts (ms) | metric | direct f32 | over the link | change % |"
+        );
+        let _ = writeln!(md, "|---|---|---|---|---|---|");
+        type Get = fn(&JointMetrics) -> f64;
+        let metrics: [(&str, Get); 5] = [
+            ("e_max_1s", |m| m.e_max_1s),
+            ("e_max_fault", |m| m.e_max_fault),
+            ("t_settle", |m| m.t_settle),
+            ("tv", |m| m.tv),
+            ("u_rms", |m| m.u_rms),
+        ];
+        for r in &self.records {
+            for (name, get) in metrics {
+                let pair =
+                    |m: &[JointMetrics; 2]| format!("{:.3e} / {:.3e}", get(&m[0]), get(&m[1]));
+                let change = |j: usize| {
+                    let d = get(&r.direct[j]);
+                    let b = get(&r.bridged[j]);
+                    if d == 0.0 {
+                        if b == 0.0 {
+                            "0".into()
+                        } else {
+                            "inf".into()
+                        }
+                    } else {
+                        format!("{:+.2}", 100.0 * (b - d) / d)
+                    }
+                };
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {name} | {} | {} | {} / {} |",
+                    r.id,
+                    r.ts * 1e3,
+                    pair(&r.direct),
+                    pair(&r.bridged),
+                    change(0),
+                    change(1)
+                );
+            }
+        }
+        md
+    }
+
+    fn json(&self) -> Option<serde_json::Value> {
+        let runs: Vec<_> = self
+            .records
+            .iter()
+            .map(|r| {
+                let s = &r.stats;
+                let us = |d: Duration| d.as_secs_f64() * 1e6;
+                json!({
+                    "controller": r.id.as_str(),
+                    "ts": r.ts,
+                    "frames_sent": s.frames_sent,
+                    "frames_received": s.frames_received,
+                    "corrupt_host": s.corrupt.total(),
+                    "dropped_device": r.device.map(|d| d.dropped.total()),
+                    "injected_damaged": r.to_device.zip(r.to_host)
+                        .map(|(a, b)| a.delivered_damaged + b.delivered_damaged),
+                    "injected_dropped": r.to_device.zip(r.to_host).map(|(a, b)| a.dropped + b.dropped),
+                    "commands": s.commands,
+                    "replies_missing": s.replies_missing,
+                    "held": s.held,
+                    "zeroed": s.zeroed,
+                    "late": s.late,
+                    "duplicates": s.duplicates,
+                    "device_safe": s.device_safe,
+                    "rtt_us": s.latency.map(|l| json!({
+                        "min": us(l.min), "median": us(l.median), "p99": us(l.p99), "max": us(l.max),
+                    })),
+                })
+            })
+            .collect();
+        Some(json!({
+            "transport": self.transport.to_string(),
+            "fault_rate": self.fault_rate,
+            "seed": self.seed,
+            "links": runs,
+        }))
+    }
+}
+
+/// `cargo xtask hil`.
+pub fn main(opts: &sil::Options, runner: &mut Bridge) -> Result<(), String> {
+    sil::run_and_report(opts, runner)?;
+    for r in &runner.records {
+        let s = &r.stats;
+        println!(
+            "link {} @ {} ms: sent {}, received {}, corrupt {}, missing {}, late {}, rtt median {}",
+            r.id,
+            r.ts * 1e3,
+            s.frames_sent,
+            s.frames_received,
+            s.corrupt.total(),
+            s.replies_missing,
+            s.late,
+            s.latency.map_or("-".into(), |l| format!(
+                "{:.1} us",
+                l.median.as_secs_f64() * 1e6
+            ))
+        );
+    }
+    Ok(())
+}
