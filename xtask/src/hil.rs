@@ -516,3 +516,60 @@ pub fn main(opts: &sil::Options, runner: &mut Bridge) -> Result<(), String> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn transport_specs_parse_and_print_back() {
+        for s in [
+            "mem",
+            "tcp",
+            "tcp:127.0.0.1:4000",
+            "serial:/dev/ttyUSB0@921600",
+            "pty",
+        ] {
+            let spec: TransportSpec = s.parse().expect(s);
+            assert_eq!(spec.to_string(), s);
+        }
+        assert_eq!(
+            "serial:/dev/ttyACM0@115200".parse(),
+            Ok(TransportSpec::Serial {
+                path: "/dev/ttyACM0".into(),
+                baud: 115_200
+            })
+        );
+        for bad in [
+            "",
+            "udp:1",
+            "serial:/dev/ttyUSB0",
+            "serial:/dev/x@fast",
+            "memory",
+        ] {
+            assert!(bad.parse::<TransportSpec>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn controller_ids_are_the_protocol_registry() {
+        let pairs = [
+            (RunId::OfastsmcPaper, ControllerId::OFASTSMC_PAPER),
+            (RunId::OfastsmcCorrected, ControllerId::OFASTSMC_CORRECTED),
+            (RunId::OfastsmcEso, ControllerId::OFASTSMC_ESO),
+            (RunId::OfastsmcDigital, ControllerId::OFASTSMC_DIGITAL),
+            (RunId::Agitsmc, ControllerId::AGITSMC),
+        ];
+        for (id, cid) in pairs {
+            assert_eq!(controller_id(id), cid, "{id}");
+        }
+    }
+
+    #[test]
+    fn fault_rates_outside_0_1_are_refused() {
+        assert!(Bridge::new(TransportSpec::Mem, 1.5, 0, 3).is_err());
+        assert!(Bridge::new(TransportSpec::Mem, -0.1, 0, 3).is_err());
+        assert!(Bridge::new(TransportSpec::Mem, 0.01, 0, 0).is_err());
+        assert!(Bridge::new(TransportSpec::Mem, 0.01, 0, 3).is_ok());
+    }
+}
