@@ -7,7 +7,7 @@
 //! order; every other non-empty chunk is counted as dropped.
 //!
 //! ```text
-//! cd hil-bridge/fuzz && cargo +nightly fuzz run decoder -- -max_total_time=60
+//! cd hil-bridge/fuzz && cargo +nightly fuzz run decoder corpus/decoder seeds -- -max_total_time=60
 //! ```
 #![no_main]
 
