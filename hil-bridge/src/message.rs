@@ -117,6 +117,14 @@ impl ControllerId {
     pub const OFASTSMC_DIGITAL: ControllerId = ControllerId(4);
     /// `agitsmc`: the AGITSMC baseline (reconstruction).
     pub const AGITSMC: ControllerId = ControllerId(5);
+    /// `pid`: PID with gravity compensation.
+    pub const PID: ControllerId = ControllerId(6);
+    /// `computed-torque`: PD on the error plus the nominal inverse dynamics.
+    pub const COMPUTED_TORQUE: ControllerId = ControllerId(7);
+    /// `smc`: boundary-layer sliding mode control.
+    pub const SMC: ControllerId = ControllerId(8);
+    /// `sta`: the standard super-twisting algorithm.
+    pub const STA: ControllerId = ControllerId(9);
 }
 
 /// Why the device refused a request, or what went wrong: the code of an

@@ -18,6 +18,10 @@ fn controller_id(id: RunId) -> ControllerId {
         RunId::OfastsmcEso => ControllerId::OFASTSMC_ESO,
         RunId::OfastsmcDigital => ControllerId::OFASTSMC_DIGITAL,
         RunId::Agitsmc => ControllerId::AGITSMC,
+        RunId::Pid => ControllerId::PID,
+        RunId::ComputedTorque => ControllerId::COMPUTED_TORQUE,
+        RunId::Smc => ControllerId::SMC,
+        RunId::Sta => ControllerId::STA,
     }
 }
 

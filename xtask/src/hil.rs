@@ -87,7 +87,8 @@ impl std::fmt::Display for TransportSpec {
 }
 
 /// The protocol's id of a run id: its place in [`RunId::ALL`], from 1
-/// (`ControllerId::OFASTSMC_PAPER` = 1 ... `ControllerId::AGITSMC` = 5).
+/// (`ControllerId::OFASTSMC_PAPER` = 1 ... `ControllerId::STA` = 9; the
+/// registry of docs/protocol.md section 7.3).
 pub fn controller_id(id: RunId) -> ControllerId {
     let index = RunId::ALL.iter().position(|&r| r == id).unwrap_or(0);
     ControllerId(u8::try_from(index + 1).unwrap_or(0))
@@ -559,7 +560,12 @@ mod tests {
             (RunId::OfastsmcEso, ControllerId::OFASTSMC_ESO),
             (RunId::OfastsmcDigital, ControllerId::OFASTSMC_DIGITAL),
             (RunId::Agitsmc, ControllerId::AGITSMC),
+            (RunId::Pid, ControllerId::PID),
+            (RunId::ComputedTorque, ControllerId::COMPUTED_TORQUE),
+            (RunId::Smc, ControllerId::SMC),
+            (RunId::Sta, ControllerId::STA),
         ];
+        assert_eq!(pairs.len(), RunId::ALL.len());
         for (id, cid) in pairs {
             assert_eq!(controller_id(id), cid, "{id}");
         }
