@@ -110,6 +110,9 @@ pub struct Device<C, K> {
     gap_pending: bool,
     /// The drop total last reported in a `Command`.
     drops_reported: u32,
+    /// The answer to the last `Sample` stepped while armed, re-sent (the
+    /// controller not stepped again) when that `Sample` arrives again.
+    last_command: Option<Command>,
 }
 
 impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
@@ -133,6 +136,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             watchdog_trips: 0,
             gap_pending: false,
             drops_reported: 0,
+            last_command: None,
         }
     }
 
@@ -245,7 +249,10 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             })
         };
         match frame.message {
-            Message::Sample(s) => Message::Command(self.on_sample(frame.seq, &s, now)),
+            Message::Sample(s) => match self.stale_sample(frame.seq) {
+                Some(answer) => answer,
+                None => Message::Command(self.on_sample(frame.seq, &s, now)),
+            },
             Message::Configure(c) => match self.on_configure(&c) {
                 Ok(()) => Message::Status(self.status_report()),
                 Err((code, detail)) => refuse(code, detail),
@@ -256,6 +263,8 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
                 }
                 if self.state != DeviceState::Armed {
                     self.controller.reset();
+                    // A new session: the host may number from anywhere.
+                    self.last_command = None;
                     self.state = DeviceState::Armed;
                     self.last_sample_tick = now;
                 }
@@ -274,6 +283,29 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
                 u32::from(frame.message.kind().code()),
             ),
         }
+    }
+
+    /// A `Sample` that is not newer than the last one stepped (a duplicate
+    /// delivered twice by the link, or an old one replayed): the controller
+    /// is not stepped again and the watchdog is not fed. The duplicate of
+    /// the last one gets the same `Command` again; an older one an `Error`
+    /// (`STALE_SAMPLE`, detail: the last sample's `seq`).
+    fn stale_sample(&self, seq: u32) -> Option<Message> {
+        let last = self.last_command?;
+        // Newer means ahead by less than half the sequence space.
+        let ahead = seq.wrapping_sub(last.sample_seq);
+        if ahead != 0 && ahead < 1 << 31 {
+            return None;
+        }
+        Some(if ahead == 0 {
+            Message::Command(last)
+        } else {
+            Message::Error(ErrorReport {
+                code: ErrorCode::STALE_SAMPLE,
+                ref_seq: seq,
+                detail: last.sample_seq,
+            })
+        })
     }
 
     fn on_sample(&mut self, seq: u32, sample: &Sample, now: u64) -> Command {
@@ -302,7 +334,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
         let out = self.controller.step(&input);
         let c1 = self.ticks.cycles();
         self.torque = out.torque.into();
-        Command {
+        let command = Command {
             sample_seq: seq,
             torque: self.torque,
             s: out.s.into(),
@@ -312,7 +344,9 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             },
             status: out.status,
             flags,
-        }
+        };
+        self.last_command = Some(command);
+        command
     }
 
     /// Accepts a `Configure` (resets the controller, sets the watchdog
@@ -347,6 +381,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             return Err((ErrorCode::SAMPLE_TIME_MISMATCH, own_us as u32));
         }
         self.controller.reset();
+        self.last_command = None;
         self.timeout_ticks = timeout;
         self.state = DeviceState::Disarmed;
         self.torque = [0.0; 2];

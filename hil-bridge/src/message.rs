@@ -157,6 +157,10 @@ impl ErrorCode {
     /// is in the latched safe state. Detail: ticks since the last valid
     /// `Sample` (saturated to `u32::MAX`).
     pub const WATCHDOG_TIMEOUT: ErrorCode = ErrorCode(0x08);
+    /// A `Sample` older than the last one stepped (replayed or reordered):
+    /// not stepped, the watchdog not fed; `detail` is the last stepped
+    /// sample's `seq`.
+    pub const STALE_SAMPLE: ErrorCode = ErrorCode(0x09);
 }
 
 /// The device's state (the watchdog state machine of `docs/protocol.md`).

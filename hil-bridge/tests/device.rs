@@ -492,3 +492,72 @@ fn a_non_finite_sample_gets_the_controllers_safe_torque_and_feeds_the_watchdog()
     h.at(4 * PERIOD);
     assert_eq!(h.poll(), None, "the NaN sample was a valid Sample");
 }
+
+#[test]
+fn a_duplicated_sample_is_answered_again_without_stepping_or_feeding_the_watchdog() {
+    let mut h = Host::armed();
+    let mut reference = controller();
+    reference.reset();
+    h.at(PERIOD);
+    let frame = Frame::new(h.seq, Message::Sample(Sample::from(&input(1))));
+    h.seq += 1;
+    let first = h.bytes(&frame.to_vec());
+    // The link delivers the same frame twice, later.
+    h.at(2 * PERIOD);
+    let again = h.bytes(&frame.to_vec());
+    assert_eq!(first, again, "the same Command, re-sent");
+    // The controller was stepped once: the next sample's torque is that of
+    // a controller stepped with samples 1 and 2 only.
+    h.at(3 * PERIOD);
+    let c2 = h.sample(2);
+    reference.step(&input(1));
+    let want = reference.step(&input(2));
+    assert_eq!(bits(c2.torque), bits(want.torque.into()));
+    // The duplicate did not feed the watchdog: 3 periods after sample 2 it
+    // trips even though a copy of sample 2 arrives in between.
+    let dup = Frame::new(h.seq - 1, Message::Sample(Sample::from(&input(2))));
+    h.at(5 * PERIOD);
+    assert!(
+        matches!(h.bytes(&dup.to_vec())[..], [Message::Command(c)] if c.sample_seq == h.seq - 1)
+    );
+    h.at(6 * PERIOD + 1);
+    assert!(
+        matches!(h.poll(), Some(Message::Error(e)) if e.code == ErrorCode::WATCHDOG_TIMEOUT),
+        "a replayed sample must not keep the device armed"
+    );
+}
+
+#[test]
+fn an_older_sample_is_refused_and_not_stepped() {
+    let mut h = Host::armed();
+    h.at(PERIOD);
+    let old_seq = h.seq;
+    h.sample(1);
+    h.at(2 * PERIOD);
+    let c2 = h.sample(2);
+    // Sample 1 again, after sample 2 (reordered or replayed).
+    let old = Frame::new(old_seq, Message::Sample(Sample::from(&input(1))));
+    match h.bytes(&old.to_vec())[..] {
+        [Message::Error(e)] => {
+            assert_eq!(e.code, ErrorCode::STALE_SAMPLE);
+            assert_eq!((e.ref_seq, e.detail), (old_seq, c2.sample_seq));
+        }
+        ref other => panic!("{other:?}"),
+    }
+    assert_eq!(bits(h.dev.torque()), bits(c2.torque), "torque unchanged");
+}
+
+#[test]
+fn a_new_session_may_restart_the_sequence_numbers() {
+    let mut h = Host::armed();
+    h.at(PERIOD);
+    h.seq = 1000;
+    h.sample(1);
+    assert!(matches!(h.send(Message::Disarm), Message::Status(_)));
+    assert!(matches!(h.send(Message::Arm), Message::Status(s) if s.state == DeviceState::Armed));
+    h.seq = 0;
+    h.at(2 * PERIOD);
+    let c = h.sample(1);
+    assert_eq!(c.sample_seq, 0);
+    assert!(c.torque.iter().any(|&t| t != 0.0), "stepped: {c:?}");
+}
