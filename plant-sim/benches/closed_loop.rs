@@ -2,8 +2,8 @@
 //! (`Scenario::default()`): 10 s at 1 kHz (10 001 controller steps,
 //! 10 000 sample intervals), RK4 with 10 sub-steps per sample, disturbance
 //! (38) and fault (39), every sample logged into memory (`plant_sim::run`),
-//! for each run id (`ofastsmc-paper`, `ofastsmc-corrected`, `agitsmc`) with
-//! the controller in `f64`.
+//! for each run id of `RunId::ALL` (the OFASTSMC variants, AGITSMC and the
+//! four baselines) with the controller in `f64`.
 //!
 //! Each iteration is one `plant_sim::run` on a fresh clone of the controller;
 //! building that clone and dropping the returned log are outside the timing
