@@ -149,7 +149,7 @@ pub fn implicit_correction<T: Real>(w: T, a: T, b: T, c: T) -> (T, T) {
         // a r^2 + b r - (|w| - c) = 0, r = |e|^(1/2) >= 0, in the form
         // without cancellation.
         let m = aw - c;
-        let r = T::c(2.0) * m / (b + (b * b + T::c(4.0) * a * m).sqrt());
+        let r = T::c(2.0) * m / (b + (b * b + T::c(4.0) * a * m).sqrt_r());
         let sg = sign(w);
         (sg * r * r, sg)
     }
@@ -180,7 +180,7 @@ impl<T: Real> EsoParams<T> {
         let ts = self.ts;
         let l1 = T::c(2.0) * self.omega;
         let l2 = self.omega * self.omega;
-        let k1 = T::c(1.5) * self.rate_bound.sqrt();
+        let k1 = T::c(1.5) * self.rate_bound.sqrt_r();
         let k2 = T::c(1.1) * self.rate_bound;
         EsoGains {
             ts,

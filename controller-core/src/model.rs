@@ -161,8 +161,8 @@ impl<T: Real> Manipulator<T, 2> for Planar2Dof<T> {
             fv,
         } = *self;
         // Two sincos calls; sin(q1 + q2) by the addition theorem.
-        let (s1, c1) = q.x.sin_cos();
-        let (s2, c2) = q.y.sin_cos();
+        let (s1, c1) = q.x.sin_cos_r();
+        let (s2, c2) = q.y.sin_cos_r();
         let s12 = s1 * c2 + c1 * s2;
         let two = T::c(2.0);
         let h12 = m2 * (l2 * l2 + l1 * l2 * c2);

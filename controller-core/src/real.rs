@@ -3,10 +3,18 @@
 //!
 //! Every controller is written once against [`Real`] and instantiated for
 //! `f32` (a Cortex-M4F's FPU) and `f64` (the host). The transcendental
-//! functions come from `libm` through nalgebra's `libm-force` feature, so the
-//! host and the target evaluate the same polynomial approximations.
+//! functions of the control step go through [`Real::exp2_r`],
+//! [`Real::sin_cos_r`] and [`Real::sqrt_r`]: for `f64` they are `libm`'s
+//! (through nalgebra's `libm-force` feature, as before), for `f32` the
+//! `f32`-only kernels of [`f32_math`] (`libm`'s `exp2f` and `sincosf` compute
+//! in `f64`, which a single-precision FPU does in software) and a
+//! `vsqrt.f32` on the target. `log2` is `libm`'s for both (`log2f` is pure
+//! `f32`). Host and target evaluate the same `f32` operations, so they agree
+//! bit for bit.
 
-use nalgebra::RealField;
+use nalgebra::{ComplexField, RealField};
+
+pub mod f32_math;
 
 /// A real scalar: `f32` or `f64`.
 ///
@@ -19,6 +27,25 @@ pub trait Real: RealField + Copy {
     fn c(x: f64) -> Self;
     /// Widens `self` to `f64` (exact for both implementations).
     fn to_f64(self) -> f64;
+    /// `2^self`; `libm`'s `exp2` unless the implementation provides its own
+    /// (`f32`: [`f32_math::exp2`], at most 2 ulp).
+    #[inline(always)]
+    fn exp2_r(self) -> Self {
+        ComplexField::exp2(self)
+    }
+    /// `(sin self, cos self)`; `libm`'s unless the implementation provides
+    /// its own (`f32`: [`f32_math::sin_cos`], at most 4.5 and 3 ulp).
+    #[inline(always)]
+    fn sin_cos_r(self) -> (Self, Self) {
+        ComplexField::sin_cos(self)
+    }
+    /// The correctly rounded square root; `libm`'s unless the implementation
+    /// provides its own (`f32`: [`f32_math::sqrt`], `vsqrt.f32` on ARM
+    /// hard-float targets).
+    #[inline(always)]
+    fn sqrt_r(self) -> Self {
+        ComplexField::sqrt(self)
+    }
 }
 
 impl Real for f32 {
@@ -29,6 +56,18 @@ impl Real for f32 {
     #[inline(always)]
     fn to_f64(self) -> f64 {
         f64::from(self)
+    }
+    #[inline(always)]
+    fn exp2_r(self) -> Self {
+        f32_math::exp2(self)
+    }
+    #[inline(always)]
+    fn sin_cos_r(self) -> (Self, Self) {
+        f32_math::sin_cos(self)
+    }
+    #[inline(always)]
+    fn sqrt_r(self) -> Self {
+        f32_math::sqrt(self)
     }
 }
 
@@ -75,7 +114,7 @@ pub fn abs_pow<T: Real>(x: T, p: T) -> T {
 #[inline]
 pub fn abs_pow_rho<T: Real>(x: T, rho: T) -> T {
     if rho == T::c(0.5) {
-        x.abs().sqrt()
+        x.abs().sqrt_r()
     } else {
         abs_pow(x, rho)
     }
@@ -90,7 +129,7 @@ pub fn log2_abs<T: Real>(x: T) -> T {
 /// `|x|^p = exp2(p log2|x|)` from `log2|x|`.
 #[inline]
 pub fn pow_from_log2<T: Real>(log2_abs_x: T, p: T) -> T {
-    (p * log2_abs_x).exp2()
+    (p * log2_abs_x).exp2_r()
 }
 
 /// `exp(-|x|)`, as `exp2(-|x| log2(e))` (the faster `exp2`; relative error
@@ -102,7 +141,7 @@ pub fn pow_from_log2<T: Real>(log2_abs_x: T, p: T) -> T {
 /// ```
 #[inline]
 pub fn exp_neg_abs<T: Real>(x: T) -> T {
-    (-x.abs() * T::c(core::f64::consts::LOG2_E)).exp2()
+    (-x.abs() * T::c(core::f64::consts::LOG2_E)).exp2_r()
 }
 
 /// `sign(x)` as `-1` or `1` (`1` at 0): multiplies a power of `|x|` that is 0

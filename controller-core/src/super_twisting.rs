@@ -63,7 +63,7 @@ impl<T: Real> Default for SuperTwistingParams<T> {
         Self {
             ts: T::c(1e-3),
             lambda: T::c(10.0),
-            k1: T::c(1.5) * l.sqrt(),
+            k1: T::c(1.5) * l.sqrt_r(),
             k2: T::c(1.1) * l,
             torque_limit: None,
         }
@@ -171,7 +171,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for SuperTw
         let s = e2 + e1 * p.lambda;
         let d = self.model.dynamics(&inp.q, &inp.dq);
         let z = self.state.z;
-        let root = s.map(|x| x.abs().sqrt() * sign(x) * p.k1);
+        let root = s.map(|x| x.abs().sqrt_r() * sign(x) * p.k1);
         let observer = d.h * z;
         let terms = Terms {
             equivalent: d.bias(&inp.dq) + d.h * (inp.ddqd - e2 * p.lambda),
