@@ -240,16 +240,27 @@ fn model_mismatch_is_absorbed_by_the_observer() {
 }
 
 /// Actuators that saturate at [50, 20] N m without the controllers knowing.
-/// The controllers without an observer stay stable (computed torque,
-/// AGITSMC); the two OFASTSMC variants with the ESO lose the arm
+/// The controllers with no state fed by the command (computed torque, SMC,
+/// AGITSMC, and OFASTSMC with the printed observer (7), a difference of
+/// `s`) stay stable; the two OFASTSMC variants with the ESO lose the arm
 /// (max |e1| above twice the bound): the ESO is fed the command, not the
 /// clipped torque, and reads the missing torque as a disturbance to cancel,
-/// which winds it up. A finding, reported in `cargo xtask report`; this test
-/// fails (and the report must then be revisited) if that changes.
+/// which winds it up. PID and STA, whose integrals do not see the clamp
+/// either, exceed the bound by less (1.06 and 1.27 rad when this test was
+/// written) and are not asserted either way. A finding, reported in `cargo
+/// xtask report`; this test fails (and the report must then be revisited)
+/// if that changes.
 #[test]
 fn unknown_saturation_winds_up_the_eso() {
     let sc = scenario("saturation");
-    for id in [RunId::ComputedTorque, RunId::Agitsmc] {
+    let stable = [
+        RunId::ComputedTorque,
+        RunId::Smc,
+        RunId::Agitsmc,
+        RunId::OfastsmcPaper,
+        RunId::OfastsmcCorrected,
+    ];
+    for id in stable {
         let r = simulate(&sc, id);
         assert!(r.unstable.is_none(), "{id}: {:?}", r.unstable);
     }
