@@ -475,7 +475,9 @@ fn report(
 }
 
 /// One box plot per metric: quartiles (box), median (bar), min and max
-/// (whiskers) of the non-diverged runs, on a log10 axis.
+/// (whiskers) of the non-diverged runs, on a log10 axis (so values of
+/// exactly 0, which it cannot show, are left out of the plot; the report's
+/// tables keep them).
 fn box_plots(dir: &Path, values: &[(RunId, Vec<Vec<f64>>)]) -> Result<Vec<PathBuf>, String> {
     figures::ensure_font().map_err(|e| e.to_string())?;
     let mut files = Vec::new();
