@@ -64,6 +64,10 @@ fn run_over(host: impl Transport, device: impl Transport + Send + 'static) {
     );
     let mut bridge = BridgeController::connect(host, bridge_config()).expect("handshake");
     let got = plant_sim::run(&sc.plant_setup(), &mut bridge, ID.as_str()).expect("bridge run");
+    // The end of the session (docs/protocol.md 8.4): from here on the
+    // watchdog is off, however long the test takes to stop the server.
+    let end = bridge.disarm().expect("disarm");
+    assert_eq!(end.state, DeviceState::Disarmed);
     let stats = bridge.stats();
     drop(bridge);
     let report = server.stop().expect("device thread");
@@ -77,7 +81,7 @@ fn run_over(host: impl Transport, device: impl Transport + Send + 'static) {
     assert_eq!(stats.commands + stats.replies_missing, n, "{stats:?}");
     assert_eq!(report.status.dropped.total(), 0, "{report:?}");
     assert_eq!(report.status.watchdog_trips, 0, "{report:?}");
-    assert_eq!(report.state, DeviceState::Armed, "{report:?}");
+    assert_eq!(report.state, DeviceState::Disarmed, "{report:?}");
     // Until the first reply missing its deadline (if the machine stalled
     // for 50 ms) the run is the direct f32 run bit for bit: the wire
     // carries f32 exactly.

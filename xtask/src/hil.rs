@@ -164,6 +164,15 @@ impl Bridge {
     }
 }
 
+/// Disarms the device at the end of a run (docs/protocol.md 8.4), so that
+/// its watchdog does not trip while the next run is set up; a failure is
+/// counted in the link's `io_errors`.
+fn end_session<T: Transport>(bridge: &mut BridgeController<T>) {
+    if bridge.disarm().is_err() {
+        bridge.count_io_error();
+    }
+}
+
 /// The faulted host end, or the plain one.
 fn host_end<T: Transport + 'static>(t: T, faults: FaultConfig) -> Box<dyn Transport> {
     if faults == FaultConfig::NONE || (faults.drop == 0.0 && faults.corrupt == 0.0) {
@@ -235,6 +244,7 @@ impl Runner for Bridge {
                 let mut bridge = BridgeController::connect(host_end(host, to_device), paced)
                     .map_err(|e| link(&e))?;
                 let r = plant_sim::run(&setup, &mut bridge, id.as_str());
+                end_session(&mut bridge);
                 record.stats = bridge.stats();
                 drop(bridge);
                 record.device = Some(server.stop().map_err(|e| link(&e))?.status);
@@ -245,8 +255,9 @@ impl Runner for Bridge {
                 let mut bridge = BridgeController::connect(host_end(host, to_device), paced)
                     .map_err(|e| link(&e))?;
                 let r = plant_sim::run(&setup, &mut bridge, id.as_str());
+                end_session(&mut bridge);
                 record.stats = bridge.stats();
-                record.device = bridge.ping().ok();
+                record.device = bridge.last_status();
                 r
             }
             TransportSpec::Serial { path, baud } => {
@@ -254,8 +265,9 @@ impl Runner for Bridge {
                 let mut bridge = BridgeController::connect(host_end(host, to_device), paced)
                     .map_err(|e| link(&e))?;
                 let r = plant_sim::run(&setup, &mut bridge, id.as_str());
+                end_session(&mut bridge);
                 record.stats = bridge.stats();
-                record.device = bridge.ping().ok();
+                record.device = bridge.last_status();
                 r
             }
         };

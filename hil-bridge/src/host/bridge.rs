@@ -210,6 +210,12 @@ impl<T: Transport> BridgeController<T> {
         &self.step_cycles
     }
 
+    /// Counts a transport failure the caller saw outside a step (in
+    /// [`LinkStats::io_errors`]).
+    pub fn count_io_error(&mut self) {
+        self.stats.io_errors += 1;
+    }
+
     /// The last `Status` report received.
     pub fn last_status(&self) -> Option<StatusReport> {
         self.last_status
