@@ -3,7 +3,7 @@
 //! `CobsAccumulator`, on a fixed buffer of [`MAX_ENCODED_LEN`] bytes).
 //!
 //! Bytes are buffered up to the next 0x00 delimiter, then the buffer is
-//! COBS-decoded in place and checked ([`Frame::decode`]). A frame that fails
+//! COBS-decoded and checked ([`Frame::decode`]). A frame that fails
 //! any check is dropped and counted by reason ([`DropCounts`]); a frame that
 //! grows past [`MAX_ENCODED_LEN`] is dropped as
 //! [`FrameError::Oversized`] at once and the bytes up to the next delimiter
@@ -119,7 +119,7 @@ impl Accumulator {
             let decoded = self
                 .buf
                 .get_mut(..len)
-                .map_or(Err(FrameError::Oversized), Frame::decode);
+                .map_or(Err(FrameError::Oversized), |f| Frame::decode(f));
             return match decoded {
                 Ok(frame) => {
                     self.stats.frames_ok = self.stats.frames_ok.saturating_add(1);

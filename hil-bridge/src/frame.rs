@@ -149,8 +149,12 @@ impl Frame {
         Ok(n + 1)
     }
 
-    /// Decodes one COBS-encoded frame, without its delimiter, in place
-    /// (`encoded` is overwritten with the payload).
+    /// Decodes one COBS-encoded frame, without its delimiter.
+    ///
+    /// The COBS decoding is `cobs`' streaming decoder into a payload buffer
+    /// on the stack: unlike its in-place decoder it has no bounds check
+    /// that can panic, so the firmware's control loop links without any
+    /// panic path (`firmware/README.md`, "No panic path").
     ///
     /// # Errors
     ///
@@ -160,15 +164,29 @@ impl Frame {
     /// [`FrameError::BadCrc`], [`FrameError::BadVersion`],
     /// [`FrameError::UnknownType`], [`FrameError::BadLength`] (body length),
     /// [`FrameError::BadField`].
-    pub fn decode(encoded: &mut [u8]) -> Result<Frame, FrameError> {
+    pub fn decode(encoded: &[u8]) -> Result<Frame, FrameError> {
         if encoded.len() > MAX_ENCODED_LEN {
             return Err(FrameError::Oversized);
         }
-        if encoded.contains(&0) {
+        if encoded.is_empty() || encoded.contains(&0) {
             return Err(FrameError::BadCobs);
         }
-        let n = cobs::decode_in_place(encoded).map_err(|_| FrameError::BadCobs)?;
-        Self::from_payload(encoded.get(..n).ok_or(FrameError::BadCobs)?)
+        // A COBS encoding is never shorter than its payload plus one byte,
+        // so `MAX_ENCODED_LEN` bytes decode into at most `MAX_PAYLOAD_LEN`.
+        let mut payload = [0u8; MAX_PAYLOAD_LEN];
+        let mut decoder = cobs::CobsDecoder::new(&mut payload);
+        for &byte in encoded {
+            // A frame that completes before its delimiter cannot happen
+            // (no 0x00 inside); any error is a malformed encoding.
+            if decoder.feed(byte) != Ok(None) {
+                return Err(FrameError::BadCobs);
+            }
+        }
+        let n = match decoder.feed(0) {
+            Ok(Some(n)) => n,
+            _ => return Err(FrameError::BadCobs),
+        };
+        Self::from_payload(payload.get(..n).ok_or(FrameError::BadCobs)?)
     }
 
     /// Parses a payload (header, body, CRC). The checks run in this order:

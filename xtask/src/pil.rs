@@ -89,13 +89,18 @@ fn firmware_dir() -> PathBuf {
 /// Runs `cargo <args>` in `firmware/` for the target with warnings denied
 /// (its own target directory, so the ELF is at a known place).
 fn firmware_cargo(what: &str, args: &[&str]) -> Result<(), String> {
+    firmware_cargo_in(what, args, "target")
+}
+
+/// [`firmware_cargo`] with the target directory `firmware/<target_dir>`.
+fn firmware_cargo_in(what: &str, args: &[&str], target_dir: &str) -> Result<(), String> {
     let dir = firmware_dir();
     println!("==> {what}");
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .current_dir(&dir)
         .args(args)
         .args(["--target", TARGET])
-        .env("CARGO_TARGET_DIR", dir.join("target"))
+        .env("CARGO_TARGET_DIR", dir.join(target_dir))
         .env_remove("RUSTFLAGS")
         .env(
             "CARGO_ENCODED_RUSTFLAGS",
@@ -122,7 +127,8 @@ pub fn build_firmware() -> Result<PathBuf, String> {
 
 /// The firmware's own checks (it is outside the workspace): `cargo fmt
 /// --check`, clippy with warnings denied, the release build, and the
-/// link-time proof that the controllers have no panic path (`firmware/src/bin/no-panic-proof.rs`).
+/// link-time proofs that the controllers and the whole firmware have no
+/// panic path (`firmware/README.md`, "No panic path").
 pub fn check_firmware() -> Result<(), String> {
     let dir = firmware_dir();
     println!("==> cargo fmt --check (firmware)");
@@ -147,17 +153,29 @@ pub fn check_firmware() -> Result<(), String> {
         ],
     )?;
     build_firmware()?;
-    firmware_cargo(
-        "no-panic proof (firmware, controllers): links only if no panic path remains",
-        &[
-            "build",
-            "--release",
-            "--features",
-            "no-panic-proof",
-            "--bin",
-            "no-panic-proof",
-        ],
-    )
+    // The proofs build into their own directory, so that the firmware
+    // built above (normal panic handler) is not rebuilt for the PIL run.
+    for (what, bin) in [
+        ("the controllers' new, step and reset", "no-panic-proof"),
+        (
+            "the whole firmware: device loop, codec, board",
+            "ofastsmc-firmware",
+        ),
+    ] {
+        firmware_cargo_in(
+            &format!("no-panic proof ({what}): links only if no panic path remains"),
+            &[
+                "build",
+                "--release",
+                "--features",
+                "no-panic-proof",
+                "--bin",
+                bin,
+            ],
+            "target-no-panic-proof",
+        )?;
+    }
+    Ok(())
 }
 
 /// Flash and RAM use of the ELF, from `arm-none-eabi-size -A`.
