@@ -151,8 +151,8 @@ fn golden_frames_of_every_message_type() {
         let mut out = [0u8; MAX_FRAME_LEN];
         let n = frame.encode(&mut out).expect("fits");
         assert_eq!(&out[..n], bytes, "encoding of {frame:?}");
-        let mut encoded = bytes[..bytes.len() - 1].to_vec();
-        assert_eq!(Frame::decode(&mut encoded), Ok(frame), "decoding");
+        let encoded = bytes[..bytes.len() - 1].to_vec();
+        assert_eq!(Frame::decode(&encoded), Ok(frame), "decoding");
     }
 }
 
@@ -218,15 +218,15 @@ fn every_frame_length_is_its_body_plus_overhead() {
 #[test]
 fn decode_rejects_what_is_not_one_frame() {
     let (_, ping) = golden()[4];
-    let mut with_delimiter = ping.to_vec();
+    let with_delimiter = ping.to_vec();
     assert_eq!(
-        Frame::decode(&mut with_delimiter),
+        Frame::decode(&with_delimiter),
         Err(FrameError::BadCobs),
         "the delimiter is not part of the encoded frame"
     );
-    assert_eq!(Frame::decode(&mut []), Err(FrameError::BadCobs));
+    assert_eq!(Frame::decode(&[]), Err(FrameError::BadCobs));
     assert_eq!(
-        Frame::decode(&mut [0x01; MAX_ENCODED_LEN + 1]),
+        Frame::decode(&[0x01; MAX_ENCODED_LEN + 1]),
         Err(FrameError::Oversized)
     );
 }
@@ -244,8 +244,8 @@ proptest! {
         prop_assert_eq!(bytes.len(), HEADER_LEN + message.kind().body_len() + CRC_LEN + 2);
         prop_assert_eq!(bytes.last(), Some(&0));
         prop_assert!(!bytes[..bytes.len() - 1].contains(&0));
-        let mut encoded = bytes[..bytes.len() - 1].to_vec();
-        let decoded = Frame::decode(&mut encoded);
+        let encoded = bytes[..bytes.len() - 1].to_vec();
+        let decoded = Frame::decode(&encoded);
         prop_assert!(decoded.is_ok(), "{:?}", decoded);
         if let Ok(decoded) = decoded {
             prop_assert_eq!(decoded.seq, seq);
@@ -258,8 +258,8 @@ proptest! {
     fn round_trip_finite_equals(seq in any::<u32>(), message in message_with(-1.0e30f32..1.0e30f32)) {
         let frame = Frame::new(seq, message);
         let bytes = encode(&frame);
-        let mut encoded = bytes[..bytes.len() - 1].to_vec();
-        prop_assert_eq!(Frame::decode(&mut encoded), Ok(frame));
+        let encoded = bytes[..bytes.len() - 1].to_vec();
+        prop_assert_eq!(Frame::decode(&encoded), Ok(frame));
     }
 
     /// Any single corrupted byte of a frame is detected (CRC-32 detects every
@@ -275,6 +275,6 @@ proptest! {
         let mut encoded = bytes[..bytes.len() - 1].to_vec();
         let i = pos.index(encoded.len());
         encoded[i] ^= flip;
-        prop_assert!(Frame::decode(&mut encoded).is_err());
+        prop_assert!(Frame::decode(&encoded).is_err());
     }
 }

@@ -43,8 +43,7 @@ fuzz_target!(|data: &[u8]| {
     let mut expected = Vec::new();
     let mut bad = 0u32;
     for part in parts.into_iter().filter(|p| !p.is_empty()) {
-        let mut buf = part.to_vec();
-        match Frame::decode(&mut buf) {
+        match Frame::decode(part) {
             Ok(f) => expected.push(f),
             Err(_) => bad += 1,
         }
