@@ -131,9 +131,9 @@ const COS_C: [f32; 4] = [
 /// infinities), which is correct there but computes in `f64`.
 ///
 /// Method: `k = round(x 2/pi)` (`|k| < 2^12`) and the Cody-Waite reduction
-/// `r = ((x - k P0) - k P1) - k P2) - k P3` with the split `pi/2` of
-/// [`PIO2`]; then `sin r = r + r z S(z)` and `cos r = 1 - z/2 + z^2 C(z)`,
-/// `z = r^2`, with the Taylor coefficients up to `r^9` and `r^10` rounded
+/// `r = (((x - k P0) - k P1) - k P2) - k P3` with the split `pi/2` of the
+/// constant `PIO2` (three 12-bit parts and an `f32` rest); then
+/// `sin r = r + r z S(z)` and `cos r = 1 - z/2 + z^2 C(z)`, `z = r^2`, with the Taylor coefficients up to `r^9` and `r^10` rounded
 /// to `f32`, and the quadrant `k mod 4` selecting and negating them.
 ///
 /// Error (`|r| <= pi/4` up to a few ulp when `k` is off by one at a quadrant
