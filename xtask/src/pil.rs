@@ -96,10 +96,15 @@ fn firmware_cargo(what: &str, args: &[&str]) -> Result<(), String> {
 fn firmware_cargo_in(what: &str, args: &[&str], target_dir: &str) -> Result<(), String> {
     let dir = firmware_dir();
     println!("==> {what}");
+    // `--target` goes before a `--`: after it, it would reach rustc for
+    // every crate, build scripts included, instead of cargo.
+    let split = args.iter().position(|&a| a == "--").unwrap_or(args.len());
+    let (cargo_args, tool_args) = args.split_at(split);
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .current_dir(&dir)
-        .args(args)
+        .args(cargo_args)
         .args(["--target", TARGET])
+        .args(tool_args)
         .env("CARGO_TARGET_DIR", dir.join(target_dir))
         .env_remove("RUSTFLAGS")
         .env(
