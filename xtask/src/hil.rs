@@ -149,6 +149,15 @@ impl Bridge {
         })
     }
 
+    /// Whether the device runs in this process (`mem`, `tcp`, `pty`), so
+    /// that both directions can be faulted and its watchdog set.
+    fn in_process_device(&self) -> bool {
+        matches!(
+            self.transport,
+            TransportSpec::Mem | TransportSpec::Tcp(None) | TransportSpec::Pty
+        )
+    }
+
     /// The faults of one direction (`stream` 0: host to device, 1: back),
     /// with a seed per run and direction so that runs are independent.
     fn faults(&self, stream: u64) -> FaultConfig {
@@ -326,8 +335,13 @@ impl Runner for Bridge {
             self.watchdog_periods,
             if self.fault_rate > 0.0 {
                 format!(
-                    "each frame, in each direction, dropped with probability {r}, else \
+                    "each frame, {dir}, dropped with probability {r}, else \
                      corrupted (1-3 bits) with probability {r}; seed {s}",
+                    dir = if self.in_process_device() {
+                        "in each direction"
+                    } else {
+                        "from the host to the device (the device's own frames are not faulted)"
+                    },
                     r = self.fault_rate,
                     s = self.seed
                 )
