@@ -321,8 +321,8 @@ impl Runner for Bridge {
         let _ = writeln!(md, "\n## The link\n");
         let _ = writeln!(
             md,
-            "Transport `{}`; controllers in `f32` on the device side{}; watchdog {} sample \
-             periods. Faults: {}. \
+            "Transport `{}`; controllers in `f32` on the device side{}; watchdog: {}. \
+             Faults: {}. \
              Missing replies: the host holds the last torque for 2 samples, then applies zero \
              (docs/protocol.md). Round-trip time: send of a `Sample` to receipt of its \
              `Command`, wall clock{}.\n",
@@ -332,7 +332,11 @@ impl Runner for Bridge {
             } else {
                 ", samples sent in real time, one per period"
             },
-            self.watchdog_periods,
+            if self.in_process_device() {
+                format!("{} sample periods", self.watchdog_periods)
+            } else {
+                "the device's own".to_string()
+            },
             if self.fault_rate > 0.0 {
                 format!(
                     "each frame, {dir}, dropped with probability {r}, else \
