@@ -61,6 +61,43 @@ pub fn crc32(bytes: &[u8]) -> u32 {
     CRC.checksum(bytes)
 }
 
+/// COBS-decodes `encoded` (one frame's bytes, without the delimiter) into
+/// `out` and returns the decoded length; `None` for a malformed encoding (a
+/// 0x00 inside, a block longer than what is left) or an `out` too short.
+///
+/// Each block is a code byte `c` (1-255) and `c - 1` data bytes, followed
+/// by a 0x00 in the decoded data unless `c` is 255 or the block is the
+/// last: the same decoding as the `cobs` crate's (the property tests of
+/// `tests/accumulator.rs` check it against `cobs::decode`). Written here
+/// because neither of that crate's decoders fits the firmware: the
+/// in-place one keeps two bounds checks the optimiser cannot remove (a
+/// panic path in the control loop, see `firmware/README.md`, "No panic
+/// path"), and the streaming one, fed byte by byte, doubled the codec's
+/// cost (`docs/performance.md`). This one has no panic path: every access
+/// is `get`, and the copy is a zip.
+fn cobs_decode(encoded: &[u8], out: &mut [u8]) -> Option<usize> {
+    let mut rest = encoded;
+    let mut n = 0usize;
+    while let Some((&code, tail)) = rest.split_first() {
+        let run = usize::from(code).checked_sub(1)?;
+        let (block, after) = (tail.get(..run)?, tail.get(run..)?);
+        let dest = out.get_mut(n..n.checked_add(run)?)?;
+        for (d, &b) in dest.iter_mut().zip(block) {
+            if b == 0 {
+                return None;
+            }
+            *d = b;
+        }
+        n += run;
+        rest = after;
+        if code != 0xFF && !rest.is_empty() {
+            *out.get_mut(n)? = 0;
+            n += 1;
+        }
+    }
+    Some(n)
+}
+
 /// Why a received frame was dropped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FrameError {
@@ -151,11 +188,6 @@ impl Frame {
 
     /// Decodes one COBS-encoded frame, without its delimiter.
     ///
-    /// The COBS decoding is `cobs`' streaming decoder into a payload buffer
-    /// on the stack: unlike its in-place decoder it has no bounds check
-    /// that can panic, so the firmware's control loop links without any
-    /// panic path (`firmware/README.md`, "No panic path").
-    ///
     /// # Errors
     ///
     /// The first check the frame fails, in the order [`FrameError::Oversized`]
@@ -168,24 +200,13 @@ impl Frame {
         if encoded.len() > MAX_ENCODED_LEN {
             return Err(FrameError::Oversized);
         }
-        if encoded.is_empty() || encoded.contains(&0) {
+        if encoded.is_empty() {
             return Err(FrameError::BadCobs);
         }
         // A COBS encoding is never shorter than its payload plus one byte,
         // so `MAX_ENCODED_LEN` bytes decode into at most `MAX_PAYLOAD_LEN`.
         let mut payload = [0u8; MAX_PAYLOAD_LEN];
-        let mut decoder = cobs::CobsDecoder::new(&mut payload);
-        for &byte in encoded {
-            // A frame that completes before its delimiter cannot happen
-            // (no 0x00 inside); any error is a malformed encoding.
-            if decoder.feed(byte) != Ok(None) {
-                return Err(FrameError::BadCobs);
-            }
-        }
-        let n = match decoder.feed(0) {
-            Ok(Some(n)) => n,
-            _ => return Err(FrameError::BadCobs),
-        };
+        let n = cobs_decode(encoded, &mut payload).ok_or(FrameError::BadCobs)?;
         Self::from_payload(payload.get(..n).ok_or(FrameError::BadCobs)?)
     }
 
