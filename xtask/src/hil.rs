@@ -259,18 +259,18 @@ impl Runner for Bridge {
                 record.device = Some(server.stop().map_err(|e| link(&e))?.status);
                 r
             }
-            TransportSpec::Tcp(Some(addr)) => {
-                let host = TcpTransport::connect(addr.as_str()).map_err(|e| link(&e))?;
-                let mut bridge = BridgeController::connect(host_end(host, to_device), paced)
-                    .map_err(|e| link(&e))?;
-                let r = plant_sim::run(&setup, &mut bridge, id.as_str());
-                end_session(&mut bridge);
-                record.stats = bridge.stats();
-                record.device = bridge.last_status();
-                r
-            }
-            TransportSpec::Serial { path, baud } => {
-                let host = SerialTransport::open(path, *baud).map_err(|e| link(&e))?;
+            TransportSpec::Tcp(Some(_)) | TransportSpec::Serial { .. } => {
+                // An external device: its own watchdog, only the host's
+                // frames faulted.
+                let host: Box<dyn Transport> = match &self.transport {
+                    TransportSpec::Serial { path, baud } => {
+                        Box::new(SerialTransport::open(path, *baud).map_err(|e| link(&e))?)
+                    }
+                    TransportSpec::Tcp(Some(addr)) => {
+                        Box::new(TcpTransport::connect(addr.as_str()).map_err(|e| link(&e))?)
+                    }
+                    _ => return Err(link(&"not an external device")),
+                };
                 let mut bridge = BridgeController::connect(host_end(host, to_device), paced)
                     .map_err(|e| link(&e))?;
                 let r = plant_sim::run(&setup, &mut bridge, id.as_str());
