@@ -100,9 +100,7 @@ impl<T: Real> AgitsmcParams<T> {
         check::positive("phi", self.phi)?;
         check::non_negative("gamma_k", self.gamma_k)?;
         check::positive("k_max", self.k_max)?;
-        if let Some(lim) = self.torque_limit {
-            check::positive("torque_limit", lim)?;
-        }
+        check::positive_if_set("torque_limit", self.torque_limit)?;
         Ok(())
     }
 

@@ -78,9 +78,7 @@ impl<T: Real> BoundarySmcParams<T> {
         check::positive("lambda", self.lambda)?;
         check::non_negative("k", self.k)?;
         check::positive("phi", self.phi)?;
-        if let Some(lim) = self.torque_limit {
-            check::positive("torque_limit", lim)?;
-        }
+        check::positive_if_set("torque_limit", self.torque_limit)?;
         Ok(())
     }
 

@@ -70,9 +70,7 @@ impl<T: Real> ComputedTorqueParams<T> {
         check::positive("ts", self.ts)?;
         check::positive("kp", self.kp)?;
         check::positive("kd", self.kd)?;
-        if let Some(lim) = self.torque_limit {
-            check::positive("torque_limit", lim)?;
-        }
+        check::positive_if_set("torque_limit", self.torque_limit)?;
         Ok(())
     }
 

@@ -101,6 +101,11 @@ pub(crate) mod check {
         }
     }
 
+    /// `x` in (0, inf) when it is set (an optional limit); `None` passes.
+    pub fn positive_if_set<T: Real>(field: &'static str, x: Option<T>) -> Result<(), ParamError> {
+        x.map_or(Ok(()), |x| positive(field, x))
+    }
+
     /// `x` finite and `x >= 0`.
     pub fn non_negative<T: Real>(field: &'static str, x: T) -> Result<(), ParamError> {
         let value = finite(field, x, "[0, inf)")?;

@@ -207,9 +207,7 @@ impl<T: Real> OfastsmcParams<T> {
         check::positive("psi_max", self.psi_max)?;
         self.eso().validate()?;
         check::open_closed("loop_gain_bound", self.loop_gain_bound, 0.0, 1.0, "(0, 1]")?;
-        if let Some(lim) = self.torque_limit {
-            check::positive("torque_limit", lim)?;
-        }
+        check::positive_if_set("torque_limit", self.torque_limit)?;
         Ok(())
     }
 

@@ -91,9 +91,7 @@ impl<T: Real> PidParams<T> {
         check::non_negative("ki", self.ki)?;
         check::positive("kd", self.kd)?;
         check::positive("integral_limit", self.integral_limit)?;
-        if let Some(lim) = self.torque_limit {
-            check::positive("torque_limit", lim)?;
-        }
+        check::positive_if_set("torque_limit", self.torque_limit)?;
         Ok(())
     }
 

@@ -83,9 +83,7 @@ impl<T: Real> SuperTwistingParams<T> {
         check::positive("lambda", self.lambda)?;
         check::positive("k1", self.k1)?;
         check::positive("k2", self.k2)?;
-        if let Some(lim) = self.torque_limit {
-            check::positive("torque_limit", lim)?;
-        }
+        check::positive_if_set("torque_limit", self.torque_limit)?;
         Ok(())
     }
 
