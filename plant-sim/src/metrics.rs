@@ -86,6 +86,15 @@ impl Windows {
             obs_from: 0.5,
         }
     }
+
+    /// The windows of scenario `sc`: [`Windows::paper`] for its duration,
+    /// with the fault window from its first fault's onset (3 s without one).
+    pub fn of_scenario(sc: &crate::Scenario) -> Self {
+        Self {
+            fault_onset: sc.fault.first().map_or(3.0, |f| f.window().0),
+            ..Windows::paper(sc.timing.duration)
+        }
+    }
 }
 
 /// One joint's logged series, all the same length, in time order.

@@ -303,10 +303,7 @@ pub fn run_and_report(opts: &Options, runner: &mut dyn Runner) -> Result<(), Str
 /// The metric windows of `sc`: the paper's, with the fault window from the
 /// first fault's onset.
 pub fn windows_of(sc: &Scenario) -> Windows {
-    Windows {
-        fault_onset: sc.fault.first().map_or(3.0, |f| f.window().0),
-        ..Windows::paper(sc.timing.duration)
-    }
+    Windows::of_scenario(sc)
 }
 
 /// The boundary layer of run `id`, the band of `t_reach`.
