@@ -46,19 +46,31 @@ pub fn run_id(name: &str) -> PyResult<RunId> {
 /// of two numbers.
 fn vec2(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vector2<f64>> {
     if let Ok(a) = obj.cast::<PyArray1<f64>>() {
-        let r = a
-            .try_readonly()
-            .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?;
-        return match r.as_slice() {
+        // SAFETY: the two elements are copied out at once, with the GIL
+        // held, and this module never borrows a caller's array mutably, so
+        // nothing writes to it meanwhile (numpy's borrow tracking, which
+        // guards against such Rust-side aliasing, costs a third of a step).
+        return match unsafe { a.as_slice() } {
             Ok(&[x, y]) => Ok(Vector2::new(x, y)),
             Ok(s) => Err(PyValueError::new_err(format!(
                 "`{name}` has {} elements: must have 2 (one per joint)",
                 s.len()
             ))),
-            Err(_) => Ok(Vector2::new(
-                *r.get(0).unwrap_or(&f64::NAN),
-                *r.get(1).unwrap_or(&f64::NAN),
-            )),
+            // Not contiguous (a strided view): element by element.
+            Err(_) => {
+                let r = a
+                    .try_readonly()
+                    .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?;
+                let v = r.as_array();
+                if v.len() == 2 {
+                    Ok(Vector2::new(v[0], v[1]))
+                } else {
+                    Err(PyValueError::new_err(format!(
+                        "`{name}` has {} elements: must have 2 (one per joint)",
+                        v.len()
+                    )))
+                }
+            }
         };
     }
     let v: [f64; 2] = obj.extract().map_err(|_| {

@@ -19,6 +19,7 @@
 mod figures;
 mod hil;
 mod pil;
+mod python;
 mod report;
 mod report_all;
 mod sil;

@@ -1,6 +1,7 @@
 //! `cargo xtask test`: every check CI runs, in order, stopping at the first
 //! failure: format, clippy, the workspace tests, rustdoc, the
 //! `thumbv7em-none-eabihf` builds of `controller-core` and `hil-bridge`,
+//! the Python package's checks and pytest suite (when python3 is present),
 //! the firmware's checks and no-panic proof, and a processor-in-the-loop
 //! run on QEMU (skipped, saying so, when `qemu-system-arm` is missing).
 
@@ -120,6 +121,8 @@ pub fn main() -> Result<(), String> {
             &mut cmd,
         )?;
     }
+    // The Python package (outside the workspace), when python3 is present.
+    crate::python::check()?;
     // The firmware (outside the workspace) and processor in the loop.
     crate::pil::check_firmware()?;
     if crate::pil::qemu_available() {
