@@ -9,9 +9,11 @@
    both the extension's own call (`ofastsmc._ofastsmc.simulate`: scenario
    parse, closed loop, metrics, log to numpy) and the package's
    (`ofastsmc.simulate`, which adds the pandas DataFrame).
-3. In the same run, between two rounds of 2: `cargo bench -p plant-sim
-   --bench closed_loop -- <id>` (criterion; its median from
-   target/criterion/closed_loop/<id>/new/estimates.json), and the ratio.
+3. In the same run, alternating with three rounds of 2 (5 runs each):
+   `cargo bench -p plant-sim --bench closed_loop -- <id>` twice (criterion;
+   its median from target/criterion/closed_loop/<id>/new/estimates.json),
+   and the ratios of the medians and of the fastest runs (the latter less
+   sensitive to other load on the machine).
 
 The VM's speed varies up to 3x between runs: only the ratios within one run
 mean something.
@@ -51,7 +53,7 @@ def step_times(controller: str, batches: int = 30, calls: int = 20_000) -> list[
     return per_call
 
 
-def simulate_times(controller: str, runs: int = 15) -> tuple[list[float], list[float]]:
+def simulate_times(controller: str, runs: int = 5) -> tuple[list[float], list[float]]:
     raw, full = [], []
     for _ in range(runs):
         t0 = time.perf_counter()
@@ -64,38 +66,53 @@ def simulate_times(controller: str, runs: int = 15) -> tuple[list[float], list[f
     return raw, full
 
 
-def rust_bench(controller: str) -> float:
+def rust_bench(controller: str) -> tuple[float, float]:
+    """Criterion's median, and the fastest of its samples (per run, s)."""
     subprocess.run(
         ["cargo", "bench", "-p", "plant-sim", "--bench", "closed_loop", "--",
          f"closed_loop/{controller}$"],
         cwd=ROOT, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )
-    est = ROOT / "target" / "criterion" / "closed_loop" / controller / "new" / "estimates.json"
-    return json.loads(est.read_text())["median"]["point_estimate"] * 1e-9
+    new = ROOT / "target" / "criterion" / "closed_loop" / controller / "new"
+    median = json.loads((new / "estimates.json").read_text())["median"]["point_estimate"]
+    sample = json.loads((new / "sample.json").read_text())
+    fastest = min(t / n for t, n in zip(sample["times"], sample["iters"]))
+    return median * 1e-9, fastest * 1e-9
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--controllers", default="ofastsmc-digital,ofastsmc-paper,agitsmc")
+    ap.add_argument("--controllers", default=",".join(ofastsmc.controllers()))
+    ap.add_argument("--simulate", default="ofastsmc-digital,ofastsmc-paper,agitsmc",
+                    help="controllers of the simulate comparison")
     ap.add_argument("--no-rust", action="store_true", help="skip the criterion bench")
     args = ap.parse_args()
     ids = args.controllers.split(",")
     print("step from Python (numpy in, torque numpy out), per call:")
     for c in ids:
         t = step_times(c)
-        print(f"  {c:20s} median {statistics.median(t) * 1e6:.3f} us, min {min(t) * 1e6:.3f} us")
-    print("simulate(scenarios/paper.toml), median of 15 | Rust closed_loop bench median | ratio:")
-    for c in ids:
-        raw1, full1 = simulate_times(c)
-        rust = None if args.no_rust else rust_bench(c)
-        raw2, full2 = simulate_times(c)
-        raw = statistics.median(raw1 + raw2)
-        full = statistics.median(full1 + full2)
-        line = f"  {c:20s} extension {raw * 1e3:.2f} ms, with DataFrame {full * 1e3:.2f} ms"
-        if rust is not None:
-            line += f" | Rust {rust * 1e3:.2f} ms | {raw / rust:.3f}x, {full / rust:.3f}x"
-        print(line)
-
+        print(f"  {c:20s} median {statistics.median(t) * 1e6:.3f} us, min {min(t) * 1e6:.3f} us",
+              flush=True)
+    print("simulate(scenarios/paper.toml): median (fastest) | Rust closed_loop bench | ratios:")
+    for c in args.simulate.split(","):
+        raw, full, rust, rust_min = [], [], [], []
+        for round_ in range(3):
+            r, f = simulate_times(c)
+            raw += r
+            full += f
+            if round_ < 2 and not args.no_rust:
+                m, fastest = rust_bench(c)
+                rust.append(m)
+                rust_min.append(fastest)
+        raw_m, full_m = statistics.median(raw), statistics.median(full)
+        line = (f"  {c:18s} extension {raw_m * 1e3:.2f} ({min(raw) * 1e3:.2f}) ms, "
+                f"with DataFrame {full_m * 1e3:.2f} ({min(full) * 1e3:.2f}) ms")
+        if rust:
+            rust_m = statistics.median(rust)
+            line += (f" | Rust {rust_m * 1e3:.2f} ({min(rust_min) * 1e3:.2f}) ms"
+                     f" | medians {raw_m / rust_m:.3f}x, {full_m / rust_m:.3f}x;"
+                     f" fastest {min(raw) / min(rust_min):.3f}x, {min(full) / min(rust_min):.3f}x")
+        print(line, flush=True)
 
 if __name__ == "__main__":
     main()

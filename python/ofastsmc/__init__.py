@@ -66,7 +66,8 @@ def simulate(scenario: Any, controller: Any, scalar: str | None = None) -> dict[
     ``metrics`` (``joint_1``, ``joint_2``; SPEC section 6, computed by
     plant-sim as ``cargo xtask sil`` does), ``windows``, ``diverged``,
     ``controller``, ``scenario``, ``scalar``, and ``frame``: the log as a
-    pandas DataFrame when pandas is installed, else None.
+    pandas DataFrame (sharing the arrays' memory) when pandas is installed,
+    else None.
     """
     result = _ofastsmc.simulate(scenario, controller, scalar)
     try:
@@ -74,5 +75,6 @@ def simulate(scenario: Any, controller: Any, scalar: str | None = None) -> dict[
     except ImportError:
         result["frame"] = None
     else:
-        result["frame"] = pandas.DataFrame(result["log"])
+        # The frame's columns share memory with the log's arrays.
+        result["frame"] = pandas.DataFrame(result["log"], copy=False)
     return result
