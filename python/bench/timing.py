@@ -5,14 +5,14 @@
 1. `Controller.step` from Python, numpy arrays in, the torque as a numpy
    array out (`c.step(t, q, dq, qd, dqd, ddqd).torque`): the median and the
    minimum over 30 batches of 20 000 calls, per call.
-2. `ofastsmc.simulate` of scenarios/paper.toml: the median of 15 runs,
-   both the extension's own call (`ofastsmc._ofastsmc.simulate`: scenario
+2. `ofastsmc.simulate` of scenarios/paper.toml, samples of 4 runs each
+   (as criterion's closed-loop samples), both the extension's own call (`ofastsmc._ofastsmc.simulate`: scenario
    parse, closed loop, metrics, log to numpy) and the package's
    (`ofastsmc.simulate`, which adds the pandas DataFrame).
-3. In the same run, alternating with three rounds of 2 (5 runs each):
-   `cargo bench -p plant-sim --bench closed_loop -- <id>` twice (criterion;
-   its median from target/criterion/closed_loop/<id>/new/estimates.json),
-   and the ratios of the medians and of the fastest runs (the latter less
+3. In the same run, alternating four times with 3 such samples:
+   `cargo bench -p plant-sim --bench closed_loop -- <id>` (criterion: 10
+   samples of 4 runs, from target/criterion/closed_loop/<id>/new/sample.json);
+   the ratios of the medians and of the fastest samples (the latter less
    sensitive to other load on the machine).
 
 The VM's speed varies up to 3x between runs: only the ratios within one run
@@ -53,31 +53,33 @@ def step_times(controller: str, batches: int = 30, calls: int = 20_000) -> list[
     return per_call
 
 
-def simulate_times(controller: str, runs: int = 5) -> tuple[list[float], list[float]]:
+def simulate_samples(controller: str, samples: int = 3, runs: int = 4) -> tuple[list[float], list[float]]:
+    """Per-run times, each the mean of `runs` consecutive runs (criterion's
+    closed-loop samples are 4 runs each, so the two compare alike)."""
     raw, full = [], []
-    for _ in range(runs):
+    for _ in range(samples):
         t0 = time.perf_counter()
-        _ofastsmc.simulate(PAPER, controller, None)
+        for _ in range(runs):
+            _ofastsmc.simulate(PAPER, controller, None)
         t1 = time.perf_counter()
-        ofastsmc.simulate(PAPER, controller)
+        for _ in range(runs):
+            ofastsmc.simulate(PAPER, controller)
         t2 = time.perf_counter()
-        raw.append(t1 - t0)
-        full.append(t2 - t1)
+        raw.append((t1 - t0) / runs)
+        full.append((t2 - t1) / runs)
     return raw, full
 
 
-def rust_bench(controller: str) -> tuple[float, float]:
-    """Criterion's median, and the fastest of its samples (per run, s)."""
+def rust_bench(controller: str) -> list[float]:
+    """Criterion's samples (per run, s): each the mean of its iterations."""
     subprocess.run(
         ["cargo", "bench", "-p", "plant-sim", "--bench", "closed_loop", "--",
          f"closed_loop/{controller}$"],
         cwd=ROOT, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )
     new = ROOT / "target" / "criterion" / "closed_loop" / controller / "new"
-    median = json.loads((new / "estimates.json").read_text())["median"]["point_estimate"]
     sample = json.loads((new / "sample.json").read_text())
-    fastest = min(t / n for t, n in zip(sample["times"], sample["iters"]))
-    return median * 1e-9, fastest * 1e-9
+    return [t / n * 1e-9 for t, n in zip(sample["times"], sample["iters"])]
 
 
 def main() -> None:
@@ -93,25 +95,23 @@ def main() -> None:
         t = step_times(c)
         print(f"  {c:20s} median {statistics.median(t) * 1e6:.3f} us, min {min(t) * 1e6:.3f} us",
               flush=True)
-    print("simulate(scenarios/paper.toml): median (fastest) | Rust closed_loop bench | ratios:")
+    print("simulate(scenarios/paper.toml), per run: median (fastest) of the samples"
+          " | Rust closed_loop bench, the same | ratios:")
     for c in args.simulate.split(","):
-        raw, full, rust, rust_min = [], [], [], []
-        for round_ in range(3):
-            r, f = simulate_times(c)
+        raw, full, rust = [], [], []
+        for _ in range(4):
+            r, f = simulate_samples(c)
             raw += r
             full += f
-            if round_ < 2 and not args.no_rust:
-                m, fastest = rust_bench(c)
-                rust.append(m)
-                rust_min.append(fastest)
-        raw_m, full_m = statistics.median(raw), statistics.median(full)
-        line = (f"  {c:18s} extension {raw_m * 1e3:.2f} ({min(raw) * 1e3:.2f}) ms, "
-                f"with DataFrame {full_m * 1e3:.2f} ({min(full) * 1e3:.2f}) ms")
+            if not args.no_rust:
+                rust += rust_bench(c)
+        med = statistics.median
+        line = (f"  {c:18s} extension {med(raw) * 1e3:.2f} ({min(raw) * 1e3:.2f}) ms, "
+                f"with DataFrame {med(full) * 1e3:.2f} ({min(full) * 1e3:.2f}) ms")
         if rust:
-            rust_m = statistics.median(rust)
-            line += (f" | Rust {rust_m * 1e3:.2f} ({min(rust_min) * 1e3:.2f}) ms"
-                     f" | medians {raw_m / rust_m:.3f}x, {full_m / rust_m:.3f}x;"
-                     f" fastest {min(raw) / min(rust_min):.3f}x, {min(full) / min(rust_min):.3f}x")
+            line += (f" | Rust {med(rust) * 1e3:.2f} ({min(rust) * 1e3:.2f}) ms"
+                     f" | medians {med(raw) / med(rust):.3f}x, {med(full) / med(rust):.3f}x;"
+                     f" fastest {min(raw) / min(rust):.3f}x, {min(full) / min(rust):.3f}x")
         print(line, flush=True)
 
 if __name__ == "__main__":

@@ -11,6 +11,14 @@ MuJoCo's is paper_arm.xml (RK4 at the same 0.1 ms step; the disturbance
 is held over each MuJoCo step at its midpoint value, since MuJoCo's
 applied force is constant within a step). Writes mujoco_vs_plant.png and
 prints the largest difference of the tracking errors.
+
+Measured (MuJoCo 4.1): `ofastsmc-digital` 1.0e-9 rad, `agitsmc` 2.0e-9,
+`pid` 4.2e-10 (rounding and the held disturbance; sampling it at the start
+of each step instead of the midpoint changes nothing visible); with
+`--integrator Euler` (MuJoCo's default, damping implicit) 2.2e-4 rad. The
+printed law `ofastsmc-paper` differs by 2.4e-4 rad even with RK4: its
+torque chatters (its observer (7) differentiates s), which amplifies the
+1e-9 differences into differences of the chattering itself (93 N m).
 """
 
 from __future__ import annotations

@@ -35,8 +35,8 @@ fn cargo(root: &Path, venv_python: &Path) -> Command {
     cmd
 }
 
-/// The venv's interpreter, creating the venv (with maturin, pytest and
-/// pandas) when missing; `None` when there is no `python3` with `venv`.
+/// The venv's interpreter, creating the venv (with maturin, pytest,
+/// pandas and mujoco) when missing; `None` when there is no `python3` with `venv`.
 fn venv(root: &Path) -> Result<Option<PathBuf>, String> {
     let dir = root.join("target/python-venv");
     let python = dir.join("bin/python");
@@ -55,7 +55,7 @@ fn venv(root: &Path) -> Result<Option<PathBuf>, String> {
         Command::new("python3").args(["-m", "venv"]).arg(&dir),
     )?;
     run(
-        "pip install maturin pytest pandas (into the venv)",
+        "pip install maturin pytest pandas mujoco (into the venv)",
         Command::new(&python).args([
             "-m",
             "pip",
@@ -64,6 +64,8 @@ fn venv(root: &Path) -> Result<Option<PathBuf>, String> {
             "maturin>=1.9.4,<2",
             "pytest",
             "pandas",
+            // The MuJoCo example's agreement test.
+            "mujoco",
         ]),
     )?;
     Ok(Some(python))
