@@ -18,6 +18,9 @@ use crate::config::{self, Keywords};
 use crate::Scalar;
 
 /// The controller in its scalar type.
+// One per `Controller` (already on the heap, as a Python object): boxing
+// the larger variant would only add an indirection to every step.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone)]
 pub enum Inner {
     /// `f32`.
@@ -299,7 +302,7 @@ impl StepOutput {
             self.0.gain2.x,
             self.0.gain2.y,
         ];
-        Ok(PyArray1::from_slice(py, &g).reshape([2, 2])?)
+        PyArray1::from_slice(py, &g).reshape([2, 2])
     }
     /// First adaptive gain (OFASTSMC `K1`, AGITSMC `K_hat`).
     #[getter]
@@ -330,7 +333,7 @@ impl StepOutput {
     #[getter]
     fn exponents<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
         let p = [self.0.p1.x, self.0.p1.y, self.0.p2.x, self.0.p2.y];
-        Ok(PyArray1::from_slice(py, &p).reshape([2, 2])?)
+        PyArray1::from_slice(py, &p).reshape([2, 2])
     }
     /// The torque's terms before the limit, shape (4, 2): rows equivalent,
     /// linear, switching, observer (their sum is the unsaturated torque).
@@ -341,7 +344,7 @@ impl StepOutput {
             .iter()
             .flat_map(|v| [v.x, v.y])
             .collect();
-        Ok(PyArray1::from_vec(py, v).reshape([4, 2])?)
+        PyArray1::from_vec(py, v).reshape([4, 2])
     }
     /// Status flags (an int): `NONFINITE_INPUT`, `NONFINITE_OUTPUT`,
     /// `SATURATED`, `GAIN_LIMIT`.

@@ -4,12 +4,13 @@
 //! ([`plant_sim::RunId`], [`plant_sim::RunController`]) builds them, and
 //! plant-sim's scenario loading, closed loop and metrics.
 //!
-//! - [`controller`]: `Controller` (keyword parameters, `step`, `reset`,
-//!   `set_params`) and its `StepOutput`.
-//! - [`config`]: keyword parameters into a controller's configuration.
-//! - [`simulate`]: `simulate` (the whole closed loop in Rust, GIL released)
-//!   and `Scenario` (reference, disturbance and faults for the caller's own
-//!   simulator).
+//! - The [`controller`] module: `Controller` (keyword parameters, `step`,
+//!   `reset`, `set_params`) and its `StepOutput`.
+//! - The [`config`] module: keyword parameters into a controller's
+//!   configuration.
+//! - The [`simulate`] module: `simulate` (the whole closed loop in Rust, GIL
+//!   released) and `Scenario` (reference, disturbance and faults for the
+//!   caller's own simulator).
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
