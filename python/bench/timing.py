@@ -6,14 +6,16 @@
    array out (`c.step(t, q, dq, qd, dqd, ddqd).torque`): the median and the
    minimum over 30 batches of 20 000 calls, per call.
 2. `ofastsmc.simulate` of scenarios/paper.toml, samples of 4 runs each
-   (as criterion's closed-loop samples), both the extension's own call (`ofastsmc._ofastsmc.simulate`: scenario
+   (as criterion's closed-loop samples), both the extension's own call
+   (`ofastsmc._ofastsmc.simulate`: scenario
    parse, closed loop, metrics, log to numpy) and the package's
    (`ofastsmc.simulate`, which adds the pandas DataFrame).
-3. In the same run, alternating four times with 3 such samples:
+3. In the same run, in paired rounds (`--rounds`, 6): 3 such samples, then
    `cargo bench -p plant-sim --bench closed_loop -- <id>` (criterion: 10
    samples of 4 runs, from target/criterion/closed_loop/<id>/new/sample.json);
-   the ratios of the medians and of the fastest samples (the latter less
-   sensitive to other load on the machine).
+   the ratio of the two medians in each round (a pair seconds apart, so a
+   slow phase of the VM affects both), their median and range, and the
+   ratio of the fastest samples overall.
 
 The VM's speed varies up to 3x between runs: only the ratios within one run
 mean something.
@@ -85,9 +87,10 @@ def rust_bench(controller: str) -> list[float]:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--controllers", default=",".join(ofastsmc.controllers()))
-    ap.add_argument("--simulate", default="ofastsmc-digital,ofastsmc-paper,agitsmc",
+    ap.add_argument("--simulate", default="ofastsmc-digital,agitsmc",
                     help="controllers of the simulate comparison")
     ap.add_argument("--no-rust", action="store_true", help="skip the criterion bench")
+    ap.add_argument("--rounds", type=int, default=6, help="paired rounds of the simulate comparison")
     args = ap.parse_args()
     ids = args.controllers.split(",")
     print("step from Python (numpy in, torque numpy out), per call:")
@@ -95,23 +98,27 @@ def main() -> None:
         t = step_times(c)
         print(f"  {c:20s} median {statistics.median(t) * 1e6:.3f} us, min {min(t) * 1e6:.3f} us",
               flush=True)
-    print("simulate(scenarios/paper.toml), per run: median (fastest) of the samples"
-          " | Rust closed_loop bench, the same | ratios:")
+    print(f"simulate(scenarios/paper.toml) against the Rust closed_loop bench, {args.rounds} paired rounds:")
+    med = statistics.median
     for c in args.simulate.split(","):
-        raw, full, rust = [], [], []
-        for _ in range(4):
+        raw, full, rust, pairs_raw, pairs_full = [], [], [], [], []
+        for _ in range(args.rounds):
             r, f = simulate_samples(c)
+            rs = [] if args.no_rust else rust_bench(c)
             raw += r
             full += f
-            if not args.no_rust:
-                rust += rust_bench(c)
-        med = statistics.median
-        line = (f"  {c:18s} extension {med(raw) * 1e3:.2f} ({min(raw) * 1e3:.2f}) ms, "
-                f"with DataFrame {med(full) * 1e3:.2f} ({min(full) * 1e3:.2f}) ms")
+            rust += rs
+            if rs:
+                pairs_raw.append(med(r) / med(rs))
+                pairs_full.append(med(f) / med(rs))
+        line = (f"  {c:18s} per run, median (fastest): extension {med(raw) * 1e3:.2f} "
+                f"({min(raw) * 1e3:.2f}) ms, with DataFrame {med(full) * 1e3:.2f} ({min(full) * 1e3:.2f}) ms")
         if rust:
-            line += (f" | Rust {med(rust) * 1e3:.2f} ({min(rust) * 1e3:.2f}) ms"
-                     f" | medians {med(raw) / med(rust):.3f}x, {med(full) / med(rust):.3f}x;"
-                     f" fastest {min(raw) / min(rust):.3f}x, {min(full) / min(rust):.3f}x")
+            line += (f", Rust {med(rust) * 1e3:.2f} ({min(rust) * 1e3:.2f}) ms\n"
+                     f"  {'':18s} ratio per round, median [min, max]: extension {med(pairs_raw):.3f}x "
+                     f"[{min(pairs_raw):.3f}, {max(pairs_raw):.3f}], with DataFrame {med(pairs_full):.3f}x "
+                     f"[{min(pairs_full):.3f}, {max(pairs_full):.3f}]; fastest against fastest "
+                     f"{min(raw) / min(rust):.3f}x, {min(full) / min(rust):.3f}x")
         print(line, flush=True)
 
 if __name__ == "__main__":

@@ -54,27 +54,47 @@ fn check_ts(sc: &plant_sim::Scenario, c: &Controller) -> PyResult<()> {
     }
 }
 
-/// The log's columns (the CSV header's names) as numpy arrays.
+/// The log's columns (the CSV header's names, in its order) as numpy
+/// arrays, gathered in one pass over the rows.
 fn columns<'py>(py: Python<'py>, log: &Log) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("t", PyArray1::from_vec(py, log.series("t", 0)))?;
-    for name in [
-        "q", "dq", "qd", "dqd", "e", "s", "u", "tau_d", "tau_f", "tau_hat", "k1", "k2",
-    ] {
-        for j in 0..2 {
-            d.set_item(
-                format!("{name}_{}", j + 1),
-                PyArray1::from_vec(py, log.series(name, j)),
-            )?;
+    let header: Vec<&str> = plant_sim::log::CSV_HEADER.split(',').collect();
+    let n = log.rows.len();
+    let mut floats: Vec<Vec<f64>> = (0..header.len() - 1)
+        .map(|_| Vec::with_capacity(n))
+        .collect();
+    let mut status = Vec::with_capacity(n);
+    for r in &log.rows {
+        let pairs = [
+            r.q,
+            r.dq,
+            r.qd,
+            r.dqd,
+            r.e,
+            r.s,
+            r.u,
+            r.tau_d,
+            r.tau_f,
+            r.tau_hat,
+            r.k1,
+            r.k2,
+            r.tau_total,
+        ];
+        let values = std::iter::once(r.t).chain(pairs.iter().flatten().copied());
+        for (column, v) in floats.iter_mut().zip(values) {
+            column.push(v);
         }
+        status.push(r.status);
     }
-    let status: Vec<u8> = log.rows.iter().map(|r| r.status).collect();
-    d.set_item("status", PyArray1::from_vec(py, status))?;
-    for j in 0..2 {
-        d.set_item(
-            format!("tau_total_{}", j + 1),
-            PyArray1::from_vec(py, log.series("tau_total", j)),
-        )?;
+    // `floats` holds t, the 12 pairs of the header, then tau_total; the
+    // header has status between them.
+    let mut floats = floats.into_iter();
+    let d = PyDict::new(py);
+    for name in header {
+        if name == "status" {
+            d.set_item(name, PyArray1::from_vec(py, std::mem::take(&mut status)))?;
+        } else if let Some(column) = floats.next() {
+            d.set_item(name, PyArray1::from_vec(py, column))?;
+        }
     }
     Ok(d)
 }
