@@ -1,5 +1,5 @@
 //! `cargo xtask test`: every check CI runs, in order, stopping at the first
-//! failure: format, clippy, the workspace tests, rustdoc, the
+//! failure: the toolchain against the MSRV, format, clippy, the workspace tests, rustdoc, the
 //! `thumbv7em-none-eabihf` builds of `controller-core` and `hil-bridge`,
 //! the Python package's checks and pytest suite (when python3 is present),
 //! the firmware's checks and no-panic proof, and a processor-in-the-loop
@@ -44,8 +44,66 @@ fn ensure_target() -> Result<(), String> {
     )
 }
 
-/// Runs fmt, clippy, the workspace tests and the no_std builds.
+/// `major.minor.patch` of a version string (`"1.95"` is `1.95.0`; a
+/// pre-release or build suffix such as `-nightly` is ignored).
+fn parse_version(v: &str) -> Option<(u64, u64, u64)> {
+    let core = v.trim().split(['-', '+']).next()?;
+    let mut parts = core.split('.').map(|p| p.parse::<u64>().ok());
+    let major = parts.next()??;
+    let minor = parts.next().unwrap_or(Some(0))?;
+    let patch = parts.next().unwrap_or(Some(0))?;
+    Some((major, minor, patch))
+}
+
+/// Checks that the running `rustc` is at least the workspace's
+/// `rust-version` (the MSRV, which is the tested toolchain, not a searched
+/// lower bound: see the README).
+fn check_msrv() -> Result<(), String> {
+    let manifest = crate::sil::workspace_root().join("Cargo.toml");
+    let text = std::fs::read_to_string(&manifest)
+        .map_err(|e| format!("cannot read {}: {e}", manifest.display()))?;
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e| format!("{}: {e}", manifest.display()))?;
+    let msrv = table
+        .get("workspace")
+        .and_then(|w| w.get("package"))
+        .and_then(|p| p.get("rust-version"))
+        .and_then(|v| v.as_str())
+        .ok_or_else(|| {
+            format!(
+                "{}: no [workspace.package] rust-version",
+                manifest.display()
+            )
+        })?;
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let out = Command::new(&rustc)
+        .arg("--version")
+        .output()
+        .map_err(|e| format!("cannot run `{rustc} --version`: {e}"))?;
+    let version_line = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    // "rustc 1.95.0 (59807616e 2026-04-14)"
+    let running = version_line
+        .split_whitespace()
+        .nth(1)
+        .and_then(parse_version)
+        .ok_or_else(|| format!("cannot parse `{rustc} --version`: {version_line:?}"))?;
+    let wanted =
+        parse_version(msrv).ok_or_else(|| format!("cannot parse rust-version {msrv:?}"))?;
+    println!("==> toolchain: {version_line}; rust-version (MSRV) {msrv}");
+    if running < wanted {
+        return Err(format!(
+            "{version_line} is older than the workspace's rust-version {msrv} (the tested \
+             toolchain, root Cargo.toml): install it with `rustup toolchain install {msrv}`"
+        ));
+    }
+    Ok(())
+}
+
+/// Runs the MSRV check, fmt, clippy, the workspace tests and the no_std
+/// builds.
 pub fn main() -> Result<(), String> {
+    check_msrv()?;
     run(
         "cargo fmt --check",
         cargo().args(["fmt", "--all", "--", "--check"]),
@@ -138,4 +196,20 @@ pub fn main() -> Result<(), String> {
     }
     println!("all checks passed");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_version;
+
+    #[test]
+    fn parse_version_reads_rustc_and_manifest_forms() {
+        assert_eq!(parse_version("1.95"), Some((1, 95, 0)));
+        assert_eq!(parse_version("1.95.0"), Some((1, 95, 0)));
+        assert_eq!(parse_version("1.96.0-nightly"), Some((1, 96, 0)));
+        assert_eq!(parse_version("1"), Some((1, 0, 0)));
+        assert_eq!(parse_version("one.95"), None);
+        // The comparison is numeric, not lexicographic.
+        assert!(parse_version("1.100").unwrap() > parse_version("1.95.3").unwrap());
+    }
 }
