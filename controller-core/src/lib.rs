@@ -22,7 +22,6 @@
 //! constructors validate them and name the offending field in a
 //! [`ParamError`].
 #![no_std]
-#![warn(missing_docs)]
 
 pub mod agitsmc;
 pub mod boundary_smc;

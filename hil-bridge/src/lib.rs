@@ -51,8 +51,6 @@
 //! assert_eq!(frames, [Frame::new(7, Message::Ping)]);
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]
-#![warn(missing_docs)]
-#![forbid(unsafe_code)]
 
 pub mod accumulator;
 pub mod device;

@@ -3,7 +3,6 @@
 //! (zero-order hold, RK4), plant-only effects (friction, payload, actuator
 //! saturation, sensor quantisation and delay), scenario files, the run log
 //! and the metrics.
-#![warn(missing_docs)]
 
 pub mod closed_loop;
 pub mod disturbance;

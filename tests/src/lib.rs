@@ -1,5 +1,4 @@
 //! Shared helpers of the end-to-end tests.
-#![warn(missing_docs)]
 
 use std::path::PathBuf;
 

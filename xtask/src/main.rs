@@ -48,6 +48,7 @@ pub enum Scalar {
 }
 
 impl Scalar {
+    /// The name in file names and on the command line (`f64`, `f32`).
     pub fn as_str(self) -> &'static str {
         match self {
             Scalar::F64 => "f64",

@@ -17,6 +17,11 @@
 //! of the truncation of each series; the tests (`tests` below) check them as
 //! stated over dense grids and random inputs against `f64` `libm` (whose own
 //! error, below `1e-16` relative, is negligible at this scale).
+// The one exception to the workspace's `unsafe_code = "deny"`: `sqrt` issues
+// `vsqrt.f32` by inline assembly (`core::arch::asm!` is `unsafe`), because
+// stable Rust offers no other way to the instruction on a Cortex-M4F (see
+// `sqrt`'s documentation); the block states its safety argument.
+#![allow(unsafe_code)]
 
 /// `1.5 * 2^23`: adding and subtracting it rounds an `|x| < 2^22` to the
 /// nearest integer (ties to even), exactly.
