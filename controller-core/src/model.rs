@@ -208,6 +208,10 @@ impl<T: Real> Manipulator<T, 2> for Planar2Dof<T> {
 
     /// `P = -(m1 + m2) g l1 cos q1 - m2 g l2 cos(q1 + q2)`, zero-referenced at
     /// the pivot.
+    #[allow(
+        clippy::disallowed_methods,
+        reason = "off the control step (physics tests, energy bookkeeping): libm's cos is fine"
+    )]
     fn potential_energy(&self, q: &SVector<T, 2>) -> T {
         -(self.m1 + self.m2) * self.g * self.l1 * q.x.cos()
             - self.m2 * self.g * self.l2 * (q.x + q.y).cos()

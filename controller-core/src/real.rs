@@ -30,12 +30,20 @@ pub trait Real: RealField + Copy {
     /// `2^self`; `libm`'s `exp2` unless the implementation provides its own
     /// (`f32`: [`f32_math::exp2`], at most 2 ulp).
     #[inline(always)]
+    #[allow(
+        clippy::disallowed_methods,
+        reason = "the default (f64) implementation is libm's, by design"
+    )]
     fn exp2_r(self) -> Self {
         ComplexField::exp2(self)
     }
     /// `(sin self, cos self)`; `libm`'s unless the implementation provides
     /// its own (`f32`: [`f32_math::sin_cos`], at most 4.5 and 3 ulp).
     #[inline(always)]
+    #[allow(
+        clippy::disallowed_methods,
+        reason = "the default (f64) implementation is libm's, by design"
+    )]
     fn sin_cos_r(self) -> (Self, Self) {
         ComplexField::sin_cos(self)
     }
@@ -43,6 +51,10 @@ pub trait Real: RealField + Copy {
     /// provides its own (`f32`: [`f32_math::sqrt`], `vsqrt.f32` on ARM
     /// hard-float targets).
     #[inline(always)]
+    #[allow(
+        clippy::disallowed_methods,
+        reason = "the default (f64) implementation is libm's, by design"
+    )]
     fn sqrt_r(self) -> Self {
         ComplexField::sqrt(self)
     }
