@@ -135,6 +135,8 @@ pub fn main() -> Result<(), String> {
                 "-p",
                 "plant-sim",
                 "-p",
+                "hil-bridge",
+                "-p",
                 "e2e-tests",
             ])
             .env("RUSTDOCFLAGS", "-D warnings"),
