@@ -1,5 +1,6 @@
 //! `cargo xtask test`: every check CI runs, in order, stopping at the first
-//! failure: the toolchain against the MSRV, format, clippy, the workspace tests, rustdoc, the
+//! failure: the toolchain against the MSRV, format, clippy, the workspace tests, the
+//! examples, rustdoc, the
 //! `thumbv7em-none-eabihf` builds of `controller-core` and `hil-bridge`,
 //! the Python package's checks and pytest suite (when python3 is present),
 //! the firmware's checks and no-panic proof, and a processor-in-the-loop
@@ -124,6 +125,17 @@ pub fn main() -> Result<(), String> {
         "cargo test (workspace, release)",
         cargo().args(["test", "--workspace", "--release"]),
     )?;
+    // The examples run (each checks its own result), so they cannot rot.
+    for (package, example) in [
+        ("plant-sim", "closed_loop"),
+        ("controller-core", "custom_manipulator"),
+        ("hil-bridge", "device_stream"),
+    ] {
+        run(
+            &format!("cargo run --example {example} ({package})"),
+            cargo().args(["run", "--release", "-p", package, "--example", example]),
+        )?;
+    }
     run(
         "cargo doc (libraries, warnings denied)",
         cargo()
