@@ -1,7 +1,6 @@
 //! `cargo xtask test`: every check CI runs, in order, stopping at the first
-//! failure: the toolchain against the MSRV, format, clippy, the workspace tests, the
-//! examples, rustdoc, the
-//! `thumbv7em-none-eabihf` builds of `controller-core` and `hil-bridge`,
+//! failure: the toolchain against the MSRV, format, clippy, the workspace
+//! tests, the examples, rustdoc, the `thumbv7em-none-eabihf` builds of `controller-core` and `hil-bridge`,
 //! the Python package's checks and pytest suite (when python3 is present),
 //! the firmware's checks and no-panic proof, and a processor-in-the-loop
 //! run on QEMU (skipped, saying so, when `qemu-system-arm` is missing).
