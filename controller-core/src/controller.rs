@@ -189,17 +189,25 @@ pub(crate) fn commanded_torque<T: Real, const N: usize>(
     terms: &Terms<T, N>,
     limit: Option<T>,
 ) -> Result<(SVector<T, N>, [bool; N], Status), StepOutput<T, N>> {
+    let none = T::max_value().unwrap_or(T::one());
+    commanded_torque_within(terms, &SVector::repeat(limit.unwrap_or(none)))
+}
+
+/// [`commanded_torque`] with one limit per joint (the largest finite value
+/// of `T` where there is none).
+pub(crate) fn commanded_torque_within<T: Real, const N: usize>(
+    terms: &Terms<T, N>,
+    limits: &SVector<T, N>,
+) -> Result<(SVector<T, N>, [bool; N], Status), StepOutput<T, N>> {
     let mut torque = terms.sum();
     if !torque.iter().all(|u| u.is_finite()) {
         return Err(StepOutput::safe(Status::NONFINITE_OUTPUT));
     }
     let mut clipped = [false; N];
-    if let Some(lim) = limit {
-        for (u, c) in torque.iter_mut().zip(clipped.iter_mut()) {
-            if u.abs() > lim {
-                *u = u.clamp(-lim, lim);
-                *c = true;
-            }
+    for ((u, c), &lim) in torque.iter_mut().zip(clipped.iter_mut()).zip(limits.iter()) {
+        if u.abs() > lim {
+            *u = u.clamp(-lim, lim);
+            *c = true;
         }
     }
     let mut status = Status::OK;

@@ -25,18 +25,22 @@
 #![warn(missing_docs)]
 
 pub mod agitsmc;
+pub mod board;
 pub mod boundary_smc;
 pub mod computed_torque;
 pub mod controller;
+pub mod differentiator;
 pub mod error;
 pub mod eso;
 pub mod model;
 pub mod ofastsmc;
 pub mod pid;
+pub mod predictor;
 pub mod real;
 pub mod super_twisting;
 
 pub use agitsmc::{Agitsmc, AgitsmcParams, AgitsmcState};
+pub use board::{Board, VelocitySource};
 pub use boundary_smc::{BoundarySmc, BoundarySmcParams};
 pub use computed_torque::{ComputedTorque, ComputedTorqueParams};
 pub use controller::{Controller, Status, StepInput, StepOutput, Terms};

@@ -34,12 +34,17 @@
 //! would wind the gains up to `K_max` for nothing (the usual anti-windup
 //! choice).
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
-use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
+use crate::board::Board;
+use crate::controller::{
+    commanded_torque_within, Controller, Status, StepInput, StepOutput, Terms,
+};
+use crate::differentiator::{self, bandwidth, DifferentiatorGains};
 use crate::error::{check, ParamError};
 use crate::eso::{self, EsoGains, EsoParams, EsoState};
 use crate::model::Manipulator;
+use crate::predictor::{self, TorqueHistory};
 use crate::real::{abs_pow, abs_pow_rho, exp_neg_abs, log2_abs, pow_from_log2, sat, sign};
 use crate::Real;
 
@@ -145,6 +150,22 @@ pub struct OfastsmcParams<T> {
     pub loop_gain_bound: T,
     /// Optional symmetric torque limit per joint (N m), > 0 when set.
     pub torque_limit: Option<T>,
+    /// Torque ripple one encoder count may cause (N m), > 0
+    /// ([`ControlLaw::Digital`] on a board with quantised positions): the
+    /// loop's bandwidth is limited to `sqrt(2 torque_ripple / (H_max r))`
+    /// (see [`Ofastsmc::with_board`]).
+    pub torque_ripple: T,
+    /// Bound on the disturbance estimate the digital law compensates (N m),
+    /// > 0 ([`ControlLaw::Digital`]): each joint's estimate is clamped to
+    /// `[-observer_bound, observer_bound]`, so that a torque the actuator
+    /// does not deliver (a saturation the controller is not told about)
+    /// cannot wind the estimate up.
+    pub observer_bound: T,
+    /// Stated relative uncertainty of the nominal inertia, >= 0
+    /// ([`ControlLaw::Digital`]): the true `H` may be as small as
+    /// `H_nom / (1 + inertia_uncertainty)`; the gain caps use that smallest
+    /// inertia.
+    pub inertia_uncertainty: T,
 }
 
 impl<T: Real> Default for OfastsmcParams<T> {
@@ -173,6 +194,9 @@ impl<T: Real> Default for OfastsmcParams<T> {
             eso_rate_bound: T::c(50.0),
             loop_gain_bound: T::c(1.0),
             torque_limit: None,
+            torque_ripple: T::c(0.05),
+            observer_bound: T::c(30.0),
+            inertia_uncertainty: T::zero(),
         }
     }
 }
@@ -208,6 +232,9 @@ impl<T: Real> OfastsmcParams<T> {
         self.eso().validate()?;
         check::open_closed("loop_gain_bound", self.loop_gain_bound, 0.0, 1.0, "(0, 1]")?;
         check::positive_if_set("torque_limit", self.torque_limit)?;
+        check::positive("observer_bound", self.observer_bound)?;
+        check::positive("torque_ripple", self.torque_ripple)?;
+        check::non_negative("inertia_uncertainty", self.inertia_uncertainty)?;
         Ok(())
     }
 
@@ -246,6 +273,9 @@ impl<T: Real> OfastsmcParams<T> {
             eso_rate_bound: U::c(self.eso_rate_bound.to_f64()),
             loop_gain_bound: U::c(self.loop_gain_bound.to_f64()),
             torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
+            observer_bound: U::c(self.observer_bound.to_f64()),
+            torque_ripple: U::c(self.torque_ripple.to_f64()),
+            inertia_uncertainty: U::c(self.inertia_uncertainty.to_f64()),
         }
     }
 }
@@ -264,8 +294,40 @@ pub struct OfastsmcState<T: Real, const N: usize> {
     pub u_prev: SVector<T, N>,
     /// ESO memory ([`ObserverKind::Eso`]).
     pub eso: EsoState<T, N>,
+    /// State estimate from the positions ([`Board::needs_estimation`]).
+    pub estimate: StateEstimate<T, N>,
+    /// The torques sent, newest first (the delay predictor's input).
+    pub history: TorqueHistory<T, N>,
     /// `false` until the first valid step (then `s_prev` is meaningful).
     pub started: bool,
+}
+
+/// The digital law's own estimate of the measured-time state, when the
+/// board's measurements are not the exact present state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct StateEstimate<T: Real, const N: usize> {
+    /// Position estimate at the measurement's time (rad).
+    pub q: SVector<T, N>,
+    /// Velocity estimate at the measurement's time (rad/s).
+    pub v: SVector<T, N>,
+    /// Disturbance estimate (N m), within `observer_bound`.
+    pub d_hat: SVector<T, N>,
+    /// Acceleration over the next sample from the model, the torque applied
+    /// then and `d_hat` (rad/s^2).
+    pub a_next: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> StateEstimate<T, N> {
+    fn zeros() -> Self {
+        let z = SVector::zeros();
+        Self {
+            q: z,
+            v: z,
+            d_hat: z,
+            a_next: z,
+        }
+    }
 }
 
 /// Smallest half-width of the smoothed core (rad): far below any encoder's
@@ -362,10 +424,9 @@ impl<T: Real> Design<T> {
                         the surface is too stiff for the sample time",
             });
         }
-        // A floor keeps delta representable in f32 (a tiny delta only makes
-        // the core's slope smaller than the bound requires).
-        let delta = abs_pow(base, T::one() / (T::one() - p_min)).max(T::c(DELTA_FLOOR));
-        let budget = b * mu / p.ts - p.lambda;
+        let delta = core_width(base, p_min);
+        // The smallest true inertia the stated uncertainty allows.
+        let budget = b * mu / ((T::one() + p.inertia_uncertainty) * p.ts) - p.lambda;
         if budget <= T::zero() {
             return Err(ParamError::OutOfRange {
                 field: "lambda",
@@ -389,6 +450,15 @@ impl<T: Real> Design<T> {
     }
 }
 
+/// `delta = base^(1 / (1 - p_min))`, at least [`DELTA_FLOOR`], with
+/// `base = (alpha1 + alpha2) (3 - p_min) / (2 Omega)` for the slope bound
+/// `Omega` (`b / Ts` for the sampled loop).
+fn core_width<T: Real>(base: T, p_min: T) -> T {
+    // A floor keeps delta representable in f32 (a tiny delta only makes
+    // the core's slope smaller than the bound requires).
+    abs_pow(base, T::one() / (T::one() - p_min)).max(T::c(DELTA_FLOOR))
+}
+
 /// The OFASTSMC controller for an `N`-joint manipulator model `M`.
 ///
 /// ```
@@ -408,6 +478,11 @@ pub struct Ofastsmc<T: Real, M, const N: usize> {
     params: OfastsmcParams<T>,
     design: Design<T>,
     model: M,
+    board: Board<T, N>,
+    /// Per-joint torque limit: the smaller of `torque_limit` and the board's.
+    limits: SVector<T, N>,
+    /// The differentiator's gains when the digital law estimates its state.
+    estimator: Option<DifferentiatorGains<T>>,
     state: OfastsmcState<T, N>,
 }
 
@@ -418,12 +493,67 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         params.validate()?;
         model.validate()?;
         let design = Design::new(&params, &model)?;
+        let none = T::max_value().unwrap_or(T::one());
         Ok(Self {
             state: Self::initial_state(&design),
             design,
+            limits: SVector::repeat(params.torque_limit.unwrap_or(none)),
             params,
             model,
+            board: Board::ideal(),
+            estimator: None,
         })
+    }
+
+    /// Tells the controller its hardware ([`Board`]): every law clips to the
+    /// board's torque limits (with the anti-windup of a clipped joint); the
+    /// digital law, when the measurements are not the exact present state
+    /// ([`Board::needs_estimation`]), estimates position, velocity and
+    /// disturbance from the positions ([`crate::differentiator`], bandwidth
+    /// [`bandwidth`] from the coarsest joint's resolution, the rate bound
+    /// `eso_rate_bound / mu` and the cap `eso_omega`) and predicts over the
+    /// delay ([`crate::predictor`]). Resets the state.
+    pub fn with_board(mut self, board: Board<T, N>) -> Result<Self, ParamError> {
+        board.validate()?;
+        let own = self.limits;
+        self.limits = own.zip_map(&board.limits(), |a, b| a.min(b));
+        let p = self.params;
+        let digital = p.law == ControlLaw::Digital;
+        let r = board.q_resolution.max();
+        if digital && r > T::zero() {
+            // The loop's bandwidth from the encoder: the surface's slope
+            // Omega turns one count r into H_max Omega^2 r / 2 of torque
+            // (through Psi and the velocity estimate); at most torque_ripple.
+            let zero = SVector::zeros();
+            let h_max = self.model.dynamics(&zero, &zero).h.trace();
+            let omega_r = (T::c(2.0) * p.torque_ripple / (h_max * r)).sqrt_r();
+            let omega = omega_r.min(p.loop_gain_bound / p.ts);
+            let p_min = T::one() / (T::one() + p.kappa1.max(p.kappa2));
+            let base = (p.alpha1 + p.alpha2) * (T::c(3.0) - p_min) / (T::c(2.0) * omega);
+            // A core wider than 0.9^1.5 = 0.85 rad would leave no finite-time
+            // part of the surface within the reference's range: the width is
+            // held there (a coarser encoder then gives more ripple).
+            self.design.delta = core_width(base.min(T::c(0.9)), p_min);
+            self.design.log2_delta = self.design.delta.log2();
+        }
+        self.estimator = (digital && board.needs_estimation()).then(|| {
+            let jerk = p.eso_rate_bound / self.design.mu;
+            let omega = bandwidth(r, jerk, p.eso_omega);
+            DifferentiatorGains::new(omega, p.ts)
+        });
+        self.board = board;
+        self.reset();
+        Ok(self)
+    }
+
+    /// The board the controller was told about.
+    pub fn board(&self) -> &Board<T, N> {
+        &self.board
+    }
+
+    /// The state estimator's gains, when the digital law estimates its state.
+    pub fn estimator(&self) -> Option<&DifferentiatorGains<T>> {
+        self.estimator.as_ref()
     }
 
     fn initial_state(d: &Design<T>) -> OfastsmcState<T, N> {
@@ -433,6 +563,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             s_prev: SVector::zeros(),
             u_prev: SVector::zeros(),
             eso: EsoState::new(),
+            estimate: StateEstimate::zeros(),
+            history: TorqueHistory::new(),
             started: false,
         }
     }
@@ -458,25 +590,98 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     }
 }
 
+/// One sample of the digital law's state estimation (see
+/// [`Ofastsmc::with_board`]).
+struct Estimated<T: Real, const N: usize> {
+    /// Estimate at the measurement's time.
+    q_m: SVector<T, N>,
+    v_m: SVector<T, N>,
+    d_hat: SVector<T, N>,
+    /// Model terms there, and the inverse inertia.
+    dm: crate::model::Dynamics<T, N>,
+    h_inv: SMatrix<T, N, N>,
+    /// The present state predicted over the delay.
+    q_now: SVector<T, N>,
+    v_now: SVector<T, N>,
+}
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
+    /// Corrects the estimate with the measured position and predicts the
+    /// present state; `None` if the nominal inertia is not invertible at the
+    /// estimate (an absurd state).
+    fn estimate(
+        &self,
+        g: &DifferentiatorGains<T>,
+        inp: &StepInput<T, N>,
+    ) -> Option<Estimated<T, N>> {
+        let st = &self.state;
+        let (q_m, v_m, dw, d_prev) = if st.started {
+            let e = &st.estimate;
+            let (qp, vp) = differentiator::predict(g.ts, &e.q, &e.v, &e.a_next);
+            let (q, v, dw) = differentiator::correct(g, &qp, &vp, &inp.q);
+            (q, v, dw, e.d_hat)
+        } else {
+            // First sample: the position as measured, the board's velocity.
+            (inp.q, inp.dq, SVector::zeros(), SVector::zeros())
+        };
+        let dm = self.model.dynamics(&q_m, &v_m);
+        let b = self.params.observer_bound;
+        let d_hat = (d_prev + dm.h * dw).map(|x| x.clamp(-b, b));
+        let h_inv = dm.h.try_inverse()?;
+        let (q_now, v_now) = predictor::present(
+            g.ts,
+            &dm,
+            &h_inv,
+            &q_m,
+            &v_m,
+            &d_hat,
+            &st.history,
+            self.board.delay,
+        );
+        let finite = |v: &SVector<T, N>| v.iter().all(|x| x.is_finite());
+        (finite(&q_now) && finite(&v_now) && finite(&d_hat)).then_some(Estimated {
+            q_m,
+            v_m,
+            d_hat,
+            dm,
+            h_inv,
+            q_now,
+            v_now,
+        })
+    }
+}
+
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsmc<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {
         if !inp.is_finite() {
             return StepOutput::safe(Status::NONFINITE_INPUT);
         }
+        // The state the law acts on: as measured, or (digital law on a board
+        // that needs it) estimated from the positions and predicted over the
+        // delay.
+        let est = match self.estimator.as_ref().map(|g| self.estimate(g, inp)) {
+            None => None,
+            Some(Some(e)) => Some(e),
+            Some(None) => return StepOutput::safe(Status::NONFINITE_OUTPUT),
+        };
+        let (q, dq) = est.as_ref().map_or((inp.q, inp.dq), |e| (e.q_now, e.v_now));
         let p = &self.params;
         let st = &self.state;
         let one = T::one();
 
         // (4) errors and (6) exponents.
-        let e1 = inp.q - inp.qd;
-        let e2 = inp.dq - inp.dqd;
-        let p1 = inp.dq.map(|v| one / (one + p.kappa1 * exp_neg_abs(v)));
+        let e1 = q - inp.qd;
+        let e2 = dq - inp.dqd;
+        let p1 = dq.map(|v| one / (one + p.kappa1 * exp_neg_abs(v)));
         let p2 = inp.ddqd.map(|a| one / (one + p.kappa2 * exp_neg_abs(a)));
 
         // (5) reinforced surface; both powers of |e1| share one logarithm.
         let log2_e = e1.map(log2_abs);
         let sign_e = e1.map(sign);
-        let d = self.model.dynamics(&inp.q, &inp.dq);
+        let d = match &est {
+            Some(e) if self.board.delay == 0 => e.dm,
+            _ => self.model.dynamics(&q, &dq),
+        };
         let (s, accel) = if p.law == ControlLaw::Digital {
             // Smoothed surface and its slope, and Psi on it.
             let delta = self.design.delta;
@@ -525,31 +730,38 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             (s, accel)
         };
 
-        // Observers: (7), or the ESO from the previous command.
-        let eso = match p.observer {
-            ObserverKind::Eso => {
-                let (mom, beta) = eso::momentum_terms(&d, &inp.dq);
+        // Observers: (7), or the ESO from the previous (applied: after the
+        // limit) command, or the estimator's. The digital law bounds its
+        // estimate (no wind-up on an actuator that delivers less).
+        let mut eso = match p.observer {
+            ObserverKind::Eso if est.is_none() => {
+                let (mom, beta) = eso::momentum_terms(&d, &dq);
                 eso::update_with(&self.design.eso, &st.eso, &mom, &beta, &st.u_prev)
             }
-            ObserverKind::Paper | ObserverKind::None => st.eso,
+            _ => st.eso,
         };
-        let tau_hat = match p.observer {
-            ObserverKind::Paper if st.started => (s - st.s_prev) * (p.lambda0 / p.ts),
-            ObserverKind::Eso => eso.d_hat,
-            ObserverKind::Paper | ObserverKind::None => SVector::zeros(),
+        if p.law == ControlLaw::Digital {
+            let b = p.observer_bound;
+            eso.d_hat = eso.d_hat.map(|x| x.clamp(-b, b));
+        }
+        let tau_hat = match (p.observer, &est) {
+            (ObserverKind::Paper, _) if st.started => (s - st.s_prev) * (p.lambda0 / p.ts),
+            (ObserverKind::Eso, Some(e)) => e.d_hat,
+            (ObserverKind::Eso, None) => eso.d_hat,
+            (ObserverKind::Paper | ObserverKind::None, _) => SVector::zeros(),
         };
 
         // (9) with boundary-layer smoothing.
         let s_rho = s.map(|x| abs_pow_rho(x, p.rho));
         let terms = Terms {
-            equivalent: d.bias(&inp.dq) + d.h * accel,
+            equivalent: d.bias(&dq) + d.h * accel,
             linear: -st.k1.add_scalar(p.lambda).component_mul(&s),
             switching: st
                 .k2
                 .zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(x / p.phi)),
             observer: -tau_hat,
         };
-        let (torque, clipped, status) = match commanded_torque(&terms, p.torque_limit) {
+        let (torque, clipped, status) = match commanded_torque_within(&terms, &self.limits) {
             Ok(t) => t,
             Err(safe) => return safe,
         };
@@ -580,12 +792,32 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
                 *k2 = (*k2 + p.ts * p.gamma2 * ri).clamp(dz.k2_range.0, dz.k2_range.1);
             }
         }
+        let (estimate, history) = match &est {
+            Some(e) => {
+                let mut history = st.history;
+                history.push(torque);
+                // The acceleration over the sample after the estimate's time,
+                // under the torque applied then (u_k when there is no delay).
+                let u = history.get(self.board.delay);
+                let a_next = predictor::acceleration(&e.dm, &e.h_inv, &e.v_m, &u, &e.d_hat);
+                let estimate = StateEstimate {
+                    q: e.q_m,
+                    v: e.v_m,
+                    d_hat: e.d_hat,
+                    a_next,
+                };
+                (estimate, history)
+            }
+            None => (st.estimate, st.history),
+        };
         self.state = OfastsmcState {
             k1,
             k2,
             s_prev: s,
             u_prev: torque,
             eso,
+            estimate,
+            history,
             started: true,
         };
         let mut out = out;

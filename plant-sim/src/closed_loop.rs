@@ -168,7 +168,7 @@ where
     )
     .with_friction(setup.friction);
     let mut loaded = false;
-    let mut sensor = setup.sensor.map(SensorChain::new);
+    let mut sensor = setup.sensor.map(|m| SensorChain::new(m, timing.ts));
     let mut faults = FaultSet::new(setup.faults.clone());
     let mut noise = setup.noise.as_ref().map(NoiseSource::new);
     let mut log = Log {

@@ -19,9 +19,13 @@
 //!   `y_{k-delay}`, where `y = Q(x + noise)` and
 //!   `Q_r(x) = r round(x / r)` is an encoder of resolution `r` (no
 //!   quantisation for `r = 0`); before `delay` samples exist it sees `y_0`.
+//!   With `velocity = "differenced"` the board has no velocity signal: the
+//!   velocity it reports is `(q_k - q_{k-1}) / Ts` of those quantised,
+//!   delayed positions (0 at the first sample).
 
 use std::collections::VecDeque;
 
+pub use controller_core::VelocitySource;
 use nalgebra::Vector2;
 use serde::Deserialize;
 
@@ -145,6 +149,10 @@ pub struct SensorModel {
     pub dq_resolution: [f64; 2],
     /// Measurement delay (whole samples), in [0, MAX_DELAY].
     pub delay: u32,
+    /// `"measured"` (default): the velocity is measured (then quantised to
+    /// `dq_resolution` and delayed); `"differenced"`: it is the difference
+    /// of the reported positions over `Ts`.
+    pub velocity: VelocitySource,
 }
 
 impl SensorModel {
@@ -177,19 +185,25 @@ impl SensorModel {
     }
 }
 
-/// The sensor chain of a run: quantisation, then the delay line.
+/// The sensor chain of a run: quantisation, then the delay line, then (for
+/// a differenced velocity) the difference of the reported positions.
 #[derive(Debug, Clone)]
 pub struct SensorChain {
     model: SensorModel,
     line: VecDeque<JointState>,
+    ts: f64,
+    /// The position reported at the previous sample.
+    q_prev: Option<Vector2<f64>>,
 }
 
 impl SensorChain {
-    /// An empty chain for `model`.
-    pub fn new(model: SensorModel) -> Self {
+    /// An empty chain for `model` at the sample time `ts` (s).
+    pub fn new(model: SensorModel, ts: f64) -> Self {
         Self {
             model,
             line: VecDeque::with_capacity(model.delay as usize + 1),
+            ts,
+            q_prev: None,
         }
     }
 
@@ -208,7 +222,14 @@ impl SensorChain {
         }
         self.line.push_back(y);
         // `delay + 1` entries after the push: the oldest is y_{k - delay}.
-        self.line.pop_front().unwrap_or(y)
+        let mut out = self.line.pop_front().unwrap_or(y);
+        if self.model.velocity == VelocitySource::Differenced {
+            out.dq = self
+                .q_prev
+                .map_or(Vector2::zeros(), |q| (out.q - q) / self.ts);
+            self.q_prev = Some(out.q);
+        }
+        out
     }
 }
 
@@ -225,10 +246,13 @@ mod tests {
 
     #[test]
     fn one_sample_delay_shows_the_previous_measurement() {
-        let mut c = SensorChain::new(SensorModel {
-            delay: 1,
-            ..Default::default()
-        });
+        let mut c = SensorChain::new(
+            SensorModel {
+                delay: 1,
+                ..Default::default()
+            },
+            1e-3,
+        );
         assert_eq!(c.measure(&state(1.0)), state(1.0)); // k = 0: y_0 held
         assert_eq!(c.measure(&state(2.0)), state(1.0));
         assert_eq!(c.measure(&state(3.0)), state(2.0));
@@ -236,7 +260,7 @@ mod tests {
 
     #[test]
     fn no_delay_no_quantisation_is_the_identity() {
-        let mut c = SensorChain::new(SensorModel::default());
+        let mut c = SensorChain::new(SensorModel::default(), 1e-3);
         for k in 0..5 {
             let x = state(0.1 * f64::from(k) + 1e-9);
             assert_eq!(c.measure(&x), x);
@@ -247,13 +271,39 @@ mod tests {
     fn quantisation_rounds_to_the_resolution() {
         // r = 2^-10 is exact in binary: 0.3 -> 307/1024 (0.2998), -0.3 -> -307/1024.
         let r = 1.0 / 1024.0;
-        let mut c = SensorChain::new(SensorModel {
-            q_resolution: [r, r],
-            ..Default::default()
-        });
+        let mut c = SensorChain::new(
+            SensorModel {
+                q_resolution: [r, r],
+                ..Default::default()
+            },
+            1e-3,
+        );
         let y = c.measure(&state(0.3));
         assert_eq!(y.q, Vector2::new(307.0 * r, -307.0 * r));
         assert_eq!(y.dq, state(0.3).dq);
+    }
+
+    #[test]
+    fn differenced_velocity_is_the_difference_of_the_delayed_quantised_positions() {
+        // r = 2^-10, Ts = 2^-10 s: every quantity below is exact in binary.
+        let r = 1.0 / 1024.0;
+        let ts = 1.0 / 1024.0;
+        let mut c = SensorChain::new(
+            SensorModel {
+                q_resolution: [r, r],
+                delay: 1,
+                velocity: VelocitySource::Differenced,
+                ..Default::default()
+            },
+            ts,
+        );
+        // Positions 0.3, 0.31, 0.33 -> 307, 317, 338 counts, seen one sample
+        // late; the velocity ignores the true dq (2 q here).
+        assert_eq!(c.measure(&state(0.3)).dq, Vector2::zeros());
+        assert_eq!(c.measure(&state(0.31)).dq, Vector2::zeros()); // y_0 again
+        let y = c.measure(&state(0.33));
+        assert_eq!(y.q, Vector2::new(317.0 * r, -317.0 * r));
+        assert_eq!(y.dq, Vector2::new(10.0 * r / ts, -10.0 * r / ts));
     }
 
     #[test]

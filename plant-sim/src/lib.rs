@@ -5,6 +5,7 @@
 //! and the metrics.
 #![warn(missing_docs)]
 
+pub mod board;
 pub mod closed_loop;
 pub mod disturbance;
 pub mod effects;
@@ -14,6 +15,7 @@ pub mod metrics;
 pub mod plant;
 pub mod trajectory;
 
+pub use board::BoardSection;
 pub use closed_loop::{run, MeasurementNoise, PlantSetup, Timing};
 pub use disturbance::{Disturbance, DisturbanceTerm};
 pub use effects::{ActuatorSaturation, CoulombFriction, Payload, SensorChain, SensorModel};

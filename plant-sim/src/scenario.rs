@@ -27,6 +27,7 @@ use serde::Deserialize;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
+use crate::board::BoardSection;
 use crate::closed_loop::{MeasurementNoise, PlantSetup, Timing};
 use crate::disturbance::{Disturbance, DisturbanceTerm};
 use crate::effects::{ActuatorSaturation, CoulombFriction, Payload, SensorModel};
@@ -111,6 +112,8 @@ pub struct Scenario {
     pub actuator: Option<ActuatorSaturation>,
     /// Encoder quantisation and measurement delay (`[sensor]`); none when absent.
     pub sensor: Option<SensorModel>,
+    /// What the controllers are told about their hardware (`[board]`).
+    pub board: BoardSection,
 }
 
 impl Default for Scenario {
@@ -137,6 +140,7 @@ impl Default for Scenario {
             payload: None,
             actuator: None,
             sensor: None,
+            board: BoardSection::default(),
         }
     }
 }
@@ -523,6 +527,9 @@ impl Scenario {
         if let Some(s) = &self.sensor {
             s.validate().map_err(|(key, m)| err(&["sensor", key], m))?;
         }
+        self.board
+            .validate()
+            .map_err(|(key, m)| err(&["board", key], m))?;
         Ok(())
     }
 
@@ -645,10 +652,10 @@ impl Scenario {
         let model = self.nominal_model().cast::<T>();
         let ts = self.timing.ts;
         if let Some((law, observer)) = id.ofastsmc_variant() {
-            return Ok(RunController::Ofastsmc(Ofastsmc::new(
-                self.ofastsmc_params(law, observer).cast(),
-                model,
-            )?));
+            return Ok(RunController::Ofastsmc(
+                Ofastsmc::new(self.ofastsmc_params(law, observer).cast(), model)?
+                    .with_board(self.board.board())?,
+            ));
         }
         Ok(match id {
             RunId::Pid => RunController::Pid(Pid::new(PidParams { ts, ..self.pid }.cast(), model)?),

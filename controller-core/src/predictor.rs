@@ -1,0 +1,159 @@
+//! Delay compensation: the present state from a measurement `n` samples
+//! old and the torques sent since, over the nominal model (a Smith-type
+//! predictor on the manipulator's own dynamics).
+//!
+//! With the estimate `(q, v)` of `t_{k-n}` and the torques
+//! `u_{k-n}, ..., u_{k-1}` held over the samples that followed, `n` steps of
+//!
+//! ```text
+//! a_j = H^-1 (u_j + d_hat - C v_j - G - Fv v_j),   (q, v) <- predict(q, v, a_j)
+//! ```
+//!
+//! (`predict` of [`crate::differentiator`], exact for a held acceleration)
+//! with `H`, `C`, `G` evaluated once, at the measured state, and `d_hat`
+//! held. The model terms are frozen over the `n` samples (`n <= MAX_DELAY`):
+//! their change over `n Ts` is of order `n Ts |q'|` in the angles, which the
+//! observer's disturbance estimate absorbs with the rest of the model error.
+//! For a model whose terms do not depend on the state and no disturbance the
+//! prediction is exact.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::board::MAX_DELAY;
+use crate::differentiator;
+use crate::model::Dynamics;
+use crate::Real;
+
+/// The last `MAX_DELAY + 1` torques sent, newest first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct TorqueHistory<T: Real, const N: usize> {
+    /// `u[j]` was sent `j` samples before the newest.
+    pub u: [SVector<T, N>; MAX_DELAY + 1],
+}
+
+impl<T: Real, const N: usize> TorqueHistory<T, N> {
+    /// All torques zero (nothing sent yet).
+    pub fn new() -> Self {
+        Self {
+            u: [SVector::zeros(); MAX_DELAY + 1],
+        }
+    }
+
+    /// Records the torque just sent (the oldest is dropped).
+    pub fn push(&mut self, u: SVector<T, N>) {
+        self.u.copy_within(0..MAX_DELAY, 1);
+        self.u[0] = u;
+    }
+
+    /// The torque sent `age` samples before the newest (`age` clamped to
+    /// `MAX_DELAY`).
+    pub fn get(&self, age: usize) -> SVector<T, N> {
+        self.u[age.min(MAX_DELAY)]
+    }
+}
+
+impl<T: Real, const N: usize> Default for TorqueHistory<T, N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// The nominal acceleration `H^-1 (u + d_hat - bias(v))` with the model terms
+/// `d` and the inverse inertia `h_inv` (the caller's, computed once).
+pub fn acceleration<T: Real, const N: usize>(
+    d: &Dynamics<T, N>,
+    h_inv: &SMatrix<T, N, N>,
+    v: &SVector<T, N>,
+    u: &SVector<T, N>,
+    d_hat: &SVector<T, N>,
+) -> SVector<T, N> {
+    h_inv * (u + d_hat - d.bias(v))
+}
+
+/// The state `n` samples after `(q, v)` under the torques of `history`
+/// (`u_{k-n}` at age `n - 1`, ..., `u_{k-1}` at age 0) and `d_hat`, with the
+/// model terms frozen at `d` (inverse inertia `h_inv`). `n = 0` returns
+/// `(q, v)`.
+#[allow(clippy::too_many_arguments)]
+pub fn present<T: Real, const N: usize>(
+    ts: T,
+    d: &Dynamics<T, N>,
+    h_inv: &SMatrix<T, N, N>,
+    q: &SVector<T, N>,
+    v: &SVector<T, N>,
+    d_hat: &SVector<T, N>,
+    history: &TorqueHistory<T, N>,
+    n: usize,
+) -> (SVector<T, N>, SVector<T, N>) {
+    let (mut q, mut v) = (*q, *v);
+    for age in (0..n.min(MAX_DELAY)).rev() {
+        let a = acceleration(d, h_inv, &v, &history.get(age), d_hat);
+        (q, v) = differentiator::predict(ts, &q, &v, &a);
+    }
+    (q, v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix2, Vector2};
+
+    /// A model whose terms do not depend on the state: `H` constant,
+    /// `C = 0`, `G` constant, `Fv = 0`. Under a held torque the motion over
+    /// a sample is exactly quadratic, which is what the predictor assumes.
+    fn constant_model() -> Dynamics<f64, 2> {
+        Dynamics {
+            h: Matrix2::new(2.0, 0.3, 0.3, 0.5),
+            c: Matrix2::zeros(),
+            g: Vector2::new(1.0, -0.5),
+            fv: Vector2::zeros(),
+        }
+    }
+
+    #[test]
+    fn exact_for_the_nominal_model_without_disturbance() {
+        let d = constant_model();
+        let h_inv = d.h.try_inverse().unwrap();
+        let ts = 1e-3;
+        // The exact solution of H q'' = u_j - G over each sample, in closed
+        // form: q(t + Ts) = q + Ts v + Ts^2 a / 2 with a = H^-1 (u_j - G).
+        let torques = [
+            Vector2::new(3.0, 1.0),
+            Vector2::new(-2.0, 0.5),
+            Vector2::new(0.7, -4.0),
+            Vector2::new(5.0, 2.0),
+        ];
+        let mut history = TorqueHistory::new();
+        let (q0, v0) = (Vector2::new(0.4, -1.1), Vector2::new(2.0, 0.3));
+        let (mut q, mut v) = (q0, v0);
+        for u in torques {
+            let a = d.h.lu().solve(&(u - d.g)).unwrap();
+            q += v * ts + a * (ts * ts / 2.0);
+            v += a * ts;
+            history.push(u);
+        }
+        let (qp, vp) = present(ts, &d, &h_inv, &q0, &v0, &Vector2::zeros(), &history, 4);
+        // Rounding only: a few ulps of |q| ~ 1.
+        assert!(
+            (qp - q).amax() < 1e-14 && (vp - v).amax() < 1e-12,
+            "{qp} {q} {vp} {v}"
+        );
+        // n = 0 is the measurement itself.
+        assert_eq!(
+            present(ts, &d, &h_inv, &q0, &v0, &Vector2::zeros(), &history, 0),
+            (q0, v0)
+        );
+    }
+
+    #[test]
+    fn history_keeps_the_newest_first() {
+        let mut h = TorqueHistory::<f64, 1>::new();
+        for k in 0..7 {
+            h.push(SVector::<f64, 1>::new(f64::from(k)));
+        }
+        assert_eq!(h.get(0).x, 6.0);
+        assert_eq!(h.get(4).x, 2.0);
+        assert_eq!(h.get(9).x, 2.0); // clamped to MAX_DELAY
+    }
+}

@@ -1,0 +1,130 @@
+//! `[board]`: what the controllers are told about their hardware, and
+//! nothing else of the plant (the plant's truth is in `[sensor]`,
+//! `[actuator]`, `[noise]`, ...). Every controller may read it:
+//!
+//! ```toml
+//! [board]
+//! torque_limit = [80.0, 80.0]     # N m per joint, > 0 (absent: unlimited)
+//! q_resolution = [9.6e-5, 9.6e-5] # rad, >= 0 (0: exact positions)
+//! delay = 1                       # samples of measurement delay, <= MAX_DELAY
+//! velocity = "differenced"        # or "measured" (default)
+//! ```
+//!
+//! A board's torque limit is clipped by every controller (with its
+//! anti-windup); `ofastsmc-digital` uses the rest to estimate its state
+//! (`controller_core::Ofastsmc::with_board`). The baselines use the velocity
+//! as given.
+
+use controller_core::board::MAX_DELAY;
+use controller_core::{Board, Real, VelocitySource};
+use nalgebra::SVector;
+use serde::Deserialize;
+
+/// `[board]`, see the [module docs](self).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct BoardSection {
+    /// Per-joint torque limit (N m), each > 0; `None`: unlimited.
+    pub torque_limit: Option<[f64; 2]>,
+    /// Per-joint encoder resolution (rad), each >= 0.
+    pub q_resolution: [f64; 2],
+    /// Measurement delay (samples), in `[0, MAX_DELAY]`.
+    pub delay: u32,
+    /// Whether the board measures velocity.
+    pub velocity: VelocitySource,
+}
+
+impl BoardSection {
+    /// Checks the values; the error names the key.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        if let Some(x) = self
+            .torque_limit
+            .iter()
+            .flatten()
+            .find(|l| !(l.is_finite() && **l > 0.0))
+        {
+            return Err((
+                "torque_limit",
+                format!("= {x} is not allowed: must be in (0, inf)"),
+            ));
+        }
+        if let Some(x) = self
+            .q_resolution
+            .iter()
+            .find(|r| !(r.is_finite() && **r >= 0.0))
+        {
+            return Err((
+                "q_resolution",
+                format!("= {x} is not allowed: must be in [0, inf)"),
+            ));
+        }
+        if self.delay as usize > MAX_DELAY {
+            return Err((
+                "delay",
+                format!(
+                    "= {} is not allowed: must be in [0, {MAX_DELAY}]",
+                    self.delay
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The controllers' [`Board`] in scalar type `T`.
+    pub fn board<T: Real>(&self) -> Board<T, 2> {
+        Board {
+            torque_limit: self
+                .torque_limit
+                .map(|l| SVector::<f64, 2>::from(l).map(T::c)),
+            q_resolution: SVector::<f64, 2>::from(self.q_resolution).map(T::c),
+            delay: self.delay as usize,
+            velocity: self.velocity,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_every_key_and_rejects_unknown_ones() {
+        let b: BoardSection = toml::from_str(
+            "torque_limit = [80.0, 60.0]\nq_resolution = [1e-4, 2e-4]\ndelay = 1\nvelocity = \"differenced\"",
+        )
+        .unwrap();
+        assert_eq!(b.torque_limit, Some([80.0, 60.0]));
+        assert_eq!(b.velocity, VelocitySource::Differenced);
+        assert_eq!(b.board::<f32>().delay, 1);
+        assert!(toml::from_str::<BoardSection>("latency = 1").is_err());
+        assert!(toml::from_str::<BoardSection>("velocity = \"guessed\"").is_err());
+    }
+
+    #[test]
+    fn out_of_range_values_name_their_key() {
+        let bad = |b: BoardSection| b.validate().unwrap_err().0;
+        let d = BoardSection::default();
+        assert_eq!(
+            bad(BoardSection {
+                torque_limit: Some([80.0, 0.0]),
+                ..d
+            }),
+            "torque_limit"
+        );
+        assert_eq!(
+            bad(BoardSection {
+                q_resolution: [-1e-4, 0.0],
+                ..d
+            }),
+            "q_resolution"
+        );
+        assert_eq!(
+            bad(BoardSection {
+                delay: MAX_DELAY as u32 + 1,
+                ..d
+            }),
+            "delay"
+        );
+        assert!(d.validate().is_ok());
+    }
+}
