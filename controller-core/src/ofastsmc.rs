@@ -194,8 +194,8 @@ impl<T: Real> Default for OfastsmcParams<T> {
             eso_rate_bound: T::c(50.0),
             loop_gain_bound: T::c(1.0),
             torque_limit: None,
-            torque_ripple: T::c(0.05),
-            observer_bound: T::c(30.0),
+            torque_ripple: T::c(1.0),
+            observer_bound: T::c(60.0),
             inertia_uncertainty: T::zero(),
         }
     }
@@ -425,15 +425,18 @@ impl<T: Real> Design<T> {
             });
         }
         let delta = core_width(base, p_min);
-        // The smallest true inertia the stated uncertainty allows.
-        let budget = b * mu / ((T::one() + p.inertia_uncertainty) * p.ts) - p.lambda;
-        if budget <= T::zero() {
+        if b * mu / p.ts - p.lambda <= T::zero() {
             return Err(ParamError::OutOfRange {
                 field: "lambda",
                 value: p.lambda.to_f64(),
                 range: "(0, loop_gain_bound * mu / ts): the sampled loop is too stiff",
             });
         }
+        // The caps use the smallest true inertia the stated uncertainty
+        // allows; where that leaves no budget beyond lambda, the adaptive
+        // gains are held at zero.
+        let budget =
+            (b * mu / ((T::one() + p.inertia_uncertainty) * p.ts) - p.lambda).max(T::zero());
         let k1_hi = (budget / two).min(p.k_max);
         let slope2 = (T::one() + p.rho) * abs_pow(p.phi, p.rho - T::one());
         let k2_hi = (budget / (two * slope2)).min(p.k_max);
