@@ -242,16 +242,15 @@ fn model_mismatch_is_absorbed_by_the_observer() {
 /// Actuators that saturate at [50, 20] N m without the controllers knowing.
 /// The controllers with no state fed by the command (computed torque, SMC,
 /// AGITSMC, and OFASTSMC with the printed observer (7), a difference of
-/// `s`) stay stable; the two OFASTSMC variants with the ESO lose the arm
-/// (max |e1| above twice the bound): the ESO is fed the command, not the
-/// clipped torque, and reads the missing torque as a disturbance to cancel,
-/// which winds it up. PID and STA, whose integrals do not see the clamp
-/// either, exceed the bound by less (1.06 and 1.27 rad when this test was
-/// written) and are not asserted either way. A finding, reported in `cargo
-/// xtask report`; this test fails (and the report must then be revisited)
-/// if that changes.
+/// `s`) stay stable, and so does the digital OFASTSMC, whose disturbance
+/// estimate is bounded (`observer_bound`) and so cannot wind up; the printed
+/// law with the unbounded ESO (`ofastsmc-eso`) loses the arm (max |e1| above
+/// twice the bound): the ESO reads the torque the actuator does not deliver
+/// as a disturbance to cancel, and winds up. PID and STA, whose integrals do
+/// not see the clamp either, exceed the bound by less (1.06 and 1.27 rad
+/// when this test was written) and are not asserted either way.
 #[test]
-fn unknown_saturation_winds_up_the_eso() {
+fn unknown_saturation_winds_up_the_unbounded_eso_only() {
     let sc = scenario("saturation");
     let stable = [
         RunId::ComputedTorque,
@@ -259,16 +258,18 @@ fn unknown_saturation_winds_up_the_eso() {
         RunId::Agitsmc,
         RunId::OfastsmcPaper,
         RunId::OfastsmcCorrected,
+        RunId::OfastsmcDigital,
     ];
     for id in stable {
         let r = simulate(&sc, id);
         assert!(r.unstable.is_none(), "{id}: {:?}", r.unstable);
     }
-    for id in [RunId::OfastsmcDigital, RunId::OfastsmcEso] {
-        let r = simulate(&sc, id);
-        let e = r.m[0].e_max_1s.max(r.m[1].e_max_1s);
-        assert!(e > 2.0 * BOUND, "{id}: max |e1| after 1 s = {e} rad");
-    }
+    let r = simulate(&sc, RunId::OfastsmcEso);
+    let e = r.m[0].e_max_1s.max(r.m[1].e_max_1s);
+    assert!(
+        e > 2.0 * BOUND,
+        "ofastsmc-eso: max |e1| after 1 s = {e} rad"
+    );
     // The plant's clamp is what changes the run: computed torque's error
     // over the reaching transient rises against the unsaturated paper run.
     let (sat, free) = (
@@ -316,6 +317,48 @@ fn one_sample_delay_keeps_stability_and_costs_the_stiff_loops() {
                 l.m[j].tv_1s,
                 n.m[j].tv_1s
             );
+        }
+    }
+}
+
+/// 16-bit encoders and a velocity differenced from them: every controller
+/// stays stable, and every torque is busier than in the paper run (the
+/// differenced velocity moves by one count per sample, 0.096 rad/s).
+#[test]
+fn differenced_velocity_keeps_stability_and_makes_every_torque_busier() {
+    assert_all_stable("encoder_differenced");
+    let (coarse, clean) = (scenario("encoder_differenced"), scenario("paper"));
+    for id in RunId::ALL {
+        let (c, p) = (simulate(&coarse, id), simulate(&clean, id));
+        assert!(
+            (0..2).all(|j| c.m[j].tv_1s > p.m[j].tv_1s),
+            "{id}: {:?} vs {:?}",
+            [c.m[0].tv_1s, c.m[1].tv_1s],
+            [p.m[0].tv_1s, p.m[1].tv_1s]
+        );
+    }
+}
+
+/// The whole board at once (encoders, differenced velocity, one sample of
+/// delay, known 80 N m limits, 15 % mismatch, Coulomb friction): every
+/// controller but the classic SMC stays stable and within the limit. The
+/// SMC, whose layer gain `Ts k / phi` sits at 0.5 and whose `sat(s/phi)`
+/// acts on the differenced velocity, exceeds the 1 rad bound (1.19 rad on
+/// joint 2 when this test was written); asserted, so that the report is
+/// revisited if that changes.
+#[test]
+fn the_board_scenario_keeps_all_but_the_smc_stable_within_the_limit() {
+    let sc = scenario("board");
+    for id in RunId::ALL {
+        let r = simulate(&sc, id);
+        if id == RunId::Smc {
+            assert!(r.unstable.is_some(), "smc is stable now: revisit the docs");
+            continue;
+        }
+        assert!(r.unstable.is_none(), "{id}: {:?}", r.unstable);
+        for j in 0..2 {
+            // The limit is clipped in the controllers (80 N m exactly).
+            assert!(r.m[j].u_max <= 80.0, "{id}: u_max {}", r.m[j].u_max);
         }
     }
 }

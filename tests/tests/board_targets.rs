@@ -1,0 +1,95 @@
+//! The targets of issue 12 for `ofastsmc-digital` (thresholds are the
+//! targets, per scenario, on the worse joint, as `cargo xtask report`
+//! computes them):
+//!
+//! - it never diverges in any scenario of `scenarios/`;
+//! - its `e_max_1s` is at most 1.5 times the best other controller's, and
+//!   its `tv_1s` at most 2 times the smoothest other controller's ("other":
+//!   AGITSMC and the four baselines, those that did not diverge);
+//! - it has the best `e_max_1s` in at least 12 scenarios.
+//!
+//! The two per-scenario targets are asserted for the scenarios where they
+//! hold; where they do not (listed in `E_MAX_NOT_MET`, `TV_NOT_MET`, with
+//! the numbers in docs/baselines.md), the test asserts that they still do
+//! not, so that a change that meets them is noticed and the lists shrink.
+
+use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
+use plant_sim::{run, RunId, Scenario};
+
+const BOUND: f64 = 1.0;
+const OTHERS: [RunId; 5] = [
+    RunId::Agitsmc,
+    RunId::Pid,
+    RunId::ComputedTorque,
+    RunId::Smc,
+    RunId::Sta,
+];
+/// Scenarios where the e_max_1s target is not met (see docs/baselines.md).
+const E_MAX_NOT_MET: [&str; 3] = ["model_mismatch", "sensor_noise", "ts_5ms"];
+/// Scenarios where the tv_1s target is not met (see docs/baselines.md).
+const TV_NOT_MET: [&str; 3] = ["actuator_failure", "model_mismatch", "sensor_noise"];
+
+/// `(e_max_1s, tv_1s)` of the worse joint, `None` if diverged.
+fn headline(sc: &Scenario, id: RunId) -> Option<(f64, f64)> {
+    let mut c = sc
+        .controller::<f64>(id)
+        .unwrap_or_else(|e| panic!("{id}: {e}"));
+    let log = run(&sc.plant_setup(), &mut c, id.as_str()).ok()?;
+    let windows = Windows {
+        fault_onset: sc.fault.first().map_or(3.0, |f| f.window().0),
+        ..Windows::paper(sc.timing.duration)
+    };
+    let m: [JointMetrics; 2] = log_metrics(&log, id.phi(sc), &windows, id.has_observer());
+    let e = m[0].e_max_1s.max(m[1].e_max_1s);
+    let tv = m[0].tv_1s.max(m[1].tv_1s);
+    (e.is_finite() && tv.is_finite() && e <= BOUND).then_some((e, tv))
+}
+
+fn scenarios() -> Vec<(String, Scenario)> {
+    let dir = e2e_tests::workspace_root().join("scenarios");
+    let mut v: Vec<(String, Scenario)> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| {
+            let name = p.file_stem().unwrap().to_string_lossy().into_owned();
+            (name, Scenario::load(&p).unwrap_or_else(|e| panic!("{e}")))
+        })
+        .collect();
+    v.sort_by(|a, b| a.0.cmp(&b.0));
+    v
+}
+
+#[test]
+fn digital_meets_the_board_targets_where_stated() {
+    let mut best = Vec::new();
+    let mut failures = Vec::new();
+    for (name, sc) in scenarios() {
+        let (e, tv) = headline(&sc, RunId::OfastsmcDigital)
+            .unwrap_or_else(|| panic!("{name}: ofastsmc-digital diverged"));
+        let others: Vec<(f64, f64)> = OTHERS.iter().filter_map(|&id| headline(&sc, id)).collect();
+        let e_best = others.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
+        let tv_best = others.iter().map(|o| o.1).fold(f64::INFINITY, f64::min);
+        if e < e_best {
+            best.push(name.clone());
+        }
+        let e_ok = e <= 1.5 * e_best;
+        let tv_ok = tv <= 2.0 * tv_best;
+        if e_ok == E_MAX_NOT_MET.contains(&name.as_str()) {
+            failures.push(format!(
+                "{name}: e_max_1s {e:.3e} vs 1.5 x best {e_best:.3e} (met: {e_ok})"
+            ));
+        }
+        if tv_ok == TV_NOT_MET.contains(&name.as_str()) {
+            failures.push(format!(
+                "{name}: tv_1s {tv:.4} vs 2 x smoothest {tv_best:.4} (met: {tv_ok})"
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+    assert!(
+        best.len() >= 12,
+        "best e_max_1s in {} scenarios: {best:?}",
+        best.len()
+    );
+}
