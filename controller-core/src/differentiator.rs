@@ -107,8 +107,10 @@ pub fn correct<T: Real, const N: usize>(
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
     use nalgebra::SVector;
+    use std::vec::Vec;
 
     type V = SVector<f64, 1>;
 

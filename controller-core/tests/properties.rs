@@ -335,6 +335,7 @@ fn ofastsmc_params() -> impl Strategy<Value = OfastsmcParams<f64>> {
                 eso_rate_bound,
                 loop_gain_bound,
                 torque_limit,
+                ..OfastsmcParams::default()
             }
         },
     )
