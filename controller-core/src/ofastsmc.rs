@@ -161,6 +161,11 @@ pub struct OfastsmcParams<T> {
     /// does not deliver (a saturation the controller is not told about)
     /// cannot wind the estimate up.
     pub observer_bound: T,
+    /// Largest joint speed the state estimator may report (rad/s), > 0
+    /// ([`ControlLaw::Digital`] with estimation): a bound of the arm, which
+    /// also keeps the model's quadratic Coriolis term in the estimator's
+    /// prediction from running away on garbage positions.
+    pub velocity_bound: T,
     /// Stated relative uncertainty of the nominal inertia, >= 0
     /// ([`ControlLaw::Digital`]): the true `H` may be as small as
     /// `H_nom / (1 + inertia_uncertainty)`; the gain caps use that smallest
@@ -195,6 +200,7 @@ impl<T: Real> Default for OfastsmcParams<T> {
             loop_gain_bound: T::c(1.0),
             torque_limit: None,
             torque_ripple: T::c(1.0),
+            velocity_bound: T::c(100.0),
             observer_bound: T::c(60.0),
             inertia_uncertainty: T::zero(),
         }
@@ -234,6 +240,7 @@ impl<T: Real> OfastsmcParams<T> {
         check::positive_if_set("torque_limit", self.torque_limit)?;
         check::positive("observer_bound", self.observer_bound)?;
         check::positive("torque_ripple", self.torque_ripple)?;
+        check::positive("velocity_bound", self.velocity_bound)?;
         check::non_negative("inertia_uncertainty", self.inertia_uncertainty)?;
         Ok(())
     }
@@ -275,6 +282,7 @@ impl<T: Real> OfastsmcParams<T> {
             torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
             observer_bound: U::c(self.observer_bound.to_f64()),
             torque_ripple: U::c(self.torque_ripple.to_f64()),
+            velocity_bound: U::c(self.velocity_bound.to_f64()),
             inertia_uncertainty: U::c(self.inertia_uncertainty.to_f64()),
         }
     }
@@ -622,7 +630,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             let e = &st.estimate;
             let (qp, vp) = differentiator::predict(g.ts, &e.q, &e.v, &e.a_next);
             let (q, v, dw) = differentiator::correct(g, &qp, &vp, &inp.q);
-            (q, v, dw, e.d_hat)
+            let vb = self.params.velocity_bound;
+            (q, v.map(|x| x.clamp(-vb, vb)), dw, e.d_hat)
         } else {
             // First sample: the position as measured, the board's velocity.
             (inp.q, inp.dq, SVector::zeros(), SVector::zeros())
