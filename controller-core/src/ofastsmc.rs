@@ -156,7 +156,7 @@ pub struct OfastsmcParams<T> {
     /// (see [`Ofastsmc::with_board`]).
     pub torque_ripple: T,
     /// Bound on the disturbance estimate the digital law compensates (N m),
-    /// > 0 ([`ControlLaw::Digital`]): each joint's estimate is clamped to
+    /// positive ([`ControlLaw::Digital`]): each joint's estimate is clamped to
     /// `[-observer_bound, observer_bound]`, so that a torque the actuator
     /// does not deliver (a saturation the controller is not told about)
     /// cannot wind the estimate up.
@@ -166,10 +166,14 @@ pub struct OfastsmcParams<T> {
     /// also keeps the model's quadratic Coriolis term in the estimator's
     /// prediction from running away on garbage positions.
     pub velocity_bound: T,
-    /// Stated relative uncertainty of the nominal inertia, >= 0
+    /// Stated relative uncertainty `u` of the nominal inertia, >= 0
     /// ([`ControlLaw::Digital`]): the true `H` may be as small as
-    /// `H_nom / (1 + inertia_uncertainty)`; the gain caps use that smallest
-    /// inertia.
+    /// `H_nom / (1 + u)`, so the sampled loop's gain may be `1 + u` times
+    /// the nominal one. The surface's slope bound is `b / ((1 + u) Ts)`
+    /// (the core widens by `(1 + u)^(1/(1 - p_min))`), and the disturbance
+    /// compensation is the estimate filtered with weight `1 / (1 + u)`
+    /// (docs/math.md 4d). Default 0.75: masses and lengths 20 % off make
+    /// `H` 1.2^3 = 1.73 times off.
     pub inertia_uncertainty: T,
 }
 
@@ -202,7 +206,7 @@ impl<T: Real> Default for OfastsmcParams<T> {
             torque_ripple: T::c(1.0),
             velocity_bound: T::c(100.0),
             observer_bound: T::c(60.0),
-            inertia_uncertainty: T::zero(),
+            inertia_uncertainty: T::c(0.75),
         }
     }
 }
@@ -302,6 +306,9 @@ pub struct OfastsmcState<T: Real, const N: usize> {
     pub u_prev: SVector<T, N>,
     /// ESO memory ([`ObserverKind::Eso`]).
     pub eso: EsoState<T, N>,
+    /// The disturbance compensation of the digital law, `d_hat` filtered
+    /// (see [`OfastsmcParams::inertia_uncertainty`]).
+    pub compensation: SVector<T, N>,
     /// State estimate from the positions ([`Board::needs_estimation`]).
     pub estimate: StateEstimate<T, N>,
     /// The torques sent, newest first (the delay predictor's input).
@@ -364,6 +371,9 @@ pub struct Design<T> {
     pub log2_eps: T,
     /// The ESO's gains ([`ObserverKind::Eso`]).
     pub eso: EsoGains<T>,
+    /// Weight `beta = 1 / (1 + inertia_uncertainty)` of the new estimate in
+    /// the digital law's compensation (1 for the other laws).
+    pub beta: T,
 }
 
 impl<T: Real> Design<T> {
@@ -390,11 +400,22 @@ impl<T: Real> Design<T> {
     /// ```
     /// use controller_core::ofastsmc::Design;
     /// use controller_core::{ControlLaw, OfastsmcParams, Planar2Dof};
-    /// let p = OfastsmcParams::<f64> { law: ControlLaw::Digital, ..Default::default() };
+    /// let p = OfastsmcParams::<f64> {
+    ///     law: ControlLaw::Digital,
+    ///     inertia_uncertainty: 0.0,
+    ///     ..Default::default()
+    /// };
     /// let d = Design::new::<_, 2>(&p, &Planar2Dof::default()).unwrap();
     /// assert!((d.mu - 0.0816588).abs() < 1e-7); // lambda_min(H) at q2 = 0
     /// // (1e-3 * 8 * (3 - 1/3) / 2)^1.5 = 1.1016e-3 rad
     /// assert!((d.delta - 1.1016e-3).abs() < 1e-7);
+    /// // The default stated uncertainty u = 0.75 widens the core by
+    /// // 1.75^1.5 = 2.315 and weighs new estimates by 1 / 1.75.
+    /// let pu = OfastsmcParams::<f64> { law: ControlLaw::Digital, ..Default::default() };
+    /// let du = Design::new::<_, 2>(&pu,
+    ///     &Planar2Dof::default()).unwrap();
+    /// assert!((du.delta / d.delta - 1.75f64.powf(1.5)).abs() < 1e-9);
+    /// assert!((du.beta - 1.0 / 1.75).abs() < 1e-15 && d.beta == 1.0);
     /// // (mu / Ts - lambda) / 2 = 35.83; / (2 * 1.5 * 0.05^-0.5) = 5.342
     /// assert!((d.k1_range.1 - 35.83).abs() < 0.01 && (d.k2_range.1 - 5.342).abs() < 0.001);
     /// assert_eq!(d.dead_zone, p.phi);
@@ -414,12 +435,17 @@ impl<T: Real> Design<T> {
                 log2_delta: T::zero(),
                 log2_eps: p.eps.log2(),
                 eso: p.eso().gains(),
+                beta: T::one(),
             });
         }
         let b = p.loop_gain_bound;
         let two = T::c(2.0);
         let p_min = T::one() / (T::one() + p.kappa1.max(p.kappa2));
-        let base = p.ts * (p.alpha1 + p.alpha2) * (T::c(3.0) - p_min) / (two * b);
+        // The slope bound with the stated inertia uncertainty: the true loop
+        // gain of the core can be (1 + u) times the nominal one.
+        let base =
+            p.ts * (T::one() + p.inertia_uncertainty) * (p.alpha1 + p.alpha2) * (T::c(3.0) - p_min)
+                / (two * b);
         // base < 1 (so delta < 1 rad) is what makes p_min the worst case: then
         // (3 - p)/2 delta^(p-1) decreases in p, and the slope bound holds for
         // every p in [p_min, 1). Beyond it no delta can bound the slope (at
@@ -428,7 +454,8 @@ impl<T: Real> Design<T> {
             return Err(ParamError::OutOfRange {
                 field: "ts",
                 value: p.ts.to_f64(),
-                range: "Ts (alpha1 + alpha2) (3 - p_min) / (2 loop_gain_bound) < 1: \
+                range: "Ts (1 + inertia_uncertainty) (alpha1 + alpha2) (3 - p_min) \
+                        / (2 loop_gain_bound) < 1: \
                         the surface is too stiff for the sample time",
             });
         }
@@ -443,8 +470,7 @@ impl<T: Real> Design<T> {
         // The caps use the smallest true inertia the stated uncertainty
         // allows; where that leaves no budget beyond lambda, the adaptive
         // gains are held at zero.
-        let budget =
-            (b * mu / ((T::one() + p.inertia_uncertainty) * p.ts) - p.lambda).max(T::zero());
+        let budget = (b * mu / p.ts - p.lambda).max(T::zero());
         let k1_hi = (budget / two).min(p.k_max);
         let slope2 = (T::one() + p.rho) * abs_pow(p.phi, p.rho - T::one());
         let k2_hi = (budget / (two * slope2)).min(p.k_max);
@@ -457,6 +483,7 @@ impl<T: Real> Design<T> {
             log2_delta: delta.log2(),
             log2_eps: p.eps.log2(),
             eso: p.eso().gains(),
+            beta: T::one() / (T::one() + p.inertia_uncertainty),
         })
     }
 }
@@ -538,7 +565,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             let zero = SVector::zeros();
             let h_max = self.model.dynamics(&zero, &zero).h.trace();
             let omega_r = (T::c(2.0) * p.torque_ripple / (h_max * r)).sqrt_r();
-            let omega = omega_r.min(p.loop_gain_bound / p.ts);
+            let omega =
+                omega_r.min(p.loop_gain_bound / ((T::one() + p.inertia_uncertainty) * p.ts));
             let p_min = T::one() / (T::one() + p.kappa1.max(p.kappa2));
             let base = (p.alpha1 + p.alpha2) * (T::c(3.0) - p_min) / (T::c(2.0) * omega);
             // A core wider than 0.9^1.5 = 0.85 rad would leave no finite-time
@@ -574,6 +602,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             s_prev: SVector::zeros(),
             u_prev: SVector::zeros(),
             eso: EsoState::new(),
+            compensation: SVector::zeros(),
             estimate: StateEstimate::zeros(),
             history: TorqueHistory::new(),
             started: false,
@@ -762,6 +791,15 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             (ObserverKind::Eso, None) => eso.d_hat,
             (ObserverKind::Paper | ObserverKind::None, _) => SVector::zeros(),
         };
+        let mut compensation = tau_hat;
+        if p.law == ControlLaw::Digital && st.started {
+            // c_k = c_{k-1} + beta (d_hat_k - c_{k-1}), beta = 1 / (1 + u):
+            // an inertia error makes the estimate a lagged multiple of the
+            // torque, d_hat_k ~ u u_{k-1}; compensating it whole closes a loop
+            // with factor -u per sample (chatter), the filter makes that loop's
+            // factor 1 - beta (1 + u), zero at the stated uncertainty.
+            compensation = st.compensation + (tau_hat - st.compensation) * self.design.beta;
+        }
 
         // (9) with boundary-layer smoothing.
         let s_rho = s.map(|x| abs_pow_rho(x, p.rho));
@@ -771,7 +809,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             switching: st
                 .k2
                 .zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(x / p.phi)),
-            observer: -tau_hat,
+            observer: -compensation,
         };
         let (torque, clipped, status) = match commanded_torque_within(&terms, &self.limits) {
             Ok(t) => t,
@@ -827,6 +865,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             k2,
             s_prev: s,
             u_prev: torque,
+            compensation,
             eso,
             estimate,
             history,

@@ -335,6 +335,9 @@ fn ofastsmc_params() -> impl Strategy<Value = OfastsmcParams<f64>> {
                 eso_rate_bound,
                 loop_gain_bound,
                 torque_limit,
+                // The design formulas below are those of `u = 0`; the
+                // uncertainty's effect is the doctest of `Design::new`.
+                inertia_uncertainty: 0.0,
                 ..OfastsmcParams::default()
             }
         },
@@ -1576,7 +1579,12 @@ fn check_eso_run<T: Real>(
         let st = c.state();
         prop_assert!(st.eso.started);
         prop_assert_eq!(out.tau_hat, st.eso.d_hat, "step {}: tau_hat vs d_hat", k);
-        prop_assert_eq!(out.terms.observer, -out.tau_hat, "step {}", k);
+        // The digital law compensates the estimate filtered by the stated
+        // inertia uncertainty (its state's `compensation`); the others whole.
+        prop_assert_eq!(out.terms.observer, -st.compensation, "step {}", k);
+        if p.law != ControlLaw::Digital {
+            prop_assert_eq!(st.compensation, out.tau_hat, "step {}", k);
+        }
         prop_assert_eq!(st.u_prev, out.torque, "step {}: u_prev vs torque", k);
     }
     Ok(())
@@ -2706,6 +2714,7 @@ fn finding_digital_slope_exceeds_loop_bound() {
         alpha1: 50.0,
         alpha2: 50.0,
         lambda: 1.0,
+        inertia_uncertainty: 0.0,
         ..Default::default()
     };
     let err = Ofa::<f64>::new(p, Planar2Dof::default()).unwrap_err();

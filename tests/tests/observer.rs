@@ -152,10 +152,12 @@ fn estimate_stays_finite_and_bounded_under_sensor_noise() {
     );
     // 2. proportional to the noise: 10x less noise gives at least 5x less
     //    error (the response to noise is linear near the trajectory; the
-    //    noise-free residual, ~1e-3 N m, is far below both levels).
-    let quiet = rms_error(&noisy_run(1e-6, 1e-4), 0.5, 10.0);
-    let loud = rms_error(&log, 0.5, 10.0);
-    println!("noise: RMS error over [0.5, 10] s: {loud:?} (x10 noise) vs {quiet:?}");
+    //    noise-free residual, ~1e-3 N m after the fault's first 0.1 s, is far
+    //    below both levels; the window starts there, since the fault step
+    //    itself leaves 0.26 N m RMS over [0.5, 10] s even without noise).
+    let quiet = rms_error(&noisy_run(1e-6, 1e-4), 3.1, 10.0);
+    let loud = rms_error(&log, 3.1, 10.0);
+    println!("noise: RMS error over [3.1, 10] s: {loud:?} (x10 noise) vs {quiet:?}");
     assert!(
         (0..2).all(|j| quiet[j] * 5.0 <= loud[j]),
         "{quiet:?} vs {loud:?}"
