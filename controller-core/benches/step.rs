@@ -24,8 +24,8 @@
 use std::hint::black_box;
 
 use controller_core::{
-    Agitsmc, AgitsmcParams, ControlLaw, Controller, ObserverKind, Ofastsmc, OfastsmcParams,
-    Planar2Dof, Real, StepInput,
+    Agitsmc, AgitsmcParams, Board, ControlLaw, Controller, ObserverKind, Ofastsmc, OfastsmcParams,
+    Planar2Dof, Real, StepInput, VelocitySource,
 };
 use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion};
@@ -154,6 +154,22 @@ fn step(c: &mut Criterion) {
             ofastsmc::<f32>(law, observer),
         );
     }
+    // The digital law on board.toml's board: the state estimator and the
+    // one-sample delay predictor (the most work a step does).
+    let board = |c: Ofastsmc<f64, Planar2Dof<f64>, 2>| {
+        c.with_board(Board {
+            torque_limit: Some(Vector2::repeat(80.0)),
+            q_resolution: Vector2::repeat(9.587379924285257e-5),
+            delay: 1,
+            velocity: VelocitySource::Differenced,
+        })
+        .expect("board.toml's board is valid")
+    };
+    bench_step(
+        &mut g,
+        BenchmarkId::new("ofastsmc-digital-board", "f64"),
+        board(ofastsmc::<f64>(ControlLaw::Digital, ObserverKind::Eso)),
+    );
     bench_step(&mut g, BenchmarkId::new("agitsmc", "f64"), agitsmc::<f64>());
     bench_step(&mut g, BenchmarkId::new("agitsmc", "f32"), agitsmc::<f32>());
     g.finish();
