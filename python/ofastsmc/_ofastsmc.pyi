@@ -115,6 +115,10 @@ class Controller:
         eso_rate_bound: float = ...,
         loop_gain_bound: float = ...,
         torque_limit: float | None = ...,
+        torque_ripple: float = ...,
+        velocity_bound: float = ...,
+        observer_bound: float = ...,
+        inertia_uncertainty: float = ...,
     ) -> None: ...  # OFASTSMC (law and observer chosen by the id)
     @overload
     def __init__(
