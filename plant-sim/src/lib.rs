@@ -4,6 +4,7 @@
 //! saturation, sensor quantisation and delay), scenario files, the run log
 //! and the metrics.
 
+pub mod board;
 pub mod closed_loop;
 pub mod disturbance;
 pub mod effects;
@@ -13,6 +14,7 @@ pub mod metrics;
 pub mod plant;
 pub mod trajectory;
 
+pub use board::BoardSection;
 pub use closed_loop::{run, MeasurementNoise, PlantSetup, Timing};
 pub use disturbance::{Disturbance, DisturbanceTerm};
 pub use effects::{ActuatorSaturation, CoulombFriction, Payload, SensorChain, SensorModel};
