@@ -39,6 +39,10 @@ use crate::Real;
 /// assert!((w - 233.7).abs() < 0.1);
 /// assert_eq!(bandwidth(0.0_f64, 612.0, 500.0), 500.0);
 /// ```
+#[allow(
+    clippy::disallowed_methods,
+    reason = "design time, off the control step: libm's powf is fine"
+)]
 pub fn bandwidth<T: Real>(resolution: T, jerk: T, omega_max: T) -> T {
     if resolution > T::zero() {
         (T::c(2.0) * jerk / resolution)
@@ -67,6 +71,10 @@ pub struct DifferentiatorGains<T> {
 
 impl<T: Real> DifferentiatorGains<T> {
     /// The gains for bandwidth `omega` at sample time `ts` (both > 0).
+    #[allow(
+        clippy::disallowed_methods,
+        reason = "design time, off the control step: libm's exp is fine"
+    )]
     pub fn new(omega: T, ts: T) -> Self {
         let z0 = (-omega * ts).exp();
         let one = T::one();
