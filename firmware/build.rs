@@ -1,4 +1,6 @@
-//! Puts `memory.x` on the linker's search path and rebuilds when it changes.
+//! Puts the chosen board's memory layout on the linker's search path as
+//! `memory.x` (`memory-stm32f405.x` for `board-stm32f405`, else
+//! `memory.x`) and rebuilds when it changes.
 
 use std::env;
 use std::fs;
@@ -6,8 +8,14 @@ use std::path::PathBuf;
 
 fn main() {
     let out = PathBuf::from(env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
-    fs::copy("memory.x", out.join("memory.x")).expect("memory.x is readable");
+    let layout = if env::var_os("CARGO_FEATURE_BOARD_STM32F405").is_some() {
+        "memory-stm32f405.x"
+    } else {
+        "memory.x"
+    };
+    fs::copy(layout, out.join("memory.x")).expect("the memory layout is readable");
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rerun-if-changed=memory.x");
+    println!("cargo:rerun-if-changed=memory-stm32f405.x");
     println!("cargo:rerun-if-changed=build.rs");
 }

@@ -1,13 +1,15 @@
 //! Cortex-M4F firmware: the [`hil_bridge::Device`] loop around a
 //! `controller-core` controller in `f32`, for processor-in-the-loop runs on
-//! QEMU's `mps2-an386` (`cargo xtask pil`).
+//! QEMU (`cargo xtask pil`: `mps2-an386`, or the STM32F405's
+//! `netduinoplus2`) and for an STM32F405 board; the board is a cargo
+//! feature ([`board`]).
 //!
 //! The main loop moves the bytes that the UART receive interrupt buffered
 //! into [`Device::receive`], applies the device's torque to the actuator
 //! output, writes each answer frame back, calls [`Device::poll`] (watchdog)
 //! on every wake-up, and sleeps with WFI when no byte is waiting (a real
 //! board would also wake every millisecond for the watchdog poll; see
-//! [`board::mps2_an386`] for why QEMU's board does not).
+//! [`board::systick`] for why the QEMU runs do not).
 //!
 //! The controller is chosen at boot from the semihosting command line (the
 //! first argument that is a run id, `ofastsmc-digital` when none is;
@@ -39,8 +41,7 @@ use cortex_m_rt::{entry, exception, ExceptionFrame};
 use hil_bridge::{ControllerId, Device, DeviceConfig, DeviceState, TickSource, MAX_FRAME_LEN};
 use nalgebra::Vector2;
 
-use board::mps2_an386::{Clock, Mps2An386};
-use board::Board;
+use board::{ActiveBoard, Board};
 use controllers::FirmwareController;
 
 /// The run id used when the command line names none.
@@ -49,7 +50,7 @@ const DEFAULT_RUN_ID: &str = "ofastsmc-digital";
 /// Exit code: the semihosting command line names no controller this
 /// firmware can build.
 const EXIT_BAD_CONTROLLER: i32 = 2;
-/// Exit code: the core peripherals were taken twice.
+/// Exit code: the core or device peripherals were taken twice.
 const EXIT_NO_PERIPHERALS: i32 = 3;
 /// Exit code of the panic handler.
 #[cfg(not(feature = "no-panic-proof"))]
@@ -59,7 +60,7 @@ const EXIT_HARD_FAULT: i32 = 102;
 
 /// Stops the actuators and ends the emulation with `code`.
 fn fatal(code: i32) -> ! {
-    Mps2An386::emergency_stop();
+    ActiveBoard::emergency_stop();
     semihost::exit(code)
 }
 
@@ -117,7 +118,10 @@ fn main() -> ! {
     let Some(cp) = cortex_m::Peripherals::take() else {
         fatal(EXIT_NO_PERIPHERALS)
     };
-    let (mut board, mut clock) = Mps2An386::init(cp.SYST);
+    let Some((mut board, mut clock)) = ActiveBoard::init(cp) else {
+        fatal(EXIT_NO_PERIPHERALS)
+    };
+    let step_counter = ActiveBoard::step_counter(&clock);
     let BootArgs {
         id,
         ts_us,
@@ -162,7 +166,8 @@ fn main() -> ! {
         watchdog_periods: watchdog,
         ..DeviceConfig::new(id, param_set)
     };
-    let mut device: Device<FirmwareController, Clock> = Device::new(controller, clock, config);
+    let mut device: Device<FirmwareController, <ActiveBoard as Board>::Clock> =
+        Device::new(controller, clock, config);
     let mut rx = [0u8; 64];
     let mut out = [0u8; MAX_FRAME_LEN];
     let mut was_armed = false;
@@ -184,6 +189,7 @@ fn main() -> ! {
             let report = report::TargetReport {
                 run_id,
                 ticks_per_second: device.ticks_mut().ticks_per_second(),
+                step_counter,
                 cycles_read_overhead,
                 step_stack_bytes,
                 stack_high_water_bytes: stack::high_water_bytes(),
@@ -209,7 +215,7 @@ fn main() -> ! {
 #[cfg(not(feature = "no-panic-proof"))]
 #[panic_handler]
 fn panic(_info: &core::panic::PanicInfo) -> ! {
-    Mps2An386::emergency_stop();
+    ActiveBoard::emergency_stop();
     defmt::error!("panic: torque output set to zero");
     fatal(EXIT_PANIC)
 }
@@ -230,6 +236,6 @@ fn panic(_info: &core::panic::PanicInfo) -> ! {
 
 #[exception]
 unsafe fn HardFault(_frame: &ExceptionFrame) -> ! {
-    Mps2An386::emergency_stop();
+    ActiveBoard::emergency_stop();
     semihost::exit(EXIT_HARD_FAULT)
 }

@@ -6,6 +6,7 @@
 //! Formatting is by hand (no `core::fmt`), so that this code adds no panic
 //! path to the `no-panic-proof` build.
 
+use crate::board::StepCounter;
 use crate::semihost;
 
 /// What the firmware reports.
@@ -14,6 +15,8 @@ pub struct TargetReport {
     pub run_id: &'static str,
     /// Ticks per second of the time base.
     pub ticks_per_second: u32,
+    /// What `Command.step_cycles` counts.
+    pub step_counter: StepCounter,
     /// Ticks between two back-to-back reads of the step counter (included
     /// in every `step_cycles`).
     pub cycles_read_overhead: u32,
@@ -81,6 +84,9 @@ impl TargetReport {
         b.push(self.run_id.as_bytes());
         b.push(b"\n");
         b.line("ticks_per_second", u64::from(self.ticks_per_second));
+        b.push(b"step_counter=");
+        b.push(self.step_counter.as_str().as_bytes());
+        b.push(b"\n");
         b.line("cycles_read_overhead", u64::from(self.cycles_read_overhead));
         b.line("step_stack_bytes", self.step_stack_bytes as u64);
         b.line("stack_high_water_bytes", self.stack_high_water_bytes as u64);

@@ -5,10 +5,21 @@
 //!
 //! Written here rather than taken from a crate so that no call has a panic
 //! path (the `no-panic-proof` build of the whole firmware depends on it).
-//! On a real board without a debugger attached, `bkpt` would halt the
-//! core: a board module for hardware logs over RTT or a UART instead.
+//! On a real board without a debugger attached, `bkpt` faults, so every
+//! call is skipped (fails, and `exit` parks the core) until the board
+//! module has said the firmware runs on QEMU ([`set_available`]).
 
 use core::ffi::CStr;
+use core::sync::atomic::{AtomicBool, Ordering};
+
+/// Semihosting may be used: set by the board at boot.
+static AVAILABLE: AtomicBool = AtomicBool::new(false);
+
+/// Says whether a semihosting host (QEMU) is there; until this is called
+/// with `true`, every call fails without trapping.
+pub fn set_available(available: bool) {
+    AVAILABLE.store(available, Ordering::Relaxed);
+}
 
 const SYS_OPEN: u32 = 0x01;
 const SYS_CLOSE: u32 = 0x02;
@@ -26,6 +37,9 @@ const MODE_WRITE: u32 = 4;
 /// `block` must point to the parameter block `op` expects, valid (and
 /// writable where the host writes) for the call.
 unsafe fn call(op: u32, block: *const u32) -> i32 {
+    if !AVAILABLE.load(Ordering::Relaxed) {
+        return -1;
+    }
     let r: i32;
     // SAFETY: the caller's contract; `bkpt 0xAB` traps to the emulator,
     // which reads and writes only the parameter block and what it names.
@@ -91,14 +105,17 @@ pub fn cmdline(buf: &mut [u8]) -> Option<&[u8]> {
     buf.get(..len)
 }
 
-/// Ends the emulation with exit status `code`.
+/// Ends the emulation with exit status `code`; without a semihosting host
+/// (a board), parks the core (the caller has stopped the actuators).
 pub fn exit(code: i32) -> ! {
     let block = [ADP_STOPPED_APPLICATION_EXIT, code as u32];
     loop {
         // SAFETY: SYS_EXIT_EXTENDED's block: reason and code. The call does
-        // not return under QEMU; the loop covers a host that ignores it.
+        // not return under QEMU; the loop covers a host that ignores it,
+        // and a board, where the call is skipped.
         unsafe {
             call(SYS_EXIT_EXTENDED, block.as_ptr());
         }
+        cortex_m::asm::wfi();
     }
 }

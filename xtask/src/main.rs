@@ -10,6 +10,8 @@
 //! - `cargo xtask pil`: processor in the loop: the firmware on QEMU
 //!   (`mps2-an386`), the same outputs as `sil` plus the target's step cost,
 //!   size and stack.
+//! - `cargo xtask qemu`: boots the firmware on QEMU with its UART on a
+//!   local TCP port, for a host in any language.
 //! - `cargo xtask hil`: the same, each controller step run over the
 //!   `hil-bridge` link (in memory, TCP, a serial port, a pty), with link
 //!   statistics and fault injection.
@@ -19,6 +21,7 @@
 mod figures;
 mod hil;
 mod pil;
+mod qemu;
 mod report;
 mod report_all;
 mod sil;
@@ -167,6 +170,10 @@ enum Task {
     /// firmware's size and stack, and the agreement with `sil --scalar f32`.
     /// Needs qemu-system-arm and binutils-arm-none-eabi.
     Pil {
+        /// The emulated board: mps2-an386 (QEMU's Cortex-M4 demo board) or
+        /// netduinoplus2 (an STM32F405RG).
+        #[arg(long, value_enum, default_value = "mps2-an386")]
+        board: qemu::Board,
         /// Scenario file (TOML) [default: <workspace>/scenarios/paper.toml].
         /// Its controller parameters and nominal model must be the paper's
         /// (the firmware's parameter set 0).
@@ -181,6 +188,24 @@ enum Task {
         )]
         controllers: Vec<String>,
         /// Output directory, created if missing [default: <workspace>/runs/pil].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Boot the firmware on QEMU with its UART on a local TCP port
+    /// (QEMU listens; the firmware boots when a host connects), print the
+    /// exact QEMU command line, and run it until it exits (Ctrl-C).
+    Qemu {
+        /// The emulated board.
+        #[arg(long, value_enum, default_value = "mps2-an386")]
+        board: qemu::Board,
+        /// The run id the firmware boots with.
+        #[arg(long, default_value = "ofastsmc-digital")]
+        controller: String,
+        /// The TCP port on 127.0.0.1.
+        #[arg(long, default_value_t = 4000)]
+        port: u16,
+        /// Directory for the firmware's defmt log (defmt.bin) [default:
+        /// <workspace>/runs/qemu].
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -241,13 +266,26 @@ fn main() -> ExitCode {
         ),
         Task::Test => test::main(),
         Task::Pil {
+            board,
             scenario,
             controllers,
             out,
         } => pil::main(&pil::Options {
+            board,
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
             controllers,
             out: sil::resolve(out, "runs/pil"),
+        }),
+        Task::Qemu {
+            board,
+            controller,
+            port,
+            out,
+        } => qemu::main(&qemu::Options {
+            board,
+            controller,
+            port,
+            out: sil::resolve(out, "runs/qemu"),
         }),
     };
     match result {

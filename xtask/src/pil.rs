@@ -1,5 +1,6 @@
 //! `cargo xtask pil`: processor in the loop. The firmware (`firmware/`)
-//! runs on QEMU's `mps2-an386` (Cortex-M4); the host simulates the arm and
+//! runs on an emulated board (`crate::qemu`: QEMU's `mps2-an386` or
+//! `netduinoplus2`, an STM32F405); the host simulates the arm and
 //! steps the controller over the emulated UART through the `hil-bridge`
 //! protocol; the outputs are those of `cargo xtask sil`, plus the
 //! controller's step cost counted on the target, the firmware's size and
@@ -7,8 +8,8 @@
 //!
 //! Timing: QEMU runs with `-icount shift=ICOUNT_SHIFT`: each instruction
 //! advances virtual time by `2^ICOUNT_SHIFT` ns, and SysTick counts the
-//! 25 MHz board clock on that time, so a SysTick difference is
-//! `instructions * 2^ICOUNT_SHIFT / 40` ticks. The firmware puts the
+//! board's processor clock (25 or 168 MHz) on that time, so a SysTick
+//! difference is `instructions * 2^ICOUNT_SHIFT * f / 1e9` ticks. The firmware puts the
 //! SysTick difference around each step into `Command.step_cycles`; this
 //! module converts it back to instructions.
 
@@ -16,7 +17,7 @@ use std::fs;
 use std::io::Read as _;
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use controller_core::{AgitsmcParams, Controller, OfastsmcParams, Planar2Dof, StepInput};
@@ -25,29 +26,14 @@ use hil_bridge::ControllerId;
 use nalgebra::Vector2;
 use plant_sim::{run, Log, RunId, Scenario};
 
+use crate::qemu::{self, Board, Launch, Qemu, Serial, ICOUNT_SHIFT, WATCHDOG_OFF};
 use crate::sil::{self, Runner};
 use crate::Scalar;
 
-/// `-icount shift`: 256 ns per instruction, 6.4 SysTick ticks per
-/// instruction. A tick difference is exact to +-1 tick (each end is the
-/// floor of virtual ns / 40), +-0.16 instruction, so rounding gives the
-/// exact instruction count (with shift 6, 1.6 ticks per instruction, it
-/// would not).
-const ICOUNT_SHIFT: u32 = 8;
-/// `-semihosting-config` argument: the watchdog in sample periods. Under
-/// `-icount ... sleep=off` virtual time jumps to the next timer deadline
-/// whenever the CPU sleeps, so the device's time between two samples has
-/// nothing to do with the host's: the PIL run turns the watchdog off
-/// (`u32::MAX` periods); `hil-bridge`'s tests cover it.
-const WATCHDOG_ARG: &str = "watchdog=4294967295";
-/// The board clock SysTick counts (Hz).
-const SYSCLK_HZ: f64 = 25e6;
 /// The clock of the real target the counts are scaled to (STM32F407, Hz).
 const TARGET_HZ: f64 = 168e6;
 /// The firmware's target triple.
 const TARGET: &str = "thumbv7em-none-eabihf";
-/// The firmware ELF, relative to `firmware/target`.
-const ELF: &str = "thumbv7em-none-eabihf/release/ofastsmc-firmware";
 /// The worst-case step budget of the issue, instructions.
 const STEP_BUDGET: f64 = 2500.0;
 /// Random states per controller in the stress pass.
@@ -62,35 +48,13 @@ const REPLY_TIMEOUT: Duration = Duration::from_millis(250);
 
 /// Options of `cargo xtask pil`.
 pub struct Options {
+    pub board: Board,
     pub scenario: PathBuf,
     pub controllers: Vec<String>,
     pub out: PathBuf,
 }
 
-/// The message when QEMU is missing.
-pub const QEMU_MISSING: &str =
-    "qemu-system-arm not found (install: apt-get install -y qemu-system-arm)";
-
-/// `true` when `qemu-system-arm` can be started.
-pub fn qemu_available() -> bool {
-    Command::new("qemu-system-arm")
-        .arg("--version")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
-}
-
-/// The firmware's directory.
-fn firmware_dir() -> PathBuf {
-    sil::workspace_root().join("firmware")
-}
-
-/// Runs `cargo <args>` in `firmware/` for the target with warnings denied
-/// (its own target directory, so the ELF is at a known place).
-fn firmware_cargo(what: &str, args: &[&str]) -> Result<(), String> {
-    firmware_cargo_in(what, args, "target")
-}
+use qemu::{firmware_dir, qemu_available, QEMU_MISSING};
 
 /// [`firmware_cargo`] with the target directory `firmware/<target_dir>`.
 fn firmware_cargo_in(what: &str, args: &[&str], target_dir: &str) -> Result<(), String> {
@@ -120,14 +84,26 @@ fn firmware_cargo_in(what: &str, args: &[&str], target_dir: &str) -> Result<(), 
     }
 }
 
-/// Builds the firmware in release for the target, warnings denied; returns
-/// the ELF path.
-pub fn build_firmware() -> Result<PathBuf, String> {
-    firmware_cargo(
-        &format!("cargo build --release (firmware, {TARGET})"),
-        &["build", "--release", "--bin", "ofastsmc-firmware"],
+/// Builds the firmware for `board` in release for the target, warnings
+/// denied; returns the ELF path.
+pub fn build_firmware(board: Board) -> Result<PathBuf, String> {
+    firmware_cargo_in(
+        &format!(
+            "cargo build --release (firmware for {}, {TARGET})",
+            board.machine()
+        ),
+        &[
+            "build",
+            "--release",
+            "--no-default-features",
+            "--features",
+            board.feature(),
+            "--bin",
+            "ofastsmc-firmware",
+        ],
+        board.target_dir(),
     )?;
-    Ok(firmware_dir().join("target").join(ELF))
+    Ok(board.elf())
 }
 
 /// The firmware's own checks (it is outside the workspace): `cargo fmt
@@ -145,40 +121,53 @@ pub fn check_firmware() -> Result<(), String> {
     if !fmt.success() {
         return Err(format!("cargo fmt --check (firmware) failed ({fmt})"));
     }
-    firmware_cargo(
-        "cargo clippy (firmware, warnings denied)",
-        &[
-            "clippy",
-            "--release",
-            "--bins",
-            "--all-features",
-            "--",
-            "-D",
-            "warnings",
-        ],
-    )?;
-    build_firmware()?;
-    // The proofs build into their own directory, so that the firmware
-    // built above (normal panic handler) is not rebuilt for the PIL run.
-    for (what, bin) in [
-        ("the controllers' new, step and reset", "no-panic-proof"),
-        (
-            "the whole firmware: device loop, codec, board",
-            "ofastsmc-firmware",
-        ),
-    ] {
+    for board in Board::ALL {
+        let features = format!("{},no-panic-proof", board.feature());
         firmware_cargo_in(
-            &format!("no-panic proof ({what}): links only if no panic path remains"),
+            &format!(
+                "cargo clippy (firmware for {}, warnings denied)",
+                board.machine()
+            ),
             &[
-                "build",
+                "clippy",
                 "--release",
+                "--bins",
+                "--no-default-features",
                 "--features",
-                "no-panic-proof",
-                "--bin",
-                bin,
+                &features,
+                "--",
+                "-D",
+                "warnings",
             ],
-            "target-no-panic-proof",
+            board.target_dir(),
         )?;
+        build_firmware(board)?;
+        // The proofs build into their own directory, so that the firmware
+        // built above (normal panic handler) is not rebuilt for the PIL run.
+        for (what, bin) in [
+            ("the controllers' new, step and reset", "no-panic-proof"),
+            (
+                "the whole firmware: device loop, codec, board",
+                "ofastsmc-firmware",
+            ),
+        ] {
+            firmware_cargo_in(
+                &format!(
+                    "no-panic proof on {} ({what}): links only if no panic path remains",
+                    board.machine()
+                ),
+                &[
+                    "build",
+                    "--release",
+                    "--no-default-features",
+                    "--features",
+                    &features,
+                    "--bin",
+                    bin,
+                ],
+                &format!("{}-no-panic-proof", board.target_dir()),
+            )?;
+        }
     }
     Ok(())
 }
@@ -249,15 +238,21 @@ fn vsqrt_count(elf: &Path) -> Option<usize> {
     )
 }
 
-/// SysTick ticks as instructions, rounded (exact, see [`ICOUNT_SHIFT`]).
-fn ticks_to_instructions(ticks: u32) -> i64 {
-    (f64::from(ticks) * (1e9 / SYSCLK_HZ) / f64::from(1u32 << ICOUNT_SHIFT)).round() as i64
+/// SysTick ticks at `hz` as instructions, rounded: at 256 ns per
+/// instruction, 6.4 ticks per instruction at 25 MHz and 43.008 at
+/// 168 MHz. A tick difference is exact to +-1 tick (each end is the floor
+/// of virtual ns over the tick), at most 0.16 instruction, so rounding
+/// gives the exact instruction count (with shift 6 at 25 MHz, 1.6 ticks
+/// per instruction, it would not).
+fn ticks_to_instructions(ticks: u32, hz: f64) -> i64 {
+    (f64::from(ticks) * (1e9 / hz) / f64::from(1u32 << ICOUNT_SHIFT)).round() as i64
 }
 
-/// Instructions of a step from its `step_cycles`, less those of reading
-/// the counter (`overhead`, back-to-back reads, in ticks).
-fn instructions(ticks: u32, overhead: u32) -> i64 {
-    ticks_to_instructions(ticks) - ticks_to_instructions(overhead)
+/// Instructions of a step from its `step_cycles` (SysTick ticks at `hz`),
+/// less those of reading the counter (`overhead`, back-to-back reads, in
+/// ticks).
+fn instructions(ticks: u32, overhead: u32, hz: f64) -> i64 {
+    ticks_to_instructions(ticks, hz) - ticks_to_instructions(overhead, hz)
 }
 
 /// Min, median and max.
@@ -283,6 +278,8 @@ fn spread(values: &[f64]) -> Spread {
 /// What the firmware wrote to `pil-target.txt`.
 #[derive(Debug, Clone, Default)]
 struct TargetFacts {
+    ticks_per_second: u64,
+    step_counter: String,
     cycles_read_overhead: u32,
     step_stack_bytes: u64,
     stack_high_water_bytes: u64,
@@ -300,6 +297,8 @@ fn read_facts(path: &Path) -> Result<TargetFacts, String> {
         };
         let n: u64 = v.trim().parse().unwrap_or(0);
         match k {
+            "ticks_per_second" => f.ticks_per_second = n,
+            "step_counter" => f.step_counter = v.trim().to_string(),
             "cycles_read_overhead" => f.cycles_read_overhead = u32::try_from(n).unwrap_or(0),
             "step_stack_bytes" => f.step_stack_bytes = n,
             "stack_high_water_bytes" => f.stack_high_water_bytes = n,
@@ -357,56 +356,8 @@ fn agreement(pil: &Log, sil: &Log) -> Agreement {
     a
 }
 
-/// QEMU, killed and reaped when dropped (also on error).
-struct Qemu {
-    child: Child,
-}
-
-impl Qemu {
-    /// Boots the firmware running `run_id` with parameter set Ts `ts_us`;
-    /// its UART connects to `port`, its semihosting output goes to
-    /// `dir/defmt.bin`, files it writes land in `dir`.
-    fn start(elf: &Path, run_id: &str, ts_us: u32, port: u16, dir: &Path) -> Result<Qemu, String> {
-        let file = |name: &str| {
-            fs::File::create(dir.join(name)).map_err(|e| format!("{}: {e}", dir.display()))
-        };
-        let child = Command::new("qemu-system-arm")
-            .current_dir(dir)
-            .args(["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
-            .args(["-monitor", "none"])
-            .arg("-semihosting-config")
-            .arg(format!(
-                "enable=on,target=native,arg=firmware,arg={run_id},arg=ts_us={ts_us},arg={WATCHDOG_ARG}"
-            ))
-            .arg("-icount")
-            .arg(format!("shift={ICOUNT_SHIFT},align=off,sleep=off"))
-            .arg("-serial")
-            .arg(format!("tcp:127.0.0.1:{port},nodelay=on"))
-            .arg("-kernel")
-            .arg(elf)
-            .stdin(Stdio::null())
-            .stdout(file("defmt.bin")?)
-            .stderr(file("qemu-stderr.txt")?)
-            .spawn()
-            .map_err(|e| format!("qemu-system-arm: {e}; {QEMU_MISSING}"))?;
-        Ok(Qemu { child })
-    }
-
-    /// `Some(status)` when QEMU has exited.
-    fn exited(&mut self) -> Option<ExitStatus> {
-        self.child.try_wait().ok().flatten()
-    }
-}
-
-impl Drop for Qemu {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
 /// Waits for QEMU's UART to connect.
-fn accept(listener: &TcpListener, qemu: &mut Qemu, dir: &Path) -> Result<TcpStream, String> {
+fn accept(listener: &TcpListener, qemu: &mut Qemu) -> Result<TcpStream, String> {
     listener
         .set_nonblocking(true)
         .map_err(|e| format!("listener: {e}"))?;
@@ -423,7 +374,7 @@ fn accept(listener: &TcpListener, qemu: &mut Qemu, dir: &Path) -> Result<TcpStre
             Err(e) => return Err(format!("accept: {e}")),
         }
         if let Some(status) = qemu.exited() {
-            let err = fs::read_to_string(dir.join("qemu-stderr.txt")).unwrap_or_default();
+            let err = qemu.stderr();
             return Err(format!("QEMU exited before connecting ({status}): {err}"));
         }
         if Instant::now() > deadline {
@@ -474,6 +425,7 @@ fn stress_states(n: usize) -> Vec<StepInput<f64, 2>> {
 
 /// The `cargo xtask pil` runner.
 struct Pil {
+    board: Board,
     elf: PathBuf,
     out: PathBuf,
     records: Vec<RunRecord>,
@@ -524,6 +476,14 @@ fn check_firmware_params(sc: &Scenario, id: RunId) -> Result<(), String> {
     }
 }
 
+/// The protocol id of the run id `name`, if the firmware carries it.
+pub fn controller_id_of(name: &str) -> Result<ControllerId, String> {
+    let id: RunId = name
+        .parse()
+        .map_err(|e| format!("--controller {name}: {e}"))?;
+    controller_id(id)
+}
+
 /// The protocol id of a run id the firmware carries (docs/protocol.md
 /// section 7.3).
 fn controller_id(id: RunId) -> Result<ControllerId, String> {
@@ -554,8 +514,18 @@ impl Pil {
             .local_addr()
             .map_err(|e| format!("socket: {e}"))?
             .port();
-        let mut qemu = Qemu::start(&self.elf, id.as_str(), ts_us, port, &dir)?;
-        let stream = accept(&listener, &mut qemu, &dir)?;
+        let launch = Launch {
+            board: self.board,
+            elf: self.elf.clone(),
+            args: vec![
+                id.as_str().into(),
+                format!("ts_us={ts_us}"),
+                WATCHDOG_OFF.into(),
+            ],
+            serial: Serial::Connect(port),
+        };
+        let mut qemu = launch.spawn(&dir)?;
+        let stream = accept(&listener, &mut qemu)?;
         let transport = TcpTransport::new(stream).map_err(|e| format!("socket: {e}"))?;
         let mut config = BridgeConfig::new(cid, set, ts_us);
         config.reply_timeout = REPLY_TIMEOUT;
@@ -614,15 +584,26 @@ impl Pil {
         decode_log(&self.elf, &dir);
 
         let facts = read_facts(&dir.join("pil-target.txt"))?;
+        // The counts are instructions only if the step counter is SysTick
+        // on the clock the conversion assumes.
+        let hz = self.board.systick_hz();
+        if facts.step_counter != "systick" || facts.ticks_per_second as f64 != hz {
+            return Err(format!(
+                "{id}: the firmware counts steps in '{}' at {} Hz; on QEMU {} it must be SysTick ticks at {hz} Hz",
+                facts.step_counter,
+                facts.ticks_per_second,
+                self.board.machine()
+            ));
+        }
         let counts: String = cycles
             .iter()
-            .map(|&t| format!("{}\n", instructions(t, facts.cycles_read_overhead)))
+            .map(|&t| format!("{}\n", instructions(t, facts.cycles_read_overhead, hz)))
             .collect();
         let counts_path = dir.join("step_instructions.txt");
         fs::write(&counts_path, counts).map_err(|e| format!("{}: {e}", counts_path.display()))?;
         let insns = |c: &[u32]| -> Vec<f64> {
             c.iter()
-                .map(|&t| instructions(t, facts.cycles_read_overhead) as f64)
+                .map(|&t| instructions(t, facts.cycles_read_overhead, hz) as f64)
                 .collect()
         };
         let steps = spread(&insns(cycles.get(..scenario_steps).unwrap_or_default()));
@@ -731,14 +712,18 @@ impl Runner for Pil {
     fn report_sections(&self) -> String {
         let mut md = String::from("\n## Target timing (PIL)\n\n");
         md.push_str(&format!(
-            "The firmware on QEMU `mps2-an386` (Cortex-M4F, f32), `-icount shift={ICOUNT_SHIFT}`: \
+            "The firmware on QEMU `{}` ({}, f32), `-icount shift={ICOUNT_SHIFT}`: \
              the counts are **instructions executed** by one `Controller::step` (SysTick ticks \
-             x 40 / 2^{ICOUNT_SHIFT}, rounded, less the {} ticks of reading the counter), not CPU cycles. \
+             at {} MHz x 1e3 / ({} x 2^{ICOUNT_SHIFT}), rounded, less the {} ticks of reading the counter), not CPU cycles. \
              A Cortex-M4F needs at least one cycle per instruction, more for loads, taken \
              branches, `vdiv.f32`/`vsqrt.f32` (14 cycles) and flash wait states; the share of \
              the 1 ms period at 168 MHz is given for 1 and for 3 cycles per instruction. \
              Stress: {STRESS_STATES} seeded random states (|q| < 4, |q'| < 16, |qd''| < 64), \
              run twice. Budget: {STEP_BUDGET:.0} instructions.\n\n",
+            self.board.machine(),
+            self.board.chip(),
+            self.board.systick_hz() / 1e6,
+            self.board.systick_hz() / 1e6,
             self.records.first().map_or(0, |r| r.facts.cycles_read_overhead)
         ));
         md.push_str("| run id | Ts (ms) | steps | min | median | max | stress min | stress median | stress max | stress repeatable | 1 ms at 168 MHz (1-3 CPI) | within budget |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -783,7 +768,7 @@ impl Runner for Pil {
             ));
         }
         md.push_str("\nThe bridge carries only the torque and s back: the CSV's gains and observer estimate are 0 in a PIL run, so the metrics and figures that use them (observer error, gains) are not the controller's.\n");
-        md.push_str(&firmware_section(&self.elf, &self.records));
+        md.push_str(&firmware_section(self.board, &self.elf, &self.records));
         md
     }
 
@@ -812,6 +797,7 @@ impl Runner for Pil {
         let s = sizes(&self.elf).unwrap_or_default();
         Some(serde_json::json!({
             "pil": {
+                "board": self.board.machine(),
                 "icount_shift": ICOUNT_SHIFT,
                 "flash_bytes": s.flash(),
                 "ram_bytes": s.ram(),
@@ -822,12 +808,13 @@ impl Runner for Pil {
 }
 
 /// The "Firmware size and stack" section.
-fn firmware_section(elf: &Path, records: &[RunRecord]) -> String {
+fn firmware_section(board: Board, elf: &Path, records: &[RunRecord]) -> String {
     let mut md = String::from("\n## Firmware size and stack\n\n");
+    let (flash_total, ram_total) = board.memory();
     match sizes(elf) {
         Ok(s) => md.push_str(&format!(
-            "`arm-none-eabi-size -A {}`: flash {} B (vector table {}, .text {}, .rodata {}, .data {}) of 1 MiB; static RAM {} B (.data {}, .bss {}, .uninit {}) of 128 KiB.\n\n",
-            ELF, s.flash(), s.vector_table, s.text, s.rodata, s.data, s.ram(), s.data, s.bss, s.uninit
+            "`arm-none-eabi-size -A {}` ({}): flash {} B (vector table {}, .text {}, .rodata {}, .data {}) of {} KiB; static RAM {} B (.data {}, .bss {}, .uninit {}) of {} KiB.\n\n",
+            elf.strip_prefix(firmware_dir()).unwrap_or(elf).display(), board.machine(), s.flash(), s.vector_table, s.text, s.rodata, s.data, flash_total >> 10, s.ram(), s.data, s.bss, s.uninit, ram_total >> 10
         )),
         Err(e) => md.push_str(&format!("sizes not available: {e}\n\n")),
     }
@@ -855,8 +842,9 @@ pub fn main(opts: &Options) -> Result<(), String> {
     if !qemu_available() {
         return Err(QEMU_MISSING.into());
     }
-    let elf = build_firmware()?;
+    let elf = build_firmware(opts.board)?;
     let mut pil = Pil {
+        board: opts.board,
         elf: elf.clone(),
         out: opts.out.clone(),
         records: Vec::new(),
@@ -873,7 +861,8 @@ pub fn main(opts: &Options) -> Result<(), String> {
     )?;
     let s = sizes(&elf)?;
     println!(
-        "firmware: flash {} B, static RAM {} B; vsqrt.f32 instructions: {}",
+        "firmware ({}): flash {} B, static RAM {} B; vsqrt.f32 instructions: {}",
+        opts.board.machine(),
         s.flash(),
         s.ram(),
         vsqrt_count(&elf).map_or("not checked".into(), |n| n.to_string())

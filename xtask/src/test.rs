@@ -1,9 +1,11 @@
 //! `cargo xtask test`: every check CI runs, in order, stopping at the first
 //! failure: format, clippy, the workspace tests, rustdoc, the
 //! `thumbv7em-none-eabihf` builds of `controller-core` and `hil-bridge`,
-//! the firmware's checks and no-panic proof, and a processor-in-the-loop
-//! run on QEMU (skipped, saying so, when `qemu-system-arm` is missing).
+//! the firmware's checks and no-panic proofs for each board, and a short
+//! processor-in-the-loop run on QEMU on each board (skipped, saying so,
+//! when `qemu-system-arm` is missing).
 
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const TARGET: &str = "thumbv7em-none-eabihf";
@@ -41,6 +43,29 @@ fn ensure_target() -> Result<(), String> {
         &format!("rustup target add {TARGET}"),
         Command::new("rustup").args(["target", "add", TARGET]),
     )
+}
+
+/// Length of the short PIL runs, s: long enough for the fault at 3 s and
+/// the settling the report checks to be crossed once; the stress pass
+/// (4 000 steps) comes on top.
+const SHORT_PIL_S: f64 = 4.0;
+
+/// The paper scenario with its duration cut to [`SHORT_PIL_S`], written to
+/// `dir/short.toml`.
+fn short_scenario(dir: &Path) -> Result<PathBuf, String> {
+    let paper = crate::sil::workspace_root().join("scenarios/paper.toml");
+    let text = std::fs::read_to_string(&paper).map_err(|e| format!("{}: {e}", paper.display()))?;
+    let mut doc: toml::Table = text
+        .parse()
+        .map_err(|e| format!("{}: {e}", paper.display()))?;
+    let Some(toml::Value::Table(timing)) = doc.get_mut("timing") else {
+        return Err(format!("{}: no [timing] table", paper.display()));
+    };
+    timing.insert("duration".into(), toml::Value::Float(SHORT_PIL_S));
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let path = dir.join("short.toml");
+    std::fs::write(&path, doc.to_string()).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path)
 }
 
 /// Runs fmt, clippy, the workspace tests and the no_std builds.
@@ -122,12 +147,21 @@ pub fn main() -> Result<(), String> {
     }
     // The firmware (outside the workspace) and processor in the loop.
     crate::pil::check_firmware()?;
-    if crate::pil::qemu_available() {
-        crate::pil::main(&crate::pil::Options {
-            scenario: crate::sil::workspace_root().join("scenarios/paper.toml"),
-            controllers: vec!["ofastsmc-digital".into()],
-            out: crate::sil::workspace_root().join("target/xtask-test-pil"),
-        })?;
+    if crate::qemu::qemu_available() {
+        let out = crate::sil::workspace_root().join("target/xtask-test-pil");
+        let scenario = short_scenario(&out)?;
+        for board in crate::qemu::Board::ALL {
+            println!(
+                "==> PIL on {} (the paper scenario cut to {SHORT_PIL_S} s)",
+                board.machine()
+            );
+            crate::pil::main(&crate::pil::Options {
+                board,
+                scenario: scenario.clone(),
+                controllers: vec!["ofastsmc-digital".into()],
+                out: out.join(board.machine()),
+            })?;
+        }
     } else {
         println!(
             "PIL test skipped: qemu-system-arm not found (install: apt-get install -y qemu-system-arm)"

@@ -7,21 +7,58 @@
 //! torque goes to, a way to sleep until the next interrupt, and an
 //! emergency stop callable from the panic and fault handlers.
 //!
-//! [`mps2_an386`] is QEMU's `mps2-an386` (a Cortex-M4 with the CMSDK
-//! peripherals). A real board, an STM32F407 say, would be one more module of
-//! the same shape: USART2 with its RXNE interrupt instead of the CMSDK UART,
-//! the DWT cycle counter for [`TickSource::cycles`], a timer or SysTick for
-//! [`TickSource::now`], and the torque written to the PWM compare registers
-//! of the motor driver.
+//! One board is built, chosen by a cargo feature: `board-mps2-an386`
+//! (the default: QEMU's `mps2-an386`, a Cortex-M4 with the CMSDK
+//! peripherals, [`mps2_an386`]) or `board-stm32f405` (the STM32F405RG, on
+//! a motor board or QEMU's `netduinoplus2`). [`ActiveBoard`] is the chosen
+//! one. Both share the receive ring buffer ([`rx_ring`]) and the SysTick
+//! time base ([`systick`]).
 
 use hil_bridge::TickSource;
 
+#[cfg(not(feature = "board-mps2-an386"))]
+compile_error!("choose a board feature: board-mps2-an386");
+
+#[cfg(feature = "board-mps2-an386")]
 pub mod mps2_an386;
+pub mod rx_ring;
+pub mod systick;
+
+#[cfg(feature = "board-mps2-an386")]
+pub use mps2_an386::Mps2An386 as ActiveBoard;
+
+/// What [`TickSource::cycles`] counts, and so `Command.step_cycles`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepCounter {
+    /// SysTick ticks of the processor clock (QEMU: the instruction count
+    /// times `2^shift` ns over the tick, under `-icount`).
+    SysTickTicks,
+    /// CPU cycles of the DWT cycle counter (silicon).
+    #[cfg_attr(feature = "board-mps2-an386", allow(dead_code))]
+    DwtCycles,
+}
+
+impl StepCounter {
+    /// The name in `pil-target.txt`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StepCounter::SysTickTicks => "systick",
+            StepCounter::DwtCycles => "dwt_cycles",
+        }
+    }
+}
 
 /// What the main loop needs from a board.
-pub trait Board {
+pub trait Board: Sized {
     /// The board's time base, handed to the [`hil_bridge::Device`].
     type Clock: TickSource;
+
+    /// Sets the board up (clocks, link, actuator output, time base); call
+    /// once. `None` if the device peripherals were already taken.
+    fn init(core: cortex_m::Peripherals) -> Option<(Self, Self::Clock)>;
+
+    /// What `clock`'s [`TickSource::cycles`] counts.
+    fn step_counter(clock: &Self::Clock) -> StepCounter;
 
     /// Moves up to `buf.len()` received bytes, in arrival order, into
     /// `buf`; returns how many.

@@ -1,0 +1,60 @@
+//! The 64-bit time base both boards share: SysTick on the processor clock,
+//! full 24-bit period, extended to 64 bits by counting its wraps in the
+//! SysTick exception.
+//!
+//! The period is the full 24 bits (0.67 s at 25 MHz, 0.1 s at 168 MHz), so
+//! that a step, which runs with interrupts masked, never spans two wraps
+//! (only one pending wrap can be seen). A real board polls its watchdog
+//! from the main loop's wake-ups; under QEMU's `-icount ... sleep=off`
+//! virtual time jumps to the next timer deadline whenever the CPU sleeps,
+//! so a faster tick would not make the watchdog meaningful there anyway
+//! (`firmware/README.md`).
+
+use core::sync::atomic::{AtomicU32, Ordering};
+
+use cortex_m::interrupt;
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m::peripheral::{SCB, SYST};
+use cortex_m_rt::exception;
+
+/// SysTick period in ticks: the full 24 bits.
+const SYST_PERIOD: u32 = 1 << 24;
+
+/// SysTick wraps so far (the high bits of the 64-bit tick count).
+static SYST_WRAPS: AtomicU32 = AtomicU32::new(0);
+
+/// Starts SysTick on the processor clock with its wrap interrupt.
+pub fn start(mut syst: SYST) {
+    syst.set_clock_source(SystClkSource::Core);
+    syst.set_reload(SYST_PERIOD - 1);
+    syst.clear_current();
+    syst.enable_interrupt();
+    syst.enable_counter();
+}
+
+/// The 64-bit tick count: SysTick wraps and the down-counter, read
+/// consistently whether or not a wrap is pending.
+pub fn ticks() -> u64 {
+    interrupt::free(|_| {
+        // Both counter reads happen on every call, so that the instruction
+        // count of a read does not depend on whether a wrap is pending
+        // (`step_cycles` stays data-independent).
+        let wraps = SYST_WRAPS.load(Ordering::Relaxed);
+        let first = SYST::get_current();
+        let pending = SCB::is_pendst_pending();
+        let second = SYST::get_current();
+        // A pending wrap has not been counted yet; `second`, read after the
+        // pending bit, is after it.
+        let (wraps, cvr) = if pending {
+            (wraps.wrapping_add(1), second)
+        } else {
+            (wraps, first)
+        };
+        u64::from(wraps) * u64::from(SYST_PERIOD) + u64::from((SYST_PERIOD - 1).saturating_sub(cvr))
+    })
+}
+
+#[exception]
+fn SysTick() {
+    SYST_WRAPS.fetch_add(1, Ordering::Relaxed);
+}
