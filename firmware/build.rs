@@ -1,6 +1,8 @@
 //! Puts the chosen board's memory layout on the linker's search path as
 //! `memory.x` (`memory-stm32f405.x` for `board-stm32f405`, else
-//! `memory.x`) and rebuilds when it changes.
+//! `memory-mps2-an386.x`) and rebuilds when it changes. No file in this
+//! directory may be called `memory.x`: the linker looks in its working
+//! directory first.
 
 use std::env;
 use std::fs;
@@ -11,11 +13,11 @@ fn main() {
     let layout = if env::var_os("CARGO_FEATURE_BOARD_STM32F405").is_some() {
         "memory-stm32f405.x"
     } else {
-        "memory.x"
+        "memory-mps2-an386.x"
     };
     fs::copy(layout, out.join("memory.x")).expect("the memory layout is readable");
     println!("cargo:rustc-link-search={}", out.display());
-    println!("cargo:rerun-if-changed=memory.x");
+    println!("cargo:rerun-if-changed=memory-mps2-an386.x");
     println!("cargo:rerun-if-changed=memory-stm32f405.x");
     println!("cargo:rerun-if-changed=build.rs");
 }

@@ -53,7 +53,7 @@ pub enum Board {
 
 impl Board {
     /// Every board.
-    pub const ALL: [Board; 1] = [Board::Mps2An386];
+    pub const ALL: [Board; 2] = [Board::Mps2An386, Board::Netduinoplus2];
 
     /// The `-machine` name (also the CLI name).
     pub fn machine(self) -> &'static str {

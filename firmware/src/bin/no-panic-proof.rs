@@ -18,6 +18,11 @@
 #[allow(dead_code)]
 mod controllers;
 
+// The STM32F405 build links the device crate's interrupt vectors, which
+// cortex-m-rt requires once the device crate's `rt` feature is on.
+#[cfg(feature = "board-stm32f405")]
+use stm32f4 as _;
+
 use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
 
 use controller_core::{Controller, StepInput};

@@ -16,16 +16,22 @@
 
 use hil_bridge::TickSource;
 
-#[cfg(not(feature = "board-mps2-an386"))]
-compile_error!("choose a board feature: board-mps2-an386");
+#[cfg(all(feature = "board-mps2-an386", feature = "board-stm32f405"))]
+compile_error!("choose one board feature: board-mps2-an386 or board-stm32f405");
+#[cfg(not(any(feature = "board-mps2-an386", feature = "board-stm32f405")))]
+compile_error!("choose a board feature: board-mps2-an386 or board-stm32f405");
 
 #[cfg(feature = "board-mps2-an386")]
 pub mod mps2_an386;
 pub mod rx_ring;
+#[cfg(feature = "board-stm32f405")]
+pub mod stm32f405;
 pub mod systick;
 
 #[cfg(feature = "board-mps2-an386")]
 pub use mps2_an386::Mps2An386 as ActiveBoard;
+#[cfg(feature = "board-stm32f405")]
+pub use stm32f405::Stm32f405 as ActiveBoard;
 
 /// What [`TickSource::cycles`] counts, and so `Command.step_cycles`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
