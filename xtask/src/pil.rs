@@ -43,8 +43,12 @@ const STRESS_SEED: u64 = 0x0FA5_75AC;
 /// Longest wait for QEMU to connect to the host's socket.
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(20);
 /// How long one step waits for its `Command`: far above the round trip
-/// (about 0.5 ms), so that a slow host never makes the bridge hold a torque.
-const REPLY_TIMEOUT: Duration = Duration::from_millis(250);
+/// (median 1-5 ms, but up to 206 ms measured while five other sessions
+/// built on this 2-core machine, when 250 ms let 3 replies in about
+/// 250 000 go missing and those runs diverge from SIL), so that a slow host never
+/// makes the bridge hold a torque. The emulator is lockstep: waiting longer
+/// changes no result, only how long a dead emulator takes to notice.
+const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
 
 /// Options of `cargo xtask pil`.
 pub struct Options {
