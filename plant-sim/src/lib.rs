@@ -9,6 +9,7 @@ pub mod closed_loop;
 pub mod disturbance;
 pub mod effects;
 pub mod fault;
+pub mod limits;
 pub mod log;
 pub mod metrics;
 pub mod plant;

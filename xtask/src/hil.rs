@@ -43,6 +43,36 @@ pub enum TransportSpec {
     Pty,
 }
 
+/// The baud rates `serial:PATH@BAUD` accepts: from 1200 (a 56-byte
+/// `Sample` frame, 560 bits on the wire, then takes 0.47 s) to 4 000 000,
+/// the highest standard rate of Linux's termios (`B4000000`).
+pub const BAUD_RATES: std::ops::RangeInclusive<u32> = 1200..=4_000_000;
+
+/// The protocol's `sample_time_us` of a scenario's `[timing].ts`: a whole
+/// number of microseconds in `[1, u32::MAX]` (docs/protocol.md section
+/// 6.2), or an error naming the key and its line.
+pub fn sample_time_us(sc: &Scenario) -> Result<u32, String> {
+    let ts = sc.timing.ts;
+    let us = (ts * 1e6).round();
+    let whole = (us * 1e-6 - ts).abs() <= 1e-9 * ts;
+    if whole && (1.0..=f64::from(u32::MAX)).contains(&us) {
+        return Ok(us as u32);
+    }
+    Err(sc
+        .origin
+        .error(
+            "timing.ts",
+            format!(
+                "= {} s is not allowed over the hil link: the sample time must be a whole \
+                 number of microseconds in [1, {}] (the protocol's Configure carries it as \
+                 u32 microseconds)",
+                plant_sim::limits::shown(ts),
+                u32::MAX
+            ),
+        )
+        .to_string())
+}
+
 impl FromStr for TransportSpec {
     type Err = String;
 
@@ -59,9 +89,18 @@ impl FromStr for TransportSpec {
                     Self::Tcp(Some(addr.to_string()))
                 } else if let Some(rest) = s.strip_prefix("serial:") {
                     let (path, baud) = rest.rsplit_once('@').ok_or_else(bad)?;
-                    let baud = baud.parse().map_err(|_| {
+                    let baud: u32 = baud.parse().map_err(|_| {
                         format!("transport `{s}`: baud rate `{baud}` is not a number")
                     })?;
+                    if !BAUD_RATES.contains(&baud) {
+                        return Err(format!(
+                            "transport `{s}`: baud rate {baud} is not allowed: must be in [{}, {}] \
+                             (below, a 56-byte Sample frame alone takes over half a second; \
+                             above, no standard Linux serial rate)",
+                            BAUD_RATES.start(),
+                            BAUD_RATES.end()
+                        ));
+                    }
                     Self::Serial {
                         path: path.to_string(),
                         baud,
@@ -192,6 +231,10 @@ fn host_end<T: Transport + 'static>(t: T, faults: FaultConfig) -> Box<dyn Transp
 }
 
 impl Runner for Bridge {
+    fn check(&self, sc: &Scenario) -> Result<(), String> {
+        sample_time_us(sc).map(drop)
+    }
+
     fn simulate(
         &mut self,
         sc: &Scenario,
@@ -201,7 +244,7 @@ impl Runner for Bridge {
         let setup = sc.plant_setup();
         let controller = sc.controller::<f32>(id).map_err(|e| format!("{id}: {e}"))?;
         let cid = controller_id(id);
-        let ts_us = (sc.timing.ts * 1e6).round() as u32;
+        let ts_us = sample_time_us(sc)?;
         let device_config = DeviceConfig {
             watchdog_periods: self.watchdog_periods,
             ..DeviceConfig::new(cid, 0)

@@ -18,6 +18,7 @@
 
 mod figures;
 mod hil;
+mod output;
 mod pil;
 mod report;
 mod report_all;
@@ -29,6 +30,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use plant_sim::limits;
+use plant_sim::RunId;
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "OFASTSMC project tasks", version)]
@@ -55,6 +58,30 @@ impl Scalar {
     }
 }
 
+/// A `--controllers` list: known run ids, none twice.
+#[derive(Clone, Debug)]
+struct RunList(Vec<RunId>);
+
+impl RunList {
+    fn parse(s: &str) -> Result<RunList, String> {
+        RunId::parse_list(s).map(RunList)
+    }
+
+    /// The ids as the commands' options take them.
+    fn strings(&self) -> Vec<String> {
+        self.0.iter().map(|id| id.to_string()).collect()
+    }
+}
+
+/// `--runs` of the sweep: in `[1, limits::MAX_SWEEP_RUNS]`.
+fn sweep_runs(s: &str) -> Result<usize, String> {
+    let runs: usize = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number of runs"))?;
+    limits::check_sweep_runs(runs).map_err(|e| e.to_string())?;
+    Ok(runs)
+}
+
 #[derive(Subcommand)]
 enum Task {
     /// Reproduce the paper: run a scenario for each controller and write
@@ -73,10 +100,10 @@ enum Task {
         /// (boundary layer), sta (super-twisting).
         #[arg(
             long,
-            value_delimiter = ',',
+            value_parser = RunList::parse,
             default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
         )]
-        controllers: Vec<String>,
+        controllers: RunList,
         /// Scalar type of the controllers (the plant always runs in f64).
         #[arg(long, value_enum, default_value_t = Scalar::F64)]
         scalar: Scalar,
@@ -90,8 +117,9 @@ enum Task {
     /// report.md (median, 95th percentile, worst, divergence share) and box
     /// plots. The same seed gives the same bytes on any number of threads.
     Sweep {
-        /// Number of random draws (each run for every controller).
-        #[arg(long, default_value_t = 1000)]
+        /// Number of random draws (each run for every controller), in
+        /// [1, 100000].
+        #[arg(long, default_value_t = 1000, value_parser = sweep_runs)]
         runs: usize,
         /// Seed: draw i uses ChaCha8 seeded with it, on stream i.
         #[arg(long, default_value_t = 1)]
@@ -99,10 +127,10 @@ enum Task {
         /// Comma-separated run ids (see `sil --help`).
         #[arg(
             long,
-            value_delimiter = ',',
+            value_parser = RunList::parse,
             default_value = "ofastsmc-digital,agitsmc,sta"
         )]
-        controllers: Vec<String>,
+        controllers: RunList,
         /// Ranges file [default: <workspace>/scenarios/sweep/sweep.toml].
         #[arg(long)]
         ranges: Option<PathBuf>,
@@ -129,10 +157,10 @@ enum Task {
         /// Comma-separated run ids (as for `sil`).
         #[arg(
             long,
-            value_delimiter = ',',
+            value_parser = RunList::parse,
             default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
         )]
-        controllers: Vec<String>,
+        controllers: RunList,
         /// Output directory [default: <workspace>/runs/hil].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -176,10 +204,10 @@ enum Task {
         /// ofastsmc-corrected, ofastsmc-eso, ofastsmc-digital, agitsmc.
         #[arg(
             long,
-            value_delimiter = ',',
+            value_parser = RunList::parse,
             default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
         )]
-        controllers: Vec<String>,
+        controllers: RunList,
         /// Output directory, created if missing [default: <workspace>/runs/pil].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -196,7 +224,7 @@ fn main() -> ExitCode {
             out,
         } => sil::main(&sil::Options {
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
-            controllers,
+            controllers: controllers.strings(),
             scalar,
             out: sil::resolve(out, "runs/paper"),
         }),
@@ -210,7 +238,7 @@ fn main() -> ExitCode {
             ranges: sil::resolve(ranges, "scenarios/sweep/sweep.toml"),
             runs,
             seed,
-            controllers,
+            controllers: controllers.strings(),
             out: sil::resolve(out, "runs/sweep"),
             progress: true,
         }),
@@ -231,7 +259,7 @@ fn main() -> ExitCode {
                 hil::main(
                     &sil::Options {
                         scenario: sil::resolve(scenario, "scenarios/paper.toml"),
-                        controllers,
+                        controllers: controllers.strings(),
                         scalar: Scalar::F32,
                         out: sil::resolve(out, "runs/hil"),
                     },
@@ -246,7 +274,7 @@ fn main() -> ExitCode {
             out,
         } => pil::main(&pil::Options {
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
-            controllers,
+            controllers: controllers.strings(),
             out: sil::resolve(out, "runs/pil"),
         }),
     };

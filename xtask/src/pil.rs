@@ -712,6 +712,14 @@ fn period_share(insns: f64) -> (f64, f64) {
 }
 
 impl Runner for Pil {
+    fn check(&self, sc: &Scenario) -> Result<(), String> {
+        param_set(sc.timing.ts).map(drop)
+    }
+
+    fn set_output_dir(&mut self, dir: &Path) {
+        self.out = dir.to_path_buf();
+    }
+
     fn simulate(
         &mut self,
         sc: &Scenario,

@@ -203,6 +203,39 @@ fn verdict_word(v: &Verdict) -> &'static str {
     }
 }
 
+/// `s` as one line of Markdown text that shows exactly `s`: control
+/// characters (line breaks) become spaces, `&`, `<`, `>` HTML entities (no
+/// tag, no entity of the text is interpreted), the characters Markdown
+/// gives a meaning inside a line (emphasis, links, images, code, table
+/// cells) are escaped with a backslash, and so is a leading
+/// block marker (heading, list, quote).
+pub(crate) fn markdown_text(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for (i, c) in s.chars().enumerate() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '\\' | '`' | '*' | '_' | '[' | ']' | '!' | '|' | '~' => {
+                out.push('\\');
+                out.push(c);
+            }
+            '#' | '+' | '-' | '=' if i == 0 => {
+                out.push('\\');
+                out.push(c);
+            }
+            c if c.is_control() => out.push(' '),
+            c => out.push(c),
+        }
+    }
+    // `1. item` or `1) item` at the start would be an ordered list.
+    let digits = out.chars().take_while(char::is_ascii_digit).count();
+    if digits > 0 && out[digits..].starts_with('.') {
+        out.insert(digits, '\\');
+    }
+    out
+}
+
 /// The full `report.md`.
 pub fn markdown(
     sc: &Scenario,
@@ -213,8 +246,12 @@ pub fn markdown(
     figs: &[PathBuf],
 ) -> String {
     let mut md = String::new();
-    let _ = writeln!(md, "# Paper reproduction: scenario `{}`\n", sc.name);
-    let _ = writeln!(md, "{}\n", sc.description);
+    let _ = writeln!(
+        md,
+        "# Paper reproduction: scenario {}\n",
+        markdown_text(&sc.name)
+    );
+    let _ = writeln!(md, "{}\n", markdown_text(&sc.description));
     let ids: Vec<&str> = results.iter().map(|r| r.id.as_str()).collect();
     let _ = writeln!(
         md,

@@ -16,7 +16,8 @@ use plant_sim::metrics::JointMetrics;
 use plant_sim::{Log, RunId, Scenario};
 use rayon::prelude::*;
 
-use crate::report::{claim_verdicts, num};
+use crate::output::Staging;
+use crate::report::{claim_verdicts, markdown_text, num};
 use crate::sil::RunResult;
 use crate::sweep::{outcome, Outcome};
 
@@ -68,6 +69,11 @@ pub fn main(opts: &Options) -> Result<(), String> {
         .iter()
         .map(|p| Scenario::load(p).map_err(|e| e.to_string()))
         .collect::<Result<Vec<_>, _>>()?;
+    for sc in &scenarios {
+        for id in RunId::ALL {
+            sc.controller::<f64>(id).map_err(|e| e.to_string())?;
+        }
+    }
     let jobs: Vec<(usize, RunId)> = (0..scenarios.len())
         .flat_map(|i| RunId::ALL.into_iter().map(move |id| (i, id)))
         .collect();
@@ -96,14 +102,15 @@ pub fn main(opts: &Options) -> Result<(), String> {
     for (sc, (file, outs)) in scenarios.iter().zip(files.iter().zip(&per_scenario)) {
         scenario_section(&mut md, sc, file, outs);
     }
-    fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
-    let path = opts.out.join("report.md");
+    let staging = Staging::new(&opts.out)?;
+    let path = staging.dir().join("report.md");
     fs::write(&path, md).map_err(|e| format!("{}: {e}", path.display()))?;
+    staging.commit()?;
     println!(
         "{} scenarios x {} controllers in {elapsed:.1} s; wrote {}",
         scenarios.len(),
         RunId::ALL.len(),
-        path.display()
+        opts.out.join("report.md").display()
     );
     Ok(())
 }
@@ -133,7 +140,7 @@ fn overview(md: &mut String, scenarios: &[Scenario], per_scenario: &[&[Outcome]]
         let _ = write!(
             md,
             "| {} | {} |",
-            sc.name,
+            markdown_text(&sc.name),
             if d.diverged.is_some() {
                 "**yes**"
             } else {
@@ -179,9 +186,12 @@ fn scenario_section(md: &mut String, sc: &Scenario, file: &Path, outs: &[Outcome
         .display();
     let _ = writeln!(
         md,
-        "## `{}`\n\n{} (`{shown}`, Ts = {} s, T = {} s; \
+        "## {}\n\n{} (`{shown}`, Ts = {} s, T = {} s; \
          `cargo xtask sil --scenario {shown} --controllers ...` writes its logs and figures).\n",
-        sc.name, sc.description, sc.timing.ts, sc.timing.duration
+        markdown_text(&sc.name),
+        markdown_text(&sc.description),
+        sc.timing.ts,
+        sc.timing.duration
     );
     md.push_str(
         "| controller | diverged | e_max_1s (rad) j1 / j2 | e_max_fault (rad) | e_rms (rad) | t_settle (s) | tv_1s (N m/s) | u_max (N m) | obs_nrmse |\n\

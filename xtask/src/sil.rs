@@ -9,6 +9,7 @@ use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
 use plant_sim::{run, Log, RunId, Scenario};
 use serde::Serialize;
 
+use crate::output::Staging;
 use crate::{figures, report, Scalar};
 
 /// Options of `cargo xtask sil`.
@@ -102,6 +103,16 @@ pub trait Runner {
     fn json(&self) -> Option<serde_json::Value> {
         None
     }
+
+    /// Checks what this runner needs of a scenario (and of each variant of
+    /// the sample-time study) before anything runs or is written.
+    fn check(&self, _sc: &Scenario) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// The directory the outputs are staged in (see [`crate::output`]),
+    /// for a runner that writes files of its own; called before any run.
+    fn set_output_dir(&mut self, _dir: &Path) {}
 }
 
 /// The controllers run directly on the host: `cargo xtask sil`.
@@ -128,7 +139,7 @@ impl Runner for Direct {
 /// Runs `id` directly on the host.
 pub fn simulate(sc: &Scenario, id: RunId, scalar: Scalar) -> Result<(Log, Option<String>), String> {
     let setup = sc.plant_setup();
-    let param_err = |e: controller_core::ParamError| format!("{id}: {e}");
+    let param_err = |e: plant_sim::ScenarioError| e.to_string();
     let result = match scalar {
         Scalar::F64 => run(
             &setup,
@@ -191,36 +202,57 @@ pub struct SampleTimeRuns {
     pub runs: Vec<RunResult>,
 }
 
-/// When both `ofastsmc-digital` and `agitsmc` are requested: the same
-/// scenario at each of [`STUDY_SAMPLE_TIMES`] (other than its own), both
-/// controllers, logs in `DIR/ts_<ms>ms/`.
-fn sample_time_study(
-    runner: &mut dyn Runner,
-    sc: &Scenario,
-    ids: &[RunId],
-    opts: &Options,
-    windows: &Windows,
-) -> Result<Vec<SampleTimeRuns>, String> {
-    let pair = [RunId::OfastsmcDigital, RunId::Agitsmc];
-    if !pair.iter().all(|id| ids.contains(id)) {
+/// The controllers of the sample-time study.
+const STUDY_PAIR: [RunId; 2] = [RunId::OfastsmcDigital, RunId::Agitsmc];
+
+/// When both `ofastsmc-digital` and `agitsmc` are requested: the scenario
+/// at each of [`STUDY_SAMPLE_TIMES`] other than its own, its timing checked
+/// against the limits.
+fn study_variants(sc: &Scenario, ids: &[RunId]) -> Result<Vec<Scenario>, String> {
+    if !STUDY_PAIR.iter().all(|id| ids.contains(id)) {
         return Ok(Vec::new());
     }
+    STUDY_SAMPLE_TIMES
+        .into_iter()
+        .filter(|ts| (ts - sc.timing.ts).abs() >= 1e-12)
+        .map(|ts| sc.at_sample_time(ts).map_err(|e| e.to_string()))
+        .collect()
+}
+
+/// The sample-time study: both controllers on each variant, logs in
+/// `DIR/ts_<ms>ms/`.
+fn sample_time_study(
+    runner: &mut dyn Runner,
+    variants: &[Scenario],
+    scalar: Scalar,
+    dir: &Path,
+    windows: &Windows,
+) -> Result<Vec<SampleTimeRuns>, String> {
     let mut out = Vec::new();
-    for ts in STUDY_SAMPLE_TIMES {
-        if (ts - sc.timing.ts).abs() < 1e-12 {
-            continue;
-        }
-        let mut variant = sc.clone();
-        variant.timing.ts = ts;
-        let dir = opts.out.join(format!("ts_{}ms", ts * 1e3));
+    for variant in variants {
+        let ts = variant.timing.ts;
+        let dir = dir.join(format!("ts_{}ms", ts * 1e3));
         fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let runs = pair
+        let runs = STUDY_PAIR
             .iter()
-            .map(|&id| run_to_csv(runner, &variant, id, opts.scalar, &dir, windows))
+            .map(|&id| run_to_csv(runner, variant, id, scalar, &dir, windows))
             .collect::<Result<Vec<_>, _>>()?;
         out.push(SampleTimeRuns { ts, runs });
     }
     Ok(out)
+}
+
+/// Builds every controller a command will run, in `scalar`, so that a
+/// parameter error stops it before anything runs or is written.
+fn check_controllers(sc: &Scenario, ids: &[RunId], scalar: Scalar) -> Result<(), String> {
+    for &id in ids {
+        match scalar {
+            Scalar::F64 => sc.controller::<f64>(id).map(drop),
+            Scalar::F32 => sc.controller::<f32>(id).map(drop),
+        }
+        .map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 /// `cargo xtask sil`: the controllers run directly on the host.
@@ -230,25 +262,30 @@ pub fn main(opts: &Options) -> Result<(), String> {
 
 /// Runs the scenario for every requested controller through `runner` and
 /// writes all outputs: `<id>.csv`, `metrics.json`, `report.md`, figures.
+/// Everything is checked first (run ids, the scenario and its limits, the
+/// runner's needs, every controller); the outputs are staged and replace
+/// `opts.out` only when all are written ([`crate::output`]).
 pub fn run_and_report(opts: &Options, runner: &mut dyn Runner) -> Result<(), String> {
-    let ids = opts
-        .controllers
-        .iter()
-        .map(|s| s.trim().parse::<RunId>())
-        .collect::<Result<Vec<_>, _>>()?;
-    if ids.is_empty() {
-        return Err("--controllers is empty".into());
-    }
+    let ids = RunId::parse_list(&opts.controllers.join(","))?;
     let sc = Scenario::load(&opts.scenario).map_err(|e| e.to_string())?;
-    fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
+    let variants = study_variants(&sc, &ids)?;
+    runner.check(&sc)?;
+    check_controllers(&sc, &ids, opts.scalar)?;
+    for v in &variants {
+        runner.check(v)?;
+        check_controllers(v, &STUDY_PAIR, opts.scalar)?;
+    }
+    let staging = Staging::new(&opts.out)?;
+    let dir = staging.dir();
+    runner.set_output_dir(dir);
 
     let windows = windows_of(&sc);
     let results = ids
         .iter()
-        .map(|&id| run_to_csv(runner, &sc, id, opts.scalar, &opts.out, &windows))
+        .map(|&id| run_to_csv(runner, &sc, id, opts.scalar, dir, &windows))
         .collect::<Result<Vec<_>, _>>()?;
 
-    let sample_times = sample_time_study(runner, &sc, &ids, opts, &windows)?;
+    let sample_times = sample_time_study(runner, &variants, opts.scalar, dir, &windows)?;
 
     let file = MetricsFile {
         scenario: &sc.name,
@@ -272,16 +309,17 @@ pub fn run_and_report(opts: &Options, runner: &mut dyn Runner) -> Result<(), Str
         runner: runner.json(),
     };
     let json = serde_json::to_string_pretty(&file).map_err(|e| e.to_string())?;
-    let json_path = opts.out.join("metrics.json");
+    let json_path = dir.join("metrics.json");
     fs::write(&json_path, json + "\n").map_err(|e| format!("{}: {e}", json_path.display()))?;
 
     let logs: Vec<Log> = results.iter().map(|r| r.log.clone()).collect();
-    let figs = figures::write_figures(&opts.out, &logs).map_err(|e| format!("figures: {e}"))?;
+    let figs = figures::write_figures(dir, &logs).map_err(|e| format!("figures: {e}"))?;
 
     let mut md = report::markdown(&sc, opts, &*runner, &results, &sample_times, &figs);
     md.push_str(&runner.report_sections());
-    let report_path = opts.out.join("report.md");
+    let report_path = dir.join("report.md");
     fs::write(&report_path, md).map_err(|e| format!("{}: {e}", report_path.display()))?;
+    staging.commit()?;
 
     println!("{}", report::summary(&sc, &results));
     println!("wrote to {}:", opts.out.display());

@@ -26,8 +26,10 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
+use plant_sim::limits::{self, shown};
 use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
-use plant_sim::{ActuatorFault, DisturbanceTerm, RunId, Scenario};
+use plant_sim::scenario::{Document, Origin};
+use plant_sim::{ActuatorFault, DisturbanceTerm, RunId, Scenario, ScenarioError};
 use plotters::prelude::*;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -35,6 +37,7 @@ use rayon::prelude::*;
 use serde::Deserialize;
 
 use crate::figures;
+use crate::output::Staging;
 use crate::report::num;
 
 /// Options of `cargo xtask sweep`.
@@ -96,11 +99,25 @@ struct Ranges {
 }
 
 impl Ranges {
+    /// Reads the ranges file (a regular file within the scenario file size
+    /// limit) and its base scenario; every error names the key and its line.
     fn load(path: &Path) -> Result<(Ranges, Scenario), String> {
-        let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-        let text = fs::read_to_string(path).map_err(|e| at(&e))?;
-        let r: Ranges = toml::from_str(&text).map_err(|e| at(&e))?;
-        let bad = |key: &str, why: &str| Err(at(&format!("key `{key}`: {why}")));
+        let file = path.display().to_string();
+        let located = |e: ScenarioError| ScenarioError {
+            file: Some(file.clone()),
+            ..e
+        };
+        let text = limits::read_bounded(path, limits::MAX_SCENARIO_BYTES)
+            .map_err(|m| format!("{file}: {m}"))?;
+        let doc = Document::parse(&text).map_err(|e| located(e).to_string())?;
+        doc.check_arrays(2, "lo and hi")
+            .map_err(|e| located(e).to_string())?;
+        let r: Ranges = doc.deserialize().map_err(|e| located(e).to_string())?;
+        let origin = Origin {
+            file: Some(file.clone()),
+            lines: doc.lines(),
+        };
+        let bad = |key: &str, why: String| Err(origin.error(key, why).to_string());
         for (key, v) in [
             ("plant.m1", r.plant.m1),
             ("plant.m2", r.plant.m2),
@@ -109,7 +126,10 @@ impl Ranges {
             ("plant.fv", r.plant.fv),
         ] {
             if !(0.0..1.0).contains(&v) {
-                return bad(key, "must be in [0, 1)");
+                return bad(
+                    key,
+                    format!("= {} is not allowed: must be in [0, 1)", shown(v)),
+                );
             }
         }
         for (key, [lo, hi], min) in [
@@ -119,22 +139,40 @@ impl Ranges {
             ("fault.severity", r.fault.severity, 0.0),
         ] {
             if !(lo.is_finite() && hi.is_finite() && min <= lo && lo <= hi) {
-                return bad(key, "must be [lo, hi] with 0 <= lo <= hi, finite");
+                return bad(
+                    key,
+                    format!(
+                        "= [{}, {}] is not allowed: must be [lo, hi] with 0 <= lo <= hi, finite",
+                        shown(lo),
+                        shown(hi)
+                    ),
+                );
             }
         }
         if r.fault.severity[1] > 1.0 {
-            return bad("fault.severity", "must lie in [0, 1]");
+            return bad("fault.severity", "must lie in [0, 1]".into());
         }
         if !(r.divergence_bound.is_finite() && r.divergence_bound > 0.0) {
-            return bad("divergence_bound", "must be in (0, inf)");
+            return bad(
+                "divergence_bound",
+                format!(
+                    "= {} is not allowed: must be in (0, inf)",
+                    shown(r.divergence_bound)
+                ),
+            );
         }
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&r.base);
         let mut base = Scenario::load(&base_path).map_err(|e| e.to_string())?;
-        // The scenario files' rule: a positive whole number of samples.
-        let n = (r.duration / base.timing.ts).round();
-        if !(r.duration > 0.0 && (n * base.timing.ts - r.duration).abs() <= 1e-9 * r.duration) {
-            return bad("duration", "must be a positive whole number of samples");
-        }
+        // The scenario files' rules and limits, at the base's sample time.
+        let t = &base.timing;
+        limits::check_timing(t.ts, r.duration, t.substeps).map_err(|(_, e)| {
+            origin
+                .error(
+                    "duration",
+                    format!("{} (at the base scenario's ts = {} s)", e.0, shown(t.ts)),
+                )
+                .to_string()
+        })?;
         base.timing.duration = r.duration;
         Ok((r, base))
     }
@@ -573,28 +611,28 @@ fn box_plots(dir: &Path, values: &[(RunId, Vec<Vec<f64>>)]) -> Result<Vec<PathBu
     Ok(files)
 }
 
-/// `cargo xtask sweep`.
+/// `cargo xtask sweep`: everything checked first, the outputs staged and
+/// put in place of `opts.out` only when all are written.
 pub fn main(opts: &Options) -> Result<(), String> {
-    let ids = opts
-        .controllers
-        .iter()
-        .map(|s| s.trim().parse::<RunId>())
-        .collect::<Result<Vec<_>, _>>()?;
-    if ids.is_empty() {
-        return Err("--controllers is empty".into());
-    }
+    let ids = RunId::parse_list(&opts.controllers.join(","))?;
+    limits::check_sweep_runs(opts.runs).map_err(|e| e.to_string())?;
     let (ranges, base) = Ranges::load(&opts.ranges)?;
-    fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
+    for &id in &ids {
+        base.controller::<f64>(id).map_err(|e| e.to_string())?;
+    }
     let start = std::time::Instant::now();
     let out = sweep(&ranges, &base, &ids, opts)?;
     let elapsed = start.elapsed().as_secs_f64();
+    let staging = Staging::new(&opts.out)?;
+    let dir = staging.dir();
     let write = |name: &str, text: &str| {
-        let p = opts.out.join(name);
+        let p = dir.join(name);
         fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
     };
     write("runs.csv", &out.csv)?;
     write("report.md", &out.report)?;
-    let figs = box_plots(&opts.out, &out.values)?;
+    let figs = box_plots(dir, &out.values)?;
+    staging.commit()?;
     println!(
         "{} runs x {} controllers in {elapsed:.1} s on {} threads; wrote to {}: runs.csv, report.md, {} box plots",
         opts.runs,
