@@ -106,14 +106,14 @@ pub fn samples(ts: f64, duration: f64) -> f64 {
 
 /// Checks the samples of a run of `duration` at `ts` against
 /// [`MAX_SAMPLES_PER_RUN`]; `ts` and `duration` must be positive and finite.
-/// The message reads after the key of `duration`.
+/// The message names both.
 pub fn check_samples(ts: f64, duration: f64) -> Result<u64, LimitError> {
     let n = samples(ts, duration);
     if n <= MAX_SAMPLES_PER_RUN as f64 {
         return Ok(n as u64);
     }
     Err(LimitError(format!(
-        "= {} s at ts = {} s is {} samples: more than the limit of {MAX_SAMPLES_PER_RUN} per run \
+        "`duration` = {} s at `ts` = {} s is {} samples: more than the limit of {MAX_SAMPLES_PER_RUN} per run \
          (it would need {} of memory; the budget is {} per run at {BYTES_PER_SAMPLE} B per sample)",
         shown(duration),
         shown(ts),
@@ -137,7 +137,8 @@ pub fn check_substeps(substeps: u32) -> Result<(), LimitError> {
 /// Checks the timing of a run: `ts` and `duration` positive and finite,
 /// `duration` a whole number of samples, the samples and sub-steps within
 /// their limits. On error: the key (`ts`, `duration`, `substeps`) and the
-/// message, which reads after the key.
+/// message, which reads after the key (too many samples: `duration`, the
+/// message naming both).
 pub fn check_timing(
     ts: f64,
     duration: f64,
@@ -159,7 +160,17 @@ pub fn check_timing(
     positive("ts", ts)?;
     positive("duration", duration)?;
     let n = (duration / ts).round();
-    if (n * ts - duration).abs() > 1e-9 * duration || n < 1.0 {
+    if n < 1.0 {
+        return Err((
+            "ts",
+            LimitError(format!(
+                "= {} s is longer than the duration {} s: a run needs at least one sample interval",
+                shown(ts),
+                shown(duration)
+            )),
+        ));
+    }
+    if (n * ts - duration).abs() > 1e-9 * duration {
         return Err((
             "duration",
             LimitError(format!(
@@ -262,11 +273,11 @@ mod tests {
     #[test]
     fn huge_runs_are_refused_with_the_memory_they_would_need() {
         let e = check_samples(1e-300, 10.0).unwrap_err().0;
-        assert!(e.contains("1e301 samples"), "{e}");
+        assert!(e.contains("9.999999999999999e300 samples"), "{e}");
         assert!(e.contains("825955"), "{e}");
         assert!(e.contains("would need 1.3e304 B"), "{e}");
         let e = check_samples(1e-9, 1e5).unwrap_err().0;
-        assert!(e.contains("1.00000000000001e14 samples"), "{e}");
+        assert!(e.contains("100000000000001 samples"), "{e}");
         assert!(e.contains("would need 115.5 PiB"), "{e}");
         assert_eq!(check_samples(1e-3, 10.0), Ok(10_001));
         // The last accepted and the first refused duration at 1 ms.

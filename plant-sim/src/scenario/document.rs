@@ -209,9 +209,14 @@ impl<'a> Document<'a> {
             path: String,
         ) -> Option<(String, &'v Spanned<DeValue<'a>>)> {
             let inner = match value.get_ref() {
-                DeValue::Table(t) => t
-                    .iter()
-                    .find_map(|(k, v)| search(v, offset, format!("{path}.{}", k.get_ref()))),
+                DeValue::Table(t) => t.iter().find_map(|(k, v)| {
+                    let p = format!("{path}.{}", k.get_ref());
+                    if k.span().contains(&offset) {
+                        // At the key itself (an unknown field).
+                        return Some((p, v));
+                    }
+                    search(v, offset, p)
+                }),
                 DeValue::Array(a) => a
                     .iter()
                     .enumerate()
@@ -220,10 +225,12 @@ impl<'a> Document<'a> {
             };
             inner.or_else(|| value.span().contains(&offset).then_some((path, value)))
         }
-        self.root
-            .get_ref()
-            .iter()
-            .find_map(|(k, v)| search(v, offset, k.get_ref().to_string()))
+        self.root.get_ref().iter().find_map(|(k, v)| {
+            if k.span().contains(&offset) {
+                return Some((k.get_ref().to_string(), v));
+            }
+            search(v, offset, k.get_ref().to_string())
+        })
     }
 
     /// For an error reported at a whole table (serde reports a tagged

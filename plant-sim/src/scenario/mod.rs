@@ -313,8 +313,21 @@ impl Scenario {
     fn validate(&self) -> Result<(), (String, String)> {
         let err = |key: String, message: String| (key, message);
         let t = &self.timing;
-        limits::check_timing(t.ts, t.duration, t.substeps)
-            .map_err(|(key, e)| err(format!("timing.{key}"), e.0))?;
+        limits::check_timing(t.ts, t.duration, t.substeps).map_err(|(key, e)| {
+            // Too many samples: blame the duration where the file sets it,
+            // else the sample time.
+            let key = match key {
+                "duration" if !self.origin.lines.contains_key("timing.duration") => {
+                    if self.origin.lines.contains_key("timing.ts") && e.0.starts_with('`') {
+                        "ts"
+                    } else {
+                        key
+                    }
+                }
+                _ => key,
+            };
+            err(format!("timing.{key}"), e.0)
+        })?;
         for (name, v) in [("q", &self.initial.q), ("dq", &self.initial.dq)] {
             if !v.iter().all(|x| x.is_finite()) {
                 return Err(err(format!("initial.{name}"), "must be finite".into()));

@@ -200,6 +200,15 @@ fn scalar_range<T: Real>() -> (&'static str, f64, f64) {
     }
 }
 
+/// A limit of `T` as `T` prints it (`1.1754944e-38`, not its f64 digits).
+fn shown_in<T: Real>(x: f64) -> String {
+    if scalar_range::<T>().0 == "f32" {
+        format!("{:e}", x as f32)
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// `true` if a parameter message's bound involves the sample time (`ts`
 /// or `Ts` as a word).
 fn mentions_ts(message: &str) -> bool {
@@ -258,15 +267,34 @@ impl Scenario {
     fn param_error<T: Real>(&self, id: RunId, e: ParamError) -> ScenarioError {
         let key = self.param_key(id, e.field());
         let mut message = strip_field(&e);
-        if key != "timing.ts" && mentions_ts(&message) {
+        let via_ts = key != "timing.ts" && mentions_ts(&message);
+        if via_ts {
             message.push_str(&format!(
                 "; the bound depends on the sample time {}",
                 self.origin.cite("timing.ts", self.timing.ts)
             ));
         }
+        if message
+            .split(|c: char| !c.is_ascii_alphanumeric() && c != '_')
+            .any(|w| w == "mu")
+        {
+            let section = if self.controller_model.is_some() {
+                "controller_model"
+            } else {
+                "plant"
+            };
+            message.push_str(&format!(
+                "; `mu` is the inertia lower bound of the nominal model `[{section}]`"
+            ));
+        }
         let (scalar, _, _) = scalar_range::<T>();
         message.push_str(&format!(" (building `{id}` in {scalar})"));
-        self.origin.error(&key, message)
+        let mut error = self.origin.error(&key, message);
+        if error.line.is_none() && via_ts {
+            // The parameter is a default: the sample time's line is the place.
+            error.line = self.origin.line("timing.ts");
+        }
+        error
     }
 
     /// Checks that every parameter of `id` and of the nominal model keeps
@@ -316,7 +344,7 @@ impl Scenario {
                     &key,
                     format!(
                         "= {value} overflows {scalar}: largest allowed {} (for `{id}` in {scalar})",
-                        crate::limits::shown(max)
+                        shown_in::<T>(max)
                     ),
                 ));
             }
@@ -330,7 +358,7 @@ impl Scenario {
                     &key,
                     format!(
                         "= {value} {becomes} in {scalar}: smallest allowed {} (for `{id}` in {scalar})",
-                        crate::limits::shown(min)
+                        shown_in::<T>(min)
                     ),
                 ));
             }
