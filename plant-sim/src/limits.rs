@@ -5,15 +5,16 @@
 //! timing (the sample-time study, the sweep's duration) checks again with
 //! [`check_timing`].
 //!
-//! The memory budget: one run needs about [`BYTES_PER_SAMPLE`] per sample
+//! The memory budget: one run needs at most [`BYTES_PER_SAMPLE`] per sample
 //! at its peak (the log of 224 B per sample, its CSV text and the log read
-//! back from it; measured in `docs/performance.md`). A run may use
+//! back from it; 1 301 B measured, `docs/performance.md`). A run may use
 //! [`RUN_MEMORY_BUDGET`] (1 GiB), so [`MAX_SAMPLES_PER_RUN`] samples. On the
 //! reference machine (24 GiB, 2 cores) that leaves room for what runs at
 //! once: `sweep` and `report` run one job per rayon thread and keep only
-//! metrics (2 threads: 2 GiB); `sil` keeps the logs of its runs for the
-//! figures (at most 9 controllers and the 6 runs of the sample-time study,
-//! 224 B per sample each: at most 2.7 GB besides the one run in progress).
+//! metrics (2 threads: at most 2 GiB); `sil` keeps the logs of all its runs
+//! for the figures and the report (measured at the largest accepted
+//! duration of the default run with the sample-time study, 383 s: 2.5 GiB;
+//! all nine controllers: 3.9 GiB; `docs/performance.md`).
 
 use std::fmt;
 use std::io::Read as _;
@@ -21,15 +22,17 @@ use std::path::Path;
 
 /// Peak memory of one run per sample (bytes): the log (224 B), its CSV
 /// text (about 600 B), the log read back from the CSV (224 B), and the
-/// allocator's slack; `docs/performance.md` measures it.
-pub const BYTES_PER_SAMPLE: u64 = 1300;
+/// allocator's slack. `docs/performance.md` measures 1 301 B (the peak RSS
+/// of a whole `sil` run at the sample limit over its samples); 1400 leaves
+/// 7 % margin.
+pub const BYTES_PER_SAMPLE: u64 = 1400;
 
 /// Memory one run may use (bytes): 1 GiB.
 pub const RUN_MEMORY_BUDGET: u64 = 1 << 30;
 
 /// Largest number of samples of one run (`round(T / Ts) + 1`): what fits
-/// in [`RUN_MEMORY_BUDGET`] at [`BYTES_PER_SAMPLE`]; 825 955 samples, 825 s
-/// at the paper's 1 ms (82 times its 10 s).
+/// in [`RUN_MEMORY_BUDGET`] at [`BYTES_PER_SAMPLE`]; 766 958 samples, 766 s
+/// at the paper's 1 ms (76 times its 10 s).
 pub const MAX_SAMPLES_PER_RUN: u64 = RUN_MEMORY_BUDGET / BYTES_PER_SAMPLE;
 
 /// Largest number of RK4 sub-steps per sample: 100 times the paper's 10
@@ -82,7 +85,7 @@ pub fn bytes(b: f64) -> String {
     } else if v.is_finite() && v < 1024.0 {
         format!("{v:.1} {}", UNITS[unit])
     } else {
-        format!("{} B", shown(b))
+        format!("{b:.1e} B")
     }
 }
 
@@ -266,19 +269,20 @@ mod tests {
     fn the_sample_limit_is_the_budget_over_the_bytes_per_sample() {
         assert!(MAX_SAMPLES_PER_RUN * BYTES_PER_SAMPLE <= RUN_MEMORY_BUDGET);
         assert!((MAX_SAMPLES_PER_RUN + 1) * BYTES_PER_SAMPLE > RUN_MEMORY_BUDGET);
-        // The paper's run (10 001 samples) fits 82 times over.
-        assert!(MAX_SAMPLES_PER_RUN / 10_001 >= 82);
+        // The paper's run (10 001 samples) fits 76 times over.
+        assert_eq!(MAX_SAMPLES_PER_RUN, 766_958);
+        assert!(MAX_SAMPLES_PER_RUN / 10_001 >= 76);
     }
 
     #[test]
     fn huge_runs_are_refused_with_the_memory_they_would_need() {
         let e = check_samples(1e-300, 10.0).unwrap_err().0;
         assert!(e.contains("9.999999999999999e300 samples"), "{e}");
-        assert!(e.contains("825955"), "{e}");
-        assert!(e.contains("would need 1.3e304 B"), "{e}");
+        assert!(e.contains("766958"), "{e}");
+        assert!(e.contains("would need 1.4e304 B"), "{e}");
         let e = check_samples(1e-9, 1e5).unwrap_err().0;
         assert!(e.contains("100000000000001 samples"), "{e}");
-        assert!(e.contains("would need 115.5 PiB"), "{e}");
+        assert!(e.contains("would need 124.3 PiB"), "{e}");
         assert_eq!(check_samples(1e-3, 10.0), Ok(10_001));
         // The last accepted and the first refused duration at 1 ms.
         let last = (MAX_SAMPLES_PER_RUN - 1) as f64 * 1e-3;
@@ -307,6 +311,7 @@ mod tests {
         assert_eq!(shown(1e-50), "1e-50");
         assert_eq!(shown(10.0), "10");
         assert_eq!(bytes(1300.0 * 1e14), "115.5 PiB");
+        assert_eq!(bytes(512.0), "512 B");
     }
 
     #[test]

@@ -511,3 +511,26 @@ fn digital_sections(
     }
     md.push('\n');
 }
+
+#[cfg(test)]
+mod tests {
+    use super::markdown_text;
+
+    #[test]
+    fn scenario_text_cannot_inject_markdown_or_html() {
+        assert_eq!(markdown_text("paper"), "paper");
+        assert_eq!(
+            markdown_text("<script>alert(1)</script> & co"),
+            "&lt;script&gt;alert(1)&lt;/script&gt; &amp; co"
+        );
+        assert_eq!(
+            markdown_text("a | *b* _c_ [l](u) ![i](u) `x`"),
+            "a \\| \\*b\\* \\_c\\_ \\[l\\](u) \\!\\[i\\](u) \\`x\\`"
+        );
+        // Line breaks cannot start a block; a leading marker is escaped.
+        assert_eq!(markdown_text("x\n# h\r\n- y"), "x  # h  - y");
+        assert_eq!(markdown_text("# h"), "\\# h");
+        assert_eq!(markdown_text("- y"), "\\- y");
+        assert_eq!(markdown_text("12. y"), "12\\. y");
+    }
+}

@@ -343,7 +343,7 @@ impl Scenario {
                 return Err(self.origin.error(
                     &key,
                     format!(
-                        "= {value} overflows {scalar}: largest allowed {} (for `{id}` in {scalar})",
+                        "= {value} overflows {scalar}; largest allowed {} (for `{id}` in {scalar})",
                         shown_in::<T>(max)
                     ),
                 ));
@@ -357,7 +357,7 @@ impl Scenario {
                 return Err(self.origin.error(
                     &key,
                     format!(
-                        "= {value} {becomes} in {scalar}: smallest allowed {} (for `{id}` in {scalar})",
+                        "= {value} {becomes} in {scalar}; smallest allowed {} (for `{id}` in {scalar})",
                         shown_in::<T>(min)
                     ),
                 ));
