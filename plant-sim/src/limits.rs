@@ -267,11 +267,11 @@ mod tests {
 
     #[test]
     fn the_sample_limit_is_the_budget_over_the_bytes_per_sample() {
-        assert!(MAX_SAMPLES_PER_RUN * BYTES_PER_SAMPLE <= RUN_MEMORY_BUDGET);
-        assert!((MAX_SAMPLES_PER_RUN + 1) * BYTES_PER_SAMPLE > RUN_MEMORY_BUDGET);
+        let (max, per, budget) = (MAX_SAMPLES_PER_RUN, BYTES_PER_SAMPLE, RUN_MEMORY_BUDGET);
+        assert!(max * per <= budget && (max + 1) * per > budget);
         // The paper's run (10 001 samples) fits 76 times over.
-        assert_eq!(MAX_SAMPLES_PER_RUN, 766_958);
-        assert!(MAX_SAMPLES_PER_RUN / 10_001 >= 76);
+        assert_eq!(max, 766_958);
+        assert_eq!(max / 10_001, 76);
     }
 
     #[test]
