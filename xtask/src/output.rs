@@ -28,11 +28,15 @@ impl Staging {
     /// Creates an empty staging directory beside `out` (and `out`'s parent
     /// if missing), after removing those that interrupted runs left there.
     pub fn new(out: &Path) -> Result<Staging, String> {
-        let name = out
-            .file_name()
-            .ok_or_else(|| format!("{}: the output path has no directory name", out.display()))?
-            .to_string_lossy()
-            .into_owned();
+        let name = match out.components().next_back() {
+            Some(std::path::Component::Normal(n)) => n.to_string_lossy().into_owned(),
+            _ => {
+                return Err(format!(
+                    "{}: give the output directory by its name (it is replaced as a whole)",
+                    out.display()
+                ))
+            }
+        };
         let parent = out.parent().unwrap_or(Path::new("."));
         fs::create_dir_all(parent).map_err(io(parent))?;
         remove_stale(parent, &name);
@@ -156,6 +160,10 @@ mod tests {
         s.commit().unwrap();
         assert_eq!(tree(&out), vec![("new.csv".into(), b"whole".to_vec())]);
         assert_eq!(fs::read_dir(&root).unwrap().count(), 1);
+        // A path that names no directory is refused.
+        for bad in ["/", "..", "runs/.."] {
+            assert!(Staging::new(Path::new(bad)).is_err(), "{bad}");
+        }
         fs::remove_dir_all(&root).unwrap();
     }
 }

@@ -12,6 +12,19 @@
 //! `[smc]`, `[sta]`. The plant-only effects have their own sections:
 //! `[friction]`, `[payload]`, `[actuator]`, `[sensor]` (see
 //! [`crate::effects`]).
+//!
+//! The schema is strict: one struct per section, each with
+//! `deny_unknown_fields` (a new section is a new struct and a field of
+//! [`Scenario`]); a duplicate key is named; every array of values is a
+//! per-joint array of exactly [`crate::JOINTS`] numbers ([`Document`]
+//! checks it, since serde would drop extra elements); a file is read only
+//! if it is a regular file within [`limits::MAX_SCENARIO_BYTES`]; the
+//! timing and the counts of terms are checked against [`crate::limits`].
+//! Every error names the key and its own line, also those found later: a
+//! [`Scenario`] keeps the line of each key ([`Origin`]), so that building
+//! a controller ([`Scenario::controller`]) maps a parameter error back to
+//! the key(s) and line(s), with the scalar type when the value does not
+//! survive the conversion to it.
 
 mod document;
 mod run;
