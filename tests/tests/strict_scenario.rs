@@ -32,6 +32,15 @@ fn arrays_must_have_one_number_per_joint() {
     let e = reject("[plant]\nfv = [\n  0.5,\n  true,\n]\n");
     assert_eq!((e.key.as_deref(), e.line), (Some("plant.fv[1]"), Some(4)));
     assert!(e.message.contains("is a boolean: must be a number"), "{e}");
+    // An empty per-joint array gets serde's length error; an empty list of
+    // terms is no terms.
+    let e = reject("[plant]\nfv = []\n");
+    assert_eq!((e.key.as_deref(), e.line), (Some("plant.fv"), Some(2)));
+    assert!(e.message.contains("invalid length 0"), "{e}");
+    assert!(Scenario::parse("disturbance = []\nfault = []\n")
+        .unwrap()
+        .disturbance
+        .is_empty());
     // Integers are numbers.
     assert_eq!(
         Scenario::parse("[plant]\nfv = [1, 0.5]\n")

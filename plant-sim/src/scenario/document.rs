@@ -139,13 +139,15 @@ impl<'a> Document<'a> {
                     }
                 }
                 DeValue::Array(a)
-                    if a.iter().all(|e| matches!(e.get_ref(), DeValue::Table(_)))
-                        && !a.is_empty() =>
+                    if !a.is_empty()
+                        && a.iter().all(|e| matches!(e.get_ref(), DeValue::Table(_))) =>
                 {
                     for (i, child) in a.iter().enumerate() {
                         walk(child, &format!("{path}[{i}]"), len, what, at)?;
                     }
                 }
+                // An empty array: no terms, or serde's own length error.
+                DeValue::Array(a) if a.is_empty() => {}
                 DeValue::Array(a) => {
                     if a.len() != len {
                         return Err(at(
