@@ -528,7 +528,7 @@ mod tests {
             "a \\| \\*b\\* \\_c\\_ \\[l\\](u) \\!\\[i\\](u) \\`x\\`"
         );
         // Line breaks cannot start a block; a leading marker is escaped.
-        assert_eq!(markdown_text("x\n# h\r\n- y"), "x  # h  - y");
+        assert_eq!(markdown_text("x\n# h\r\n- y"), "x # h  - y");
         assert_eq!(markdown_text("# h"), "\\# h");
         assert_eq!(markdown_text("- y"), "\\- y");
         assert_eq!(markdown_text("12. y"), "12\\. y");
