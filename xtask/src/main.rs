@@ -20,6 +20,7 @@ mod figures;
 mod hil;
 mod output;
 mod pil;
+mod python;
 mod report;
 mod report_all;
 mod sil;

@@ -45,6 +45,7 @@ pub use run::{RunController, RunId};
 use crate::limits::{self, shown};
 use run::strip_field;
 
+use crate::board::BoardSection;
 use crate::closed_loop::{MeasurementNoise, PlantSetup, Timing};
 use crate::disturbance::{Disturbance, DisturbanceTerm};
 use crate::effects::{ActuatorSaturation, CoulombFriction, Payload, SensorModel};
@@ -129,6 +130,8 @@ pub struct Scenario {
     pub actuator: Option<ActuatorSaturation>,
     /// Encoder quantisation and measurement delay (`[sensor]`); none when absent.
     pub sensor: Option<SensorModel>,
+    /// What the controllers are told about their hardware (`[board]`).
+    pub board: BoardSection,
     /// Where the scenario came from (not a key of the file).
     #[serde(skip)]
     pub origin: Origin,
@@ -158,6 +161,7 @@ impl Default for Scenario {
             payload: None,
             actuator: None,
             sensor: None,
+            board: BoardSection::default(),
             origin: Origin::default(),
         }
     }
@@ -423,6 +427,9 @@ impl Scenario {
             s.validate()
                 .map_err(|(key, m)| err(format!("sensor.{key}"), m))?;
         }
+        self.board
+            .validate()
+            .map_err(|(key, m)| err(format!("board.{key}"), m))?;
         Ok(())
     }
 

@@ -250,6 +250,9 @@ impl Scenario {
         if field == "ts" {
             return "timing.ts".into();
         }
+        if let Some(f) = field.strip_prefix("board.") {
+            return format!("board.{}", f.split('[').next().unwrap_or(f));
+        }
         match field.strip_prefix("model.") {
             Some(f) => {
                 let f = f.split('[').next().unwrap_or(f);
@@ -370,10 +373,10 @@ impl Scenario {
         let model = self.nominal_model().cast::<T>();
         let ts = self.timing.ts;
         if let Some((law, observer)) = id.ofastsmc_variant() {
-            return Ok(RunController::Ofastsmc(Ofastsmc::new(
-                self.ofastsmc_params(law, observer).cast(),
-                model,
-            )?));
+            return Ok(RunController::Ofastsmc(
+                Ofastsmc::new(self.ofastsmc_params(law, observer).cast(), model)?
+                    .with_board(self.board.board())?,
+            ));
         }
         Ok(match id {
             RunId::Pid => RunController::Pid(Pid::new(PidParams { ts, ..self.pid }.cast(), model)?),
