@@ -10,6 +10,8 @@
 //! - `cargo xtask pil`: processor in the loop: the firmware on QEMU
 //!   (`mps2-an386`), the same outputs as `sil` plus the target's step cost,
 //!   size and stack.
+//! - `cargo xtask qemu`: boots the firmware on QEMU with its UART on a
+//!   local TCP port, for a host in any language.
 //! - `cargo xtask hil`: the same, each controller step run over the
 //!   `hil-bridge` link (in memory, TCP, a serial port, a pty), with link
 //!   statistics and fault injection.
@@ -18,8 +20,10 @@
 
 mod figures;
 mod hil;
+mod output;
 mod pil;
 mod python;
+mod qemu;
 mod report;
 mod report_all;
 mod sil;
@@ -30,6 +34,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use plant_sim::limits;
+use plant_sim::RunId;
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "OFASTSMC project tasks", version)]
@@ -57,6 +63,30 @@ impl Scalar {
     }
 }
 
+/// A `--controllers` list: known run ids, none twice.
+#[derive(Clone, Debug)]
+struct RunList(Vec<RunId>);
+
+impl RunList {
+    fn parse(s: &str) -> Result<RunList, String> {
+        RunId::parse_list(s).map(RunList)
+    }
+
+    /// The ids as the commands' options take them.
+    fn strings(&self) -> Vec<String> {
+        self.0.iter().map(|id| id.to_string()).collect()
+    }
+}
+
+/// `--runs` of the sweep: in `[1, limits::MAX_SWEEP_RUNS]`.
+fn sweep_runs(s: &str) -> Result<usize, String> {
+    let runs: usize = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number of runs"))?;
+    limits::check_sweep_runs(runs).map_err(|e| e.to_string())?;
+    Ok(runs)
+}
+
 #[derive(Subcommand)]
 enum Task {
     /// Reproduce the paper: run a scenario for each controller and write
@@ -75,10 +105,10 @@ enum Task {
         /// (boundary layer), sta (super-twisting).
         #[arg(
             long,
-            value_delimiter = ',',
+            value_parser = RunList::parse,
             default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
         )]
-        controllers: Vec<String>,
+        controllers: RunList,
         /// Scalar type of the controllers (the plant always runs in f64).
         #[arg(long, value_enum, default_value_t = Scalar::F64)]
         scalar: Scalar,
@@ -92,8 +122,9 @@ enum Task {
     /// report.md (median, 95th percentile, worst, divergence share) and box
     /// plots. The same seed gives the same bytes on any number of threads.
     Sweep {
-        /// Number of random draws (each run for every controller).
-        #[arg(long, default_value_t = 1000)]
+        /// Number of random draws (each run for every controller), in
+        /// [1, 100000].
+        #[arg(long, default_value_t = 1000, value_parser = sweep_runs)]
         runs: usize,
         /// Seed: draw i uses ChaCha8 seeded with it, on stream i.
         #[arg(long, default_value_t = 1)]
@@ -101,10 +132,10 @@ enum Task {
         /// Comma-separated run ids (see `sil --help`).
         #[arg(
             long,
-            value_delimiter = ',',
+            value_parser = RunList::parse,
             default_value = "ofastsmc-digital,agitsmc,sta"
         )]
-        controllers: Vec<String>,
+        controllers: RunList,
         /// Ranges file [default: <workspace>/scenarios/sweep/sweep.toml].
         #[arg(long)]
         ranges: Option<PathBuf>,
@@ -131,10 +162,10 @@ enum Task {
         /// Comma-separated run ids (as for `sil`).
         #[arg(
             long,
-            value_delimiter = ',',
+            value_parser = RunList::parse,
             default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
         )]
-        controllers: Vec<String>,
+        controllers: RunList,
         /// Output directory [default: <workspace>/runs/hil].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -164,11 +195,15 @@ enum Task {
     /// controller-core (each feature alone and all together) and hil-bridge.
     Test,
     /// Processor in the loop: build the firmware, boot it on QEMU
-    /// (mps2-an386, Cortex-M4F), run the scenario over its UART, and write
+    /// (mps2-an386, or netduinoplus2: an STM32F405), run the scenario over its UART, and write
     /// the outputs of `sil` plus the step cost counted on the target, the
     /// firmware's size and stack, and the agreement with `sil --scalar f32`.
     /// Needs qemu-system-arm and binutils-arm-none-eabi.
     Pil {
+        /// The emulated board: mps2-an386 (QEMU's Cortex-M4 demo board) or
+        /// netduinoplus2 (an STM32F405RG).
+        #[arg(long, value_enum, default_value = "mps2-an386")]
+        board: qemu::Board,
         /// Scenario file (TOML) [default: <workspace>/scenarios/paper.toml].
         /// Its controller parameters and nominal model must be the paper's
         /// (the firmware's parameter set 0).
@@ -178,11 +213,29 @@ enum Task {
         /// ofastsmc-corrected, ofastsmc-eso, ofastsmc-digital, agitsmc.
         #[arg(
             long,
-            value_delimiter = ',',
+            value_parser = RunList::parse,
             default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
         )]
-        controllers: Vec<String>,
+        controllers: RunList,
         /// Output directory, created if missing [default: <workspace>/runs/pil].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Boot the firmware on QEMU with its UART on a local TCP port
+    /// (QEMU listens; the firmware boots when a host connects), print the
+    /// exact QEMU command line, and run it until it exits (Ctrl-C).
+    Qemu {
+        /// The emulated board.
+        #[arg(long, value_enum, default_value = "mps2-an386")]
+        board: qemu::Board,
+        /// The run id the firmware boots with.
+        #[arg(long, default_value = "ofastsmc-digital")]
+        controller: String,
+        /// The TCP port on 127.0.0.1.
+        #[arg(long, default_value_t = 4000)]
+        port: u16,
+        /// Directory for the firmware's defmt log (defmt.bin) [default:
+        /// <workspace>/runs/qemu].
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -198,7 +251,7 @@ fn main() -> ExitCode {
             out,
         } => sil::main(&sil::Options {
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
-            controllers,
+            controllers: controllers.strings(),
             scalar,
             out: sil::resolve(out, "runs/paper"),
         }),
@@ -212,7 +265,7 @@ fn main() -> ExitCode {
             ranges: sil::resolve(ranges, "scenarios/sweep/sweep.toml"),
             runs,
             seed,
-            controllers,
+            controllers: controllers.strings(),
             out: sil::resolve(out, "runs/sweep"),
             progress: true,
         }),
@@ -233,7 +286,7 @@ fn main() -> ExitCode {
                 hil::main(
                     &sil::Options {
                         scenario: sil::resolve(scenario, "scenarios/paper.toml"),
-                        controllers,
+                        controllers: controllers.strings(),
                         scalar: Scalar::F32,
                         out: sil::resolve(out, "runs/hil"),
                     },
@@ -243,13 +296,26 @@ fn main() -> ExitCode {
         ),
         Task::Test => test::main(),
         Task::Pil {
+            board,
             scenario,
             controllers,
             out,
         } => pil::main(&pil::Options {
+            board,
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
-            controllers,
+            controllers: controllers.strings(),
             out: sil::resolve(out, "runs/pil"),
+        }),
+        Task::Qemu {
+            board,
+            controller,
+            port,
+            out,
+        } => qemu::main(&qemu::Options {
+            board,
+            controller,
+            port,
+            out: sil::resolve(out, "runs/qemu"),
         }),
     };
     match result {
