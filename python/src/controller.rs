@@ -32,7 +32,7 @@ pub enum Inner {
 impl Inner {
     /// Builds the controller of `id` with the parameters of `sc`.
     pub fn build(sc: &Scenario, id: RunId, scalar: Scalar) -> PyResult<Self> {
-        let err = |e: controller_core::ParamError| PyValueError::new_err(format!("{id}: {e}"));
+        let err = |e: plant_sim::ScenarioError| PyValueError::new_err(format!("{id}: {e}"));
         Ok(match scalar {
             Scalar::F32 => Inner::F32(sc.controller::<f32>(id).map_err(err)?),
             Scalar::F64 => Inner::F64(sc.controller::<f64>(id).map_err(err)?),
