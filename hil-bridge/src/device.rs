@@ -103,6 +103,8 @@ pub struct Device<C, K> {
     torque: [f32; 2],
     tx_seq: u32,
     last_rx_seq: Option<u32>,
+    /// The `seq` of the last `Sample` stepped (the one that last fed the
+    /// watchdog), 0 before any.
     last_sample_seq: u32,
     seq_gaps: u32,
     watchdog_trips: u32,
@@ -111,7 +113,8 @@ pub struct Device<C, K> {
     /// The drop total last reported in a `Command`.
     drops_reported: u32,
     /// The answer to the last `Sample` stepped while armed, re-sent (the
-    /// controller not stepped again) when that `Sample` arrives again.
+    /// controller not stepped again) when that `Sample` arrives again;
+    /// cleared on every state change ([`Device::enter`]).
     last_command: Option<Command>,
 }
 
@@ -232,8 +235,11 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
         &mut self.ticks
     }
 
+    /// The state table of `docs/protocol.md` section 8.2, one row per arm:
+    /// the answer to a valid host frame and the transition it makes.
     fn handle(&mut self, frame: Frame) -> Message {
         let now = self.ticks.now();
+        // Every valid host frame counts in the gap check, whatever its type.
         if let Some(prev) = self.last_rx_seq {
             if frame.seq != prev.wrapping_add(1) {
                 self.seq_gaps = self.seq_gaps.saturating_add(1);
@@ -248,87 +254,81 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
                 detail,
             })
         };
-        match frame.message {
-            Message::Sample(s) => match self.stale_sample(frame.seq) {
-                Some(answer) => answer,
-                None => Message::Command(self.on_sample(frame.seq, &s, now)),
-            },
-            Message::Configure(c) => match self.on_configure(&c) {
+        use DeviceState::{Armed, Disarmed, Tripped, Unconfigured};
+        match (self.state, frame.message) {
+            (_, Message::Ping) => Message::Status(self.status_report()),
+            (Armed, Message::Configure(_)) => refuse(ErrorCode::ARMED, 0),
+            (_, Message::Configure(c)) => match self.on_configure(&c) {
                 Ok(()) => Message::Status(self.status_report()),
                 Err((code, detail)) => refuse(code, detail),
             },
-            Message::Arm => {
-                if self.state == DeviceState::Unconfigured {
-                    return refuse(ErrorCode::NOT_CONFIGURED, 0);
-                }
-                if self.state != DeviceState::Armed {
-                    self.controller.reset();
-                    // A new session: the host may number from anywhere.
-                    self.last_command = None;
-                    self.state = DeviceState::Armed;
-                    self.last_sample_tick = now;
-                }
+            (Unconfigured, Message::Arm) => refuse(ErrorCode::NOT_CONFIGURED, 0),
+            // A duplicated `Arm` does not reset a running controller.
+            (Armed, Message::Arm) => Message::Status(self.status_report()),
+            (Disarmed | Tripped, Message::Arm) => {
+                self.controller.reset();
+                // A new session: the host may number from anywhere.
+                self.enter(Armed);
+                self.last_sample_tick = now;
                 Message::Status(self.status_report())
             }
-            Message::Disarm => {
-                if self.state != DeviceState::Unconfigured {
-                    self.state = DeviceState::Disarmed;
-                }
-                self.torque = [0.0; 2];
+            (Unconfigured, Message::Disarm) => Message::Status(self.status_report()),
+            (Disarmed | Armed | Tripped, Message::Disarm) => {
+                self.enter(Disarmed);
                 Message::Status(self.status_report())
             }
-            Message::Ping => Message::Status(self.status_report()),
-            Message::Command(_) | Message::Status(_) | Message::Error(_) => refuse(
+            (Armed, Message::Sample(s)) => self.armed_sample(frame.seq, &s, now),
+            // Every Sample outside Armed, new, duplicated or stale, gets the
+            // safe reply: never a stored armed `Command`.
+            (Unconfigured | Disarmed | Tripped, Message::Sample(_)) => {
+                Message::Command(self.safe_command(frame.seq))
+            }
+            (_, Message::Command(_) | Message::Status(_) | Message::Error(_)) => refuse(
                 ErrorCode::UNEXPECTED_MESSAGE,
                 u32::from(frame.message.kind().code()),
             ),
         }
     }
 
-    /// A `Sample` that is not newer than the last one stepped (a duplicate
-    /// delivered twice by the link, or an old one replayed): the controller
-    /// is not stepped again and the watchdog is not fed. The duplicate of
-    /// the last one gets the same `Command` again; an older one an `Error`
-    /// (`STALE_SAMPLE`, detail: the last sample's `seq`).
-    fn stale_sample(&self, seq: u32) -> Option<Message> {
-        let last = self.last_command?;
-        // Newer means ahead by less than half the sequence space.
-        let ahead = seq.wrapping_sub(last.sample_seq);
-        if ahead != 0 && ahead < 1 << 31 {
-            return None;
+    /// Moves to `state`: forgets the stored `Command` (a state change ends
+    /// the run of samples it answered) and zeroes the torque outside
+    /// `Armed`.
+    fn enter(&mut self, state: DeviceState) {
+        self.state = state;
+        self.last_command = None;
+        if state != DeviceState::Armed {
+            self.torque = [0.0; 2];
         }
-        Some(if ahead == 0 {
-            Message::Command(last)
-        } else {
-            Message::Error(ErrorReport {
-                code: ErrorCode::STALE_SAMPLE,
-                ref_seq: seq,
-                detail: last.sample_seq,
-            })
-        })
     }
 
-    fn on_sample(&mut self, seq: u32, sample: &Sample, now: u64) -> Command {
-        self.last_sample_seq = seq;
+    /// A `Sample` while armed. The watchdog is checked first (a late sample
+    /// does not rescue the link: it is answered in the safe state). Then a
+    /// `Sample` that is not newer than the last one stepped is not stepped
+    /// again and does not feed the watchdog: the duplicate of the last one
+    /// gets the same `Command` again, an older one an `Error`
+    /// (`STALE_SAMPLE`, detail: the last stepped sample's `seq`). A newer
+    /// one (ahead by less than half the sequence space) is stepped.
+    fn armed_sample(&mut self, seq: u32, sample: &Sample, now: u64) -> Message {
         if self.watchdog_expired(now).is_some() {
-            // A late sample does not rescue the link: the watchdog wins.
             self.trip();
+            return Message::Command(self.safe_command(seq));
         }
-        let flags = self.flags();
-        self.gap_pending = false;
-        self.drops_reported = self.rx.stats().dropped.total();
-        if self.state != DeviceState::Armed {
-            self.torque = [0.0; 2];
-            return Command {
-                sample_seq: seq,
-                torque: [0.0; 2],
-                s: [0.0; 2],
-                step_cycles: 0,
-                status: Status::OK,
-                flags,
-            };
+        if let Some(last) = self.last_command {
+            let ahead = seq.wrapping_sub(last.sample_seq);
+            if ahead == 0 {
+                return Message::Command(last);
+            }
+            if ahead >= 1 << 31 {
+                return Message::Error(ErrorReport {
+                    code: ErrorCode::STALE_SAMPLE,
+                    ref_seq: seq,
+                    detail: last.sample_seq,
+                });
+            }
         }
+        self.last_sample_seq = seq;
         self.last_sample_tick = now;
+        let flags = self.take_flags();
         let input = StepInput::from(sample);
         let c0 = self.ticks.cycles();
         let out = self.controller.step(&input);
@@ -346,7 +346,30 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             flags,
         };
         self.last_command = Some(command);
-        command
+        Message::Command(command)
+    }
+
+    /// The safe reply to a `Sample` outside `Armed`: zero torque and `s`,
+    /// status 0, step_cycles 0, `DISARMED` (and `WATCHDOG` when
+    /// `Tripped`); the controller is not stepped.
+    fn safe_command(&mut self, seq: u32) -> Command {
+        Command {
+            sample_seq: seq,
+            torque: [0.0; 2],
+            s: [0.0; 2],
+            step_cycles: 0,
+            status: Status::OK,
+            flags: self.take_flags(),
+        }
+    }
+
+    /// The flags of a new `Command`, which reports (and so clears) the
+    /// pending `RX_DROPPED` and `SEQ_GAP`.
+    fn take_flags(&mut self) -> LinkFlags {
+        let flags = self.flags();
+        self.gap_pending = false;
+        self.drops_reported = self.rx.stats().dropped.total();
+        flags
     }
 
     /// Accepts a `Configure` (resets the controller, sets the watchdog
@@ -381,10 +404,8 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             return Err((ErrorCode::SAMPLE_TIME_MISMATCH, own_us as u32));
         }
         self.controller.reset();
-        self.last_command = None;
         self.timeout_ticks = timeout;
-        self.state = DeviceState::Disarmed;
-        self.torque = [0.0; 2];
+        self.enter(DeviceState::Disarmed);
         Ok(())
     }
 
@@ -396,8 +417,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
     }
 
     fn trip(&mut self) {
-        self.state = DeviceState::Tripped;
-        self.torque = [0.0; 2];
+        self.enter(DeviceState::Tripped);
         self.watchdog_trips = self.watchdog_trips.saturating_add(1);
     }
 

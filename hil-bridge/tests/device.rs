@@ -561,3 +561,35 @@ fn a_new_session_may_restart_the_sequence_numbers() {
     assert_eq!(c.sample_seq, 0);
     assert!(c.torque.iter().any(|&t| t != 0.0), "stepped: {c:?}");
 }
+
+/// Defect 1 of issue 10: after `Disarm` or a watchdog trip, a `Sample`
+/// repeating the last stepped `seq` got the stored armed `Command` back (its
+/// torque, without `DISARMED`), and an older one `STALE_SAMPLE`.
+#[test]
+fn after_disarm_or_a_trip_duplicated_and_stale_samples_get_the_safe_reply() {
+    for trip in [false, true] {
+        let mut h = Host::armed();
+        h.at(PERIOD);
+        let first = h.sample(1);
+        h.at(2 * PERIOD);
+        let last = h.sample(2);
+        assert!(last.torque.iter().any(|&t| t != 0.0));
+        if trip {
+            h.at(6 * PERIOD);
+            assert!(matches!(h.poll(), Some(Message::Error(_))));
+        } else {
+            assert!(matches!(h.send(Message::Disarm), Message::Status(_)));
+        }
+        for (seq, k) in [(last.sample_seq, 2), (first.sample_seq, 1)] {
+            let frame = Frame::new(seq, Message::Sample(Sample::from(&input(k))));
+            match h.bytes(&frame.to_vec())[..] {
+                [Message::Command(c)] => {
+                    assert!(is_safe(&c), "trip {trip}, seq {seq}: {c:?}");
+                    assert_eq!(c.flags.contains(LinkFlags::WATCHDOG), trip, "{c:?}");
+                    assert_eq!((c.s, c.status), ([0.0; 2], Status::OK));
+                }
+                ref other => panic!("trip {trip}, seq {seq}: {other:?}"),
+            }
+        }
+    }
+}
