@@ -64,5 +64,5 @@ pub use bridge::{link_status, BridgeConfig, BridgeController, BridgeError};
 pub use loopback::{Loopback, SimClock};
 pub use pipe::{FaultConfig, FaultCounts, Faulty, MemoryPipe, Transport};
 pub use server::{DeviceServer, ServerReport, WallClock};
-pub use stats::{Latency, LinkStats};
-pub use stream::{SerialTransport, TcpTransport};
+pub use stats::{Latency, LinkStats, Refusals};
+pub use stream::{SerialTransport, TcpTransport, WRITE_TIMEOUT};

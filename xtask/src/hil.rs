@@ -94,10 +94,38 @@ pub fn controller_id(id: RunId) -> ControllerId {
     ControllerId(u8::try_from(index + 1).unwrap_or(0))
 }
 
+/// The largest torque magnitude the host applies (N m per joint); a
+/// `Command` beyond it is refused (docs/protocol.md 8.5). 28 times the
+/// paper's peak of 352 N m (docs/protocol.md 6.1): a guard against garbage,
+/// not a rating; a refusal shows in the link table.
+pub const HOST_TORQUE_LIMIT: f32 = 10_000.0;
+
+/// The in-process device's watchdog over a real-time link (`tcp`, `pty`),
+/// unless `--watchdog-periods` says otherwise: at least this long (and at
+/// least the protocol's default of 3 sample periods). This host is not
+/// real-time: on this 2-core machine shared with other jobs the gaps
+/// between paced samples reached 14 ms (docs/performance.md, "The link"),
+/// so 3 periods (3 ms) tripped within seconds; 100 ms rides through those
+/// gaps with a margin of 7 and still latches the safe state within
+/// 100 ms + 0.1 ms (the server's poll) of the last sample when the host
+/// stalls or the link dies. The `mem` device runs on simulated time and
+/// keeps 3 periods.
+pub const REALTIME_WATCHDOG: Duration = Duration::from_millis(100);
+
+/// The default share of steps that may go without an applicable reply
+/// (missing or refused) before the link counts as failed: 10 %, above the
+/// about 4 % that `--fault-rate 0.01` loses (1 % dropped and 1 % corrupted
+/// per direction).
+pub const DEFAULT_MAX_MISSING: f64 = 0.10;
+
 /// One run over the link.
 struct LinkRecord {
     id: RunId,
     ts: f64,
+    /// The device's watchdog in sample periods (in-process devices).
+    watchdog_periods: Option<NonZeroU32>,
+    /// Why the link failed, if it did.
+    failure: Option<String>,
     stats: LinkStats,
     to_device: Option<FaultCounts>,
     to_host: Option<FaultCounts>,
@@ -109,6 +137,7 @@ struct LinkRecord {
 /// What a run's link ends counted.
 #[derive(Default)]
 struct LinkEnd {
+    failure: Option<String>,
     stats: LinkStats,
     to_device: Option<FaultCounts>,
     to_host: Option<FaultCounts>,
@@ -120,7 +149,9 @@ pub struct Bridge {
     transport: TransportSpec,
     fault_rate: f64,
     seed: u64,
-    watchdog_periods: NonZeroU32,
+    /// `--watchdog-periods`, `None` for the default of the transport.
+    watchdog_periods: Option<NonZeroU32>,
+    max_missing: f64,
     records: Vec<LinkRecord>,
 }
 
@@ -128,24 +159,45 @@ impl Bridge {
     /// A runner over `transport` with frames dropped and (independently)
     /// corrupted at `fault_rate` each, per direction, seeded with `seed`.
     /// An in-process device (`mem`, `tcp`, `pty`) trips its watchdog after
-    /// `watchdog_periods` sample periods without a valid `Sample`.
+    /// `watchdog_periods` sample periods without a valid `Sample` (`None`:
+    /// 3 for `mem`, [`REALTIME_WATCHDOG`] for `tcp` and `pty`). A run with
+    /// more than `max_missing` (0..1) of its replies missing or refused
+    /// counts as a failed link.
     pub fn new(
         transport: TransportSpec,
         fault_rate: f64,
         seed: u64,
-        watchdog_periods: u32,
+        watchdog_periods: Option<u32>,
+        max_missing: f64,
     ) -> Result<Self, String> {
-        let watchdog_periods =
-            NonZeroU32::new(watchdog_periods).ok_or("--watchdog-periods 0: must be at least 1")?;
+        let watchdog_periods = watchdog_periods
+            .map(|n| NonZeroU32::new(n).ok_or("--watchdog-periods 0: must be at least 1"))
+            .transpose()?;
         if !(0.0..=1.0).contains(&fault_rate) {
             return Err(format!("--fault-rate {fault_rate}: must be in [0, 1]"));
+        }
+        if !(0.0..=1.0).contains(&max_missing) {
+            return Err(format!("--max-missing {max_missing}: must be in [0, 1]"));
         }
         Ok(Self {
             transport,
             fault_rate,
             seed,
             watchdog_periods,
+            max_missing,
             records: Vec::new(),
+        })
+    }
+
+    /// The in-process device's watchdog at sample time `ts` (s).
+    fn watchdog_at(&self, ts: f64) -> NonZeroU32 {
+        let realtime = matches!(self.transport, TransportSpec::Tcp(None) | TransportSpec::Pty);
+        self.watchdog_periods.unwrap_or_else(|| {
+            let periods = (REALTIME_WATCHDOG.as_secs_f64() / ts).ceil() as u32;
+            match NonZeroU32::new(periods) {
+                Some(n) if realtime => n.max(DeviceConfig::DEFAULT_WATCHDOG_PERIODS),
+                _ => DeviceConfig::DEFAULT_WATCHDOG_PERIODS,
+            }
         })
     }
 
@@ -174,12 +226,13 @@ impl Bridge {
 }
 
 /// Disarms the device at the end of a run (docs/protocol.md 8.4), so that
-/// its watchdog does not trip while the next run is set up; a failure is
-/// counted in the link's `io_errors`.
-fn end_session<T: Transport>(bridge: &mut BridgeController<T>) {
-    if bridge.disarm().is_err() {
-        bridge.count_io_error();
+/// its watchdog does not trip while the next run is set up (a failure
+/// counts as a failed link), and returns why the link failed, if it did.
+fn end_session<T: Transport>(bridge: &mut BridgeController<T>, max_missing: f64) -> Option<String> {
+    if let Err(e) = bridge.disarm() {
+        bridge.count_io_error(&format_args!("disarm at the end: {e}"));
     }
+    bridge.link_failure(max_missing)
 }
 
 /// The faulted host end, or the plain one.
@@ -202,26 +255,32 @@ impl Runner for Bridge {
         let controller = sc.controller::<f32>(id).map_err(|e| format!("{id}: {e}"))?;
         let cid = controller_id(id);
         let ts_us = (sc.timing.ts * 1e6).round() as u32;
+        let watchdog_periods = self.watchdog_at(sc.timing.ts);
         let device_config = DeviceConfig {
-            watchdog_periods: self.watchdog_periods,
+            watchdog_periods,
             ..DeviceConfig::new(cid, 0)
         };
         let (to_device, to_host) = (self.faults(0), self.faults(1));
         let link = |e: &dyn std::fmt::Display| format!("{id} over {}: {e}", self.transport);
 
-        let paced = BridgeConfig {
-            pace: true,
+        let unpaced = BridgeConfig {
+            torque_limit: HOST_TORQUE_LIMIT,
             ..BridgeConfig::new(cid, 0, ts_us)
         };
+        let paced = BridgeConfig {
+            pace: true,
+            ..unpaced
+        };
+        let max_missing = self.max_missing;
         let mut link_end = LinkEnd::default();
         let record = &mut link_end;
         let result = match &self.transport {
             TransportSpec::Mem => {
                 let device = Loopback::new(controller, device_config, to_device, to_host);
                 let mut bridge =
-                    BridgeController::connect(device, BridgeConfig::new(cid, 0, ts_us))
-                        .map_err(|e| link(&e))?;
+                    BridgeController::connect(device, unpaced).map_err(|e| link(&e))?;
                 let r = plant_sim::run(&setup, &mut bridge, id.as_str());
+                record.failure = bridge.link_failure(max_missing);
                 record.stats = bridge.stats();
                 let lb = bridge.transport();
                 record.to_device = Some(lb.host_pipe().tx_faults());
@@ -253,10 +312,15 @@ impl Runner for Bridge {
                 let mut bridge = BridgeController::connect(host_end(host, to_device), paced)
                     .map_err(|e| link(&e))?;
                 let r = plant_sim::run(&setup, &mut bridge, id.as_str());
-                end_session(&mut bridge);
+                record.failure = end_session(&mut bridge, max_missing);
                 record.stats = bridge.stats();
                 drop(bridge);
-                record.device = Some(server.stop().map_err(|e| link(&e))?.status);
+                match server.stop() {
+                    Ok(report) => record.device = Some(report.status),
+                    Err(e) => {
+                        record.failure.get_or_insert(format!("device server: {e}"));
+                    }
+                }
                 r
             }
             TransportSpec::Tcp(Some(_)) | TransportSpec::Serial { .. } => {
@@ -274,7 +338,7 @@ impl Runner for Bridge {
                 let mut bridge = BridgeController::connect(host_end(host, to_device), paced)
                     .map_err(|e| link(&e))?;
                 let r = plant_sim::run(&setup, &mut bridge, id.as_str());
-                end_session(&mut bridge);
+                record.failure = end_session(&mut bridge, max_missing);
                 record.stats = bridge.stats();
                 record.device = bridge.last_status();
                 r
@@ -292,6 +356,8 @@ impl Runner for Bridge {
         self.records.push(LinkRecord {
             id,
             ts: sc.timing.ts,
+            watchdog_periods: self.in_process_device().then_some(watchdog_periods),
+            failure: link_end.failure,
             stats: link_end.stats,
             to_device: link_end.to_device,
             to_host: link_end.to_host,
@@ -307,8 +373,11 @@ impl Runner for Bridge {
             "cargo xtask hil --scenario {scenario} --controllers {ids} --transport {}",
             self.transport
         );
-        if self.watchdog_periods != DeviceConfig::DEFAULT_WATCHDOG_PERIODS {
-            let _ = write!(c, " --watchdog-periods {}", self.watchdog_periods);
+        if let Some(n) = self.watchdog_periods {
+            let _ = write!(c, " --watchdog-periods {n}");
+        }
+        if self.max_missing != DEFAULT_MAX_MISSING {
+            let _ = write!(c, " --max-missing {}", self.max_missing);
         }
         if self.fault_rate > 0.0 {
             let _ = write!(c, " --fault-rate {} --seed {}", self.fault_rate, self.seed);
@@ -333,7 +402,17 @@ impl Runner for Bridge {
                 ", samples sent in real time, one per period"
             },
             if self.in_process_device() {
-                format!("{} sample periods", self.watchdog_periods)
+                match self.watchdog_periods {
+                    Some(n) => format!("{n} sample periods (`--watchdog-periods`)"),
+                    None if self.transport == TransportSpec::Mem => {
+                        "3 sample periods".to_string()
+                    }
+                    None => format!(
+                        "{} ms or 3 sample periods, whichever is longer (the default for a \
+                         host that is not real-time; per run below)",
+                        REALTIME_WATCHDOG.as_millis()
+                    ),
+                }
             } else {
                 "the device's own".to_string()
             },
@@ -361,12 +440,13 @@ impl Runner for Bridge {
         let _ = writeln!(
             md,
             "| run | Ts (ms) | sent | received | corrupt (host) | dropped (device) | \
-             injected damaged / dropped | replies missing | held | zeroed | late | duplicates | \
-             device safe | watchdog trips | RTT min / median / p99 / max (us) |"
+             injected damaged / dropped | replies missing | held | zeroed | refused | late | \
+             duplicates | device safe | watchdog (periods) | watchdog trips | \
+             RTT min / median / p99 / max (us) | send gap median / p99 / max (us) |"
         );
         let _ = writeln!(
             md,
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
         );
         for r in &self.records {
             let s = &r.stats;
@@ -378,8 +458,8 @@ impl Runner for Bridge {
                 ),
                 _ => "-".to_string(),
             };
+            let us = |d: Duration| format!("{:.1}", d.as_secs_f64() * 1e6);
             let rtt = s.latency.map_or("-".to_string(), |l| {
-                let us = |d: Duration| format!("{:.1}", d.as_secs_f64() * 1e6);
                 format!(
                     "{} / {} / {} / {}",
                     us(l.min),
@@ -388,9 +468,12 @@ impl Runner for Bridge {
                     us(l.max)
                 )
             });
+            let gap = s.send_gap.map_or("-".to_string(), |l| {
+                format!("{} / {} / {}", us(l.median), us(l.p99), us(l.max))
+            });
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 r.id,
                 r.ts * 1e3,
                 s.frames_sent,
@@ -402,12 +485,16 @@ impl Runner for Bridge {
                 s.replies_missing,
                 s.held,
                 s.zeroed,
+                s.refused.total(),
                 s.late,
                 s.duplicates,
                 s.device_safe,
+                r.watchdog_periods
+                    .map_or("own".to_string(), |n| n.to_string()),
                 r.device
                     .map_or("-".to_string(), |d| d.watchdog_trips.to_string()),
-                rtt
+                rtt,
+                gap
             );
         }
         let tripped: Vec<String> = self
@@ -426,13 +513,12 @@ impl Runner for Bridge {
         if !tripped.is_empty() {
             let _ = writeln!(
                 md,
-                "\n**The device's watchdog tripped** in {}: no valid `Sample` for {} sample \
-                 periods (frames lost in a row, or, over a real-time link, the host stalled); \
+                "\n**The device's watchdog tripped** in {}: no valid `Sample` for its timeout \
+                 (frames lost in a row, or, over a real-time link, the host stalled); \
                  the device then holds zero torque until an \
                  explicit `Arm`, which this runner never sends on its own, so the arm is \
                  unactuated from then on and the metrics below show it.",
                 tripped.join(", "),
-                self.watchdog_periods
             );
         }
         let _ = writeln!(
@@ -510,6 +596,13 @@ impl Runner for Bridge {
                     "late": s.late,
                     "duplicates": s.duplicates,
                     "device_safe": s.device_safe,
+                    "refused": s.refused.total(),
+                    "steps": s.steps,
+                    "link_failure": r.failure,
+                    "watchdog_periods": r.watchdog_periods.map(NonZeroU32::get),
+                    "send_gap_us": s.send_gap.map(|l| json!({
+                        "median": us(l.median), "p99": us(l.p99), "max": us(l.max),
+                    })),
                     "rtt_us": s.latency.map(|l| json!({
                         "min": us(l.min), "median": us(l.median), "p99": us(l.p99), "max": us(l.max),
                     })),
@@ -525,19 +618,33 @@ impl Runner for Bridge {
     }
 }
 
-/// `cargo xtask hil`.
+/// The failed links of `records`, one line each (`run @ Ts: reason`).
+fn failures(records: &[LinkRecord]) -> Vec<String> {
+    records
+        .iter()
+        .filter_map(|r| {
+            let f = r.failure.as_ref()?;
+            Some(format!("{} @ {} ms: {f}", r.id, r.ts * 1e3))
+        })
+        .collect()
+}
+
+/// `cargo xtask hil`: the runs and their report; `Err` with a one-line
+/// reason, and the report saying so at its top, when a link failed.
 pub fn main(opts: &sil::Options, runner: &mut Bridge) -> Result<(), String> {
     sil::run_and_report(opts, runner)?;
     for r in &runner.records {
         let s = &r.stats;
         println!(
-            "link {} @ {} ms: sent {}, received {}, corrupt {}, missing {}, late {}, rtt median {}",
+            "link {} @ {} ms: sent {}, received {}, corrupt {}, missing {}, refused {}, late {}, \
+             rtt median {}",
             r.id,
             r.ts * 1e3,
             s.frames_sent,
             s.frames_received,
             s.corrupt.total(),
             s.replies_missing,
+            s.refused.total(),
             s.late,
             s.latency.map_or("-".into(), |l| format!(
                 "{:.1} us",
@@ -545,7 +652,24 @@ pub fn main(opts: &sil::Options, runner: &mut Bridge) -> Result<(), String> {
             ))
         );
     }
-    Ok(())
+    let failed = failures(&runner.records);
+    let Some(first) = failed.first() else {
+        return Ok(());
+    };
+    let path = opts.out.join("report.md");
+    let body = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut top = String::from("**The link failed: these results are not a valid run.**\n\n");
+    for f in &failed {
+        let _ = writeln!(top, "- {f}");
+    }
+    top.push('\n');
+    std::fs::write(&path, top + &body).map_err(|e| format!("{}: {e}", path.display()))?;
+    Err(format!(
+        "the link failed in {} of {} runs; first: {first} (see {})",
+        failed.len(),
+        runner.records.len(),
+        path.display()
+    ))
 }
 
 #[cfg(test)]
@@ -603,9 +727,14 @@ mod tests {
 
     #[test]
     fn fault_rates_outside_0_1_are_refused() {
-        assert!(Bridge::new(TransportSpec::Mem, 1.5, 0, 3).is_err());
-        assert!(Bridge::new(TransportSpec::Mem, -0.1, 0, 3).is_err());
-        assert!(Bridge::new(TransportSpec::Mem, 0.01, 0, 0).is_err());
-        assert!(Bridge::new(TransportSpec::Mem, 0.01, 0, 3).is_ok());
+        let new = |rate, periods, missing| {
+            Bridge::new(TransportSpec::Mem, rate, 0, periods, missing).is_ok()
+        };
+        assert!(!new(1.5, Some(3), 0.1));
+        assert!(!new(-0.1, Some(3), 0.1));
+        assert!(!new(0.01, Some(0), 0.1));
+        assert!(!new(0.01, None, 1.5));
+        assert!(new(0.01, Some(3), 0.1));
+        assert!(new(0.01, None, 0.0));
     }
 }

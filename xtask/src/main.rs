@@ -152,10 +152,14 @@ enum Task {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Watchdog timeout of an in-process device (mem, tcp, pty), in
-        /// sample periods. Over a real-time link on a loaded machine a
-        /// host stall of 3 periods trips the default.
-        #[arg(long, default_value_t = 3)]
-        watchdog_periods: u32,
+        /// sample periods [default: 3 for mem; for tcp and pty 100 ms or 3
+        /// periods, whichever is longer: this host is not real-time].
+        #[arg(long)]
+        watchdog_periods: Option<u32>,
+        /// Share (0..1) of the replies that may be missing or refused
+        /// before the run counts as a failed link (exit code 1).
+        #[arg(long, default_value_t = hil::DEFAULT_MAX_MISSING)]
+        max_missing: f64,
     },
     /// Run every check of CI: cargo fmt --check, clippy -D warnings, all
     /// workspace tests, rustdoc, and the thumbv7em-none-eabihf builds of
@@ -226,7 +230,8 @@ fn main() -> ExitCode {
             fault_rate,
             seed,
             watchdog_periods,
-        } => hil::Bridge::new(transport, fault_rate, seed, watchdog_periods).and_then(
+            max_missing,
+        } => hil::Bridge::new(transport, fault_rate, seed, watchdog_periods, max_missing).and_then(
             |mut runner| {
                 hil::main(
                     &sil::Options {

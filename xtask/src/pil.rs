@@ -560,6 +560,10 @@ impl Pil {
         let mut config = BridgeConfig::new(cid, set, ts_us);
         config.reply_timeout = REPLY_TIMEOUT;
         config.request_timeout = Duration::from_millis(500);
+        // Lockstep: each step waits for its own Command (re-sending the
+        // Sample), so the run does not depend on the machine's load; 30 s
+        // without an answer means QEMU is dead.
+        config.lockstep = Some(Duration::from_secs(30));
         let mut bridge = BridgeController::connect(transport, config)
             .map_err(|e| format!("{id}: connecting to the firmware: {e}"))?;
 

@@ -1,10 +1,11 @@
 //! The host's controller: each step goes over a [`Transport`] to a device.
 
+use std::collections::VecDeque;
 use std::fmt;
 use std::io;
 use std::time::{Duration, Instant};
 
-use controller_core::{Controller, StepInput, StepOutput};
+use controller_core::{Controller, Status, StepInput, StepOutput};
 use nalgebra::{SVector, Vector2};
 
 use super::pipe::Transport;
@@ -34,7 +35,7 @@ pub mod link_status {
 }
 
 /// How a [`BridgeController`] talks to its device.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BridgeConfig {
     /// The controller the device must run (`Configure`).
     pub controller: ControllerId,
@@ -59,6 +60,24 @@ pub struct BridgeConfig {
     /// [`DeviceServer`](super::DeviceServer)) needs it: an unpaced host
     /// that stalls for three periods trips it.
     pub pace: bool,
+    /// With [`BridgeConfig::pace`], the last part of each period the host
+    /// spins on the clock instead of sleeping (the OS wakes a sleeper late
+    /// by tens of microseconds idle, by milliseconds loaded); default
+    /// 300 us.
+    pub pace_spin: Duration,
+    /// The largest torque magnitude (N m, per joint) the host applies; a
+    /// `Command` beyond it is refused (default `f32::MAX`: every finite
+    /// torque).
+    pub torque_limit: f32,
+    /// Lockstep: `Some(dead)` makes each step wait for its own `Command`,
+    /// re-sending the same `Sample` (same `seq`: the device answers the
+    /// duplicate with the same `Command` without stepping again) every
+    /// [`BridgeConfig::reply_timeout`], and fail the link when no answer
+    /// came for `dead`. No reply is then ever missing for lack of time, so
+    /// the run does not depend on the wall clock (an emulator). `None`
+    /// (default): a real-time run, the policy on missing replies of the
+    /// [module](super) docs.
+    pub lockstep: Option<Duration>,
 }
 
 impl BridgeConfig {
@@ -73,6 +92,9 @@ impl BridgeConfig {
             request_timeout: Duration::from_millis(100),
             request_attempts: 5,
             pace: false,
+            pace_spin: Duration::from_micros(300),
+            torque_limit: f32::MAX,
+            lockstep: None,
         }
     }
 }
@@ -87,6 +109,41 @@ pub enum BridgeError {
     /// No answer with the expected state after every attempt.
     NoAnswer(MessageType),
 }
+
+/// Why a [`Command`] was refused (never applied).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Refusal {
+    /// A torque or `s` that is NaN or infinite.
+    NonFinite,
+    /// A torque beyond [`BridgeConfig::torque_limit`].
+    OverLimit,
+    /// `DISARMED`, `WATCHDOG` or a controller fault flag with a non-zero
+    /// torque: the flags say the torque is zero, the torque says not.
+    Inconsistent,
+}
+
+/// Checks a `Command` before it is applied.
+fn check(c: &Command, limit: f32) -> Result<(), Refusal> {
+    let values = c.torque.iter().chain(&c.s);
+    if !values.clone().all(|v| v.is_finite()) {
+        return Err(Refusal::NonFinite);
+    }
+    if c.torque.iter().any(|t| t.abs() > limit) {
+        return Err(Refusal::OverLimit);
+    }
+    let safe = c.flags.contains(LinkFlags::DISARMED)
+        || c.flags.contains(LinkFlags::WATCHDOG)
+        || c.status.contains(Status::NONFINITE_INPUT)
+        || c.status.contains(Status::NONFINITE_OUTPUT);
+    if safe && c.torque != [0.0; 2] {
+        return Err(Refusal::Inconsistent);
+    }
+    Ok(())
+}
+
+/// How many recent `Sample` sequence numbers the host remembers, to tell a
+/// late or duplicated `Command` from one for a `Sample` it never sent.
+const RECENT_SAMPLES: usize = 64;
 
 impl fmt::Display for BridgeError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -128,8 +185,9 @@ pub struct BridgeController<T> {
     tx_seq: u32,
     /// The sequence number of the current step's `Sample`.
     sample_seq: Option<u32>,
-    /// Bit `i`: the `Command` for `sample_seq - i` was received.
-    answered: u64,
+    /// The last [`RECENT_SAMPLES`] `Sample` sequence numbers sent, newest
+    /// last, each with whether its `Command` was received.
+    recent: VecDeque<(u32, bool)>,
     last_torque: [f32; 2],
     missed_in_row: u32,
     stats: LinkStats,
@@ -138,6 +196,12 @@ pub struct BridgeController<T> {
     last_error: Option<ErrorReport>,
     /// When the next paced `Sample` is due.
     next_send: Option<Instant>,
+    /// When the previous `Sample` was first sent (paced runs).
+    last_send: Option<Instant>,
+    /// Gaps between consecutive paced `Sample` sends.
+    gaps: Rtt,
+    /// The first transport failure; after it no step touches the link.
+    failure: Option<String>,
     /// `Command::step_cycles` of the accepted replies that measured one.
     step_cycles: Vec<u32>,
 }
@@ -153,7 +217,7 @@ impl<T: Transport> BridgeController<T> {
             rx: Accumulator::new(),
             tx_seq: 0,
             sample_seq: None,
-            answered: 0,
+            recent: VecDeque::with_capacity(RECENT_SAMPLES),
             last_torque: [0.0; 2],
             missed_in_row: 0,
             stats: LinkStats::default(),
@@ -161,6 +225,9 @@ impl<T: Transport> BridgeController<T> {
             last_status: None,
             last_error: None,
             next_send: None,
+            last_send: None,
+            gaps: Rtt::default(),
+            failure: None,
             step_cycles: Vec::new(),
         };
         bridge.transport.send(&[0])?;
@@ -200,7 +267,37 @@ impl<T: Transport> BridgeController<T> {
         let mut s = self.stats;
         s.corrupt = self.rx.stats().dropped;
         s.latency = self.rtt.summary();
+        s.send_gap = self.gaps.summary();
         s
+    }
+
+    /// The first transport failure of a step (an I/O error, the peer
+    /// closed the link, a lockstep device dead), `None` while the link
+    /// works. After it every step outputs the missing-reply policy's
+    /// torque without touching the link.
+    pub fn failure(&self) -> Option<&str> {
+        self.failure.as_deref()
+    }
+
+    /// Why the link failed, in one line: a transport failure, or more than
+    /// `max_missing_share` (0..1) of the steps without an applicable reply
+    /// (missing or refused). `None` for a good link.
+    pub fn link_failure(&self, max_missing_share: f64) -> Option<String> {
+        if let Some(f) = &self.failure {
+            return Some(f.clone());
+        }
+        let s = &self.stats;
+        let share = s.replies_missing as f64 / s.steps.max(1) as f64;
+        (share > max_missing_share).then(|| {
+            format!(
+                "{} of {} replies missing or refused ({:.2} %; {} refused), more than the {} % allowed",
+                s.replies_missing,
+                s.steps,
+                100.0 * share,
+                s.refused.total(),
+                100.0 * max_missing_share
+            )
+        })
     }
 
     /// The step cost the device measured (`Command::step_cycles`, in its
@@ -211,9 +308,10 @@ impl<T: Transport> BridgeController<T> {
     }
 
     /// Counts a transport failure the caller saw outside a step (in
-    /// [`LinkStats::io_errors`]).
-    pub fn count_io_error(&mut self) {
+    /// [`LinkStats::io_errors`]) and records it as the link's failure.
+    pub fn count_io_error(&mut self, what: &dyn fmt::Display) {
         self.stats.io_errors += 1;
+        self.failure.get_or_insert_with(|| what.to_string());
     }
 
     /// The last `Status` report received.
@@ -308,64 +406,117 @@ impl<T: Transport> BridgeController<T> {
     }
 
     /// Classifies a `Command`: `true` when it answers the current sample
-    /// for the first time.
+    /// for the first time and passes [`check`]. A `Command` for no
+    /// `Sample` this host sent (recently) is refused as unsolicited.
     fn accept(&mut self, c: &Command) -> bool {
-        let Some(current) = self.sample_seq else {
-            self.stats.late += 1;
+        let current = self.sample_seq;
+        let Some(entry) = self.recent.iter_mut().find(|(s, _)| *s == c.sample_seq) else {
+            self.stats.refused.unsolicited += 1;
             return false;
         };
-        let age = current.wrapping_sub(c.sample_seq);
-        let bit = 1u64.checked_shl(age).unwrap_or(0);
-        if self.answered & bit != 0 {
+        if entry.1 {
             self.stats.duplicates += 1;
             return false;
         }
-        self.answered |= bit;
-        if age != 0 {
+        entry.1 = true;
+        if current != Some(c.sample_seq) {
             self.stats.late += 1;
             return false;
         }
-        true
+        match check(c, self.config.torque_limit) {
+            Ok(()) => true,
+            Err(r) => {
+                let n = &mut self.stats.refused;
+                match r {
+                    Refusal::NonFinite => n.non_finite += 1,
+                    Refusal::OverLimit => n.over_limit += 1,
+                    Refusal::Inconsistent => n.inconsistent += 1,
+                }
+                false
+            }
+        }
     }
 
-    /// With [`BridgeConfig::pace`], sleeps until the next sample is due
-    /// (never to catch up: a late sample goes at once and the schedule
-    /// restarts from it).
+    /// With [`BridgeConfig::pace`], waits until the next sample is due:
+    /// sleeps to [`BridgeConfig::pace_spin`] before it, then spins (never
+    /// to catch up: a late sample goes at once and the schedule restarts
+    /// from it); records the gap since the previous send.
     fn pace(&mut self) {
         if !self.config.pace {
             return;
         }
         let now = Instant::now();
         let due = self.next_send.unwrap_or(now);
-        if due > now {
-            std::thread::sleep(due - now);
+        if let Some(nap) = due
+            .checked_sub(self.config.pace_spin)
+            .and_then(|wake| wake.checked_duration_since(now))
+        {
+            std::thread::sleep(nap);
         }
-        self.next_send = Some(due.max(now) + self.sample_period());
+        while Instant::now() < due {
+            std::hint::spin_loop();
+        }
+        let sent = Instant::now();
+        if let Some(prev) = self.last_send {
+            self.gaps.record(sent - prev);
+        }
+        self.last_send = Some(sent);
+        self.next_send = Some(due.max(sent) + self.sample_period());
     }
 
-    /// Sends the sample and waits for its `Command`.
+    /// Sends the sample and waits for its `Command` (the first that
+    /// [`accept`](Self::accept)s, or a refusal); in lockstep re-sends the
+    /// same frame every reply timeout until then.
     fn exchange(&mut self, sample: Sample) -> io::Result<Option<Command>> {
         self.pace();
-        let seq = self.send(Message::Sample(sample))?;
-        let sent = Instant::now();
+        let seq = self.tx_seq;
+        self.tx_seq = self.tx_seq.wrapping_add(1);
+        let frame = Frame::new(seq, Message::Sample(sample)).to_vec();
         self.sample_seq = Some(seq);
-        self.answered <<= 1;
-        let deadline = sent + self.config.reply_timeout;
-        let mut reply = None;
-        while let Some(frames) = self.receive(deadline)? {
-            for frame in frames {
-                if let Message::Command(c) = frame.message {
-                    if self.accept(&c) {
-                        self.rtt.record(sent.elapsed());
-                        reply = Some(c);
+        if self.recent.len() == RECENT_SAMPLES {
+            self.recent.pop_front();
+        }
+        self.recent.push_back((seq, false));
+        let first = Instant::now();
+        loop {
+            self.transport.send(&frame)?;
+            self.stats.frames_sent += 1;
+            let deadline = Instant::now() + self.config.reply_timeout;
+            let refused_before = self.stats.refused.total();
+            let mut reply = None;
+            while let Some(frames) = self.receive(deadline)? {
+                // Every frame of the batch is classified (a duplicate right
+                // behind the reply is counted).
+                for frame in frames {
+                    if let Message::Command(c) = frame.message {
+                        if self.accept(&c) {
+                            self.rtt.record(first.elapsed());
+                            reply = Some(c);
+                        }
                     }
                 }
+                if reply.is_some() {
+                    return Ok(reply);
+                }
+                if self.stats.refused.total() != refused_before
+                    && self.recent.back().is_some_and(|&(_, answered)| answered)
+                {
+                    // The device answered this sample, unacceptably: asking
+                    // again would bring the same answer.
+                    return Ok(None);
+                }
             }
-            if reply.is_some() {
-                break;
+            match self.config.lockstep {
+                Some(dead) if first.elapsed() < dead => self.stats.resent += 1,
+                Some(dead) => {
+                    return Err(io::Error::new(
+                        io::ErrorKind::TimedOut,
+                        format!("no answer to Sample {seq} for {dead:?}: the device is dead"),
+                    ))
+                }
+                None => return Ok(None),
             }
         }
-        Ok(reply)
     }
 
     fn sample_period(&self) -> Duration {
@@ -392,10 +543,15 @@ impl<T: Transport> Controller<f64, 2> for BridgeController<T> {
             dqd: narrow(&input.dqd),
             ddqd: narrow(&input.ddqd),
         };
-        let reply = self.exchange(sample).unwrap_or_else(|_| {
-            self.stats.io_errors += 1;
+        self.stats.steps += 1;
+        let reply = if self.failure.is_some() {
             None
-        });
+        } else {
+            self.exchange(sample).unwrap_or_else(|e| {
+                self.count_io_error(&format_args!("transport error in a step: {e}"));
+                None
+            })
+        };
         let out = match reply {
             Some(c) => {
                 self.missed_in_row = 0;
@@ -437,8 +593,8 @@ impl<T: Transport> Controller<f64, 2> for BridgeController<T> {
     /// failure leaves the device in the safe state and is counted in
     /// [`LinkStats::io_errors`].
     fn reset(&mut self) {
-        if self.disarm().and_then(|_| self.arm()).is_err() {
-            self.stats.io_errors += 1;
+        if let Err(e) = self.disarm().and_then(|_| self.arm()) {
+            self.count_io_error(&format_args!("reset: {e}"));
         }
     }
 

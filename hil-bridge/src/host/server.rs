@@ -4,8 +4,9 @@
 
 use std::io;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::sync::Arc;
-use std::thread::{self, JoinHandle};
+use std::thread;
 use std::time::{Duration, Instant};
 
 use controller_core::Controller;
@@ -49,8 +50,26 @@ impl TickSource for WallClock {
     }
 }
 
+/// Sends one answer frame unless an earlier send of this turn timed out
+/// (a peer that stopped reading): then the frame is not sent, so that one
+/// turn blocks for at most one write timeout.
+fn send_answer<T: Transport>(transport: &mut T, frame: &[u8], stalled: &mut bool) -> io::Result<()> {
+    if *stalled || frame.is_empty() {
+        return Ok(());
+    }
+    match transport.send(frame) {
+        Err(e) if matches!(e.kind(), io::ErrorKind::TimedOut | io::ErrorKind::WouldBlock) => {
+            *stalled = true;
+            Ok(())
+        }
+        r => r,
+    }
+}
+
 /// One turn of the server loop: receive for up to [`DeviceServer::POLL`],
-/// hand the bytes to the device, send its answers, then poll it.
+/// hand the bytes to the device, send its answers, then poll it. A turn
+/// takes at most `POLL` plus one write timeout of the transport, so the
+/// watchdog runs and a stop request is seen whatever the peer does.
 fn serve_once<C: Controller<f32, 2>, T: Transport>(
     device: &mut Device<C, WallClock>,
     transport: &mut T,
@@ -59,18 +78,14 @@ fn serve_once<C: Controller<f32, 2>, T: Transport>(
 ) -> io::Result<()> {
     let n = transport.recv(buf, DeviceServer::POLL)?;
     let mut rest = buf.get(..n).unwrap_or_default();
+    let mut stalled = false;
     while !rest.is_empty() {
         let r = device.receive(rest, out);
-        if let Some(frame) = out.get(..r.written).filter(|f| !f.is_empty()) {
-            transport.send(frame)?;
-        }
+        send_answer(transport, out.get(..r.written).unwrap_or_default(), &mut stalled)?;
         rest = r.remaining;
     }
     let n = device.poll(out);
-    if let Some(frame) = out.get(..n).filter(|f| !f.is_empty()) {
-        transport.send(frame)?;
-    }
-    Ok(())
+    send_answer(transport, out.get(..n).unwrap_or_default(), &mut stalled)
 }
 
 /// Whether `e` means the far end closed the link.
@@ -93,17 +108,24 @@ pub struct ServerReport {
 /// A [`Device`] on a thread: it polls its transport every
 /// [`DeviceServer::POLL`] (receive with that timeout, then
 /// [`Device::poll`]), so its watchdog runs on the wall clock whether or not
-/// bytes arrive.
+/// bytes arrive. An answer whose send times out (the peer stopped reading;
+/// the transports' [`WRITE_TIMEOUT`](super::WRITE_TIMEOUT)) is not sent, and
+/// the device goes on.
 #[derive(Debug)]
 pub struct DeviceServer {
     stop: Arc<AtomicBool>,
-    handle: Option<JoinHandle<io::Result<ServerReport>>>,
+    done: Option<Receiver<io::Result<ServerReport>>>,
 }
 
 impl DeviceServer {
     /// The receive timeout of the loop, hence the resolution of the
     /// watchdog and heartbeat: 100 µs.
     pub const POLL: Duration = Duration::from_micros(100);
+
+    /// The longest [`DeviceServer::stop`] waits for the thread: one turn
+    /// of its loop takes at most `POLL` plus one write timeout (100 ms by
+    /// default), so a healthy thread ends well within this.
+    pub const STOP_TIMEOUT: Duration = Duration::from_secs(1);
 
     /// Starts a thread serving a device that runs `controller` with
     /// `config` over `transport`.
@@ -114,51 +136,66 @@ impl DeviceServer {
     {
         let stop = Arc::new(AtomicBool::new(false));
         let flag = Arc::clone(&stop);
-        let handle = thread::spawn(move || {
-            let mut device = Device::new(controller, WallClock::new(), config);
-            let mut out = [0u8; MAX_FRAME_LEN];
-            let mut buf = [0u8; 256];
-            while !flag.load(Ordering::Relaxed) {
-                match serve_once(&mut device, &mut transport, &mut buf, &mut out) {
-                    Ok(()) => {}
-                    // The host hung up (a closed socket reads EOF; the
-                    // master of a closed pty reports a hang-up): a normal
-                    // end of a run.
-                    Err(e) if hung_up(&e) => break,
-                    Err(e) => return Err(e),
+        let (tx, done) = mpsc::channel();
+        thread::spawn(move || {
+            let serve = || {
+                let mut device = Device::new(controller, WallClock::new(), config);
+                let mut out = [0u8; MAX_FRAME_LEN];
+                let mut buf = [0u8; 256];
+                while !flag.load(Ordering::Relaxed) {
+                    match serve_once(&mut device, &mut transport, &mut buf, &mut out) {
+                        Ok(()) => {}
+                        // The host hung up (a closed socket reads EOF; the
+                        // master of a closed pty reports a hang-up): a
+                        // normal end of a run.
+                        Err(e) if hung_up(&e) => break,
+                        Err(e) => return Err(e),
+                    }
                 }
-            }
-            Ok(ServerReport {
-                state: device.state(),
-                status: device.status_report(),
-            })
+                Ok(ServerReport {
+                    state: device.state(),
+                    status: device.status_report(),
+                })
+            };
+            // The receiver may be gone (a server dropped after a timed-out
+            // stop): nothing left to tell.
+            let _ = tx.send(serve());
         });
         Self {
             stop,
-            handle: Some(handle),
+            done: Some(done),
         }
     }
 
     /// Stops the thread and returns the device's last state, or the
-    /// transport error that ended it.
+    /// transport error that ended it; returns within
+    /// [`DeviceServer::STOP_TIMEOUT`] whatever the peer does (an error
+    /// then, the thread left to end on its own).
     pub fn stop(mut self) -> io::Result<ServerReport> {
         self.finish()
     }
 
     fn finish(&mut self) -> io::Result<ServerReport> {
         self.stop.store(true, Ordering::Relaxed);
-        match self.handle.take() {
-            Some(h) => h
-                .join()
-                .map_err(|_| io::Error::other("the device thread panicked"))?,
-            None => Err(io::Error::other("the device server was stopped already")),
+        let Some(done) = self.done.take() else {
+            return Err(io::Error::other("the device server was stopped already"));
+        };
+        match done.recv_timeout(Self::STOP_TIMEOUT) {
+            Ok(r) => r,
+            Err(RecvTimeoutError::Timeout) => Err(io::Error::new(
+                io::ErrorKind::TimedOut,
+                format!("the device thread did not stop within {:?}", Self::STOP_TIMEOUT),
+            )),
+            Err(RecvTimeoutError::Disconnected) => {
+                Err(io::Error::other("the device thread panicked"))
+            }
         }
     }
 }
 
 impl Drop for DeviceServer {
     fn drop(&mut self) {
-        if self.handle.is_some() {
+        if self.done.is_some() {
             let _ = self.finish();
         }
     }

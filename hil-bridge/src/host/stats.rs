@@ -1,12 +1,13 @@
-//! The link's counters and round-trip latencies.
+//! The link's counters, refusals, round-trip latencies and send gaps.
 
 use std::time::Duration;
 
 use crate::message::DropCounts;
 
-/// Round-trip latency, send of a `Sample` to receipt of its `Command`
-/// (wall clock; for a [`Loopback`](super::Loopback), the time the device
-/// took in the same thread, encoding and decoding included).
+/// A distribution of wall-clock durations: [`LinkStats::latency`] (the
+/// round trip, first send of a `Sample` to receipt of its `Command`; for a
+/// [`Loopback`](super::Loopback), the time the device took in the same
+/// thread, encoding and decoding included) or [`LinkStats::send_gap`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Latency {
     /// Round trips measured.
@@ -31,10 +32,18 @@ pub struct LinkStats {
     /// Frames received and dropped, by reason (the host accumulator's
     /// counts): none of them is acted upon.
     pub corrupt: DropCounts,
-    /// `Command` frames accepted: the first answer to the current sample.
+    /// Steps (samples) run.
+    pub steps: u64,
+    /// `Command` frames accepted: the first answer to the current sample,
+    /// checked.
     pub commands: u64,
-    /// Steps whose `Command` did not arrive within the reply timeout.
+    /// Steps without an applicable `Command`: none arrived within the
+    /// reply timeout, or the one that came was refused.
     pub replies_missing: u64,
+    /// `Command` frames refused, by reason: never applied.
+    pub refused: Refusals,
+    /// `Sample` frames sent again in lockstep (same `seq`).
+    pub resent: u64,
     /// Of those, steps that held the last torque.
     pub held: u64,
     /// Of those, steps that output zero torque (more than `hold_samples`
@@ -55,6 +64,30 @@ pub struct LinkStats {
     /// Round-trip latency of the accepted `Command` frames, `None` before
     /// the first.
     pub latency: Option<Latency>,
+    /// Gaps between consecutive paced `Sample` sends (wall clock), `None`
+    /// unpaced.
+    pub send_gap: Option<Latency>,
+}
+
+/// `Command` frames the host refused, by reason (docs/protocol.md 8.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Refusals {
+    /// A torque or `s` NaN or infinite.
+    pub non_finite: u64,
+    /// A torque beyond the host's limit.
+    pub over_limit: u64,
+    /// `DISARMED`, `WATCHDOG` or a controller fault flag with a non-zero
+    /// torque.
+    pub inconsistent: u64,
+    /// For no `Sample` the host sent (among its last 64).
+    pub unsolicited: u64,
+}
+
+impl Refusals {
+    /// All refused frames.
+    pub fn total(&self) -> u64 {
+        self.non_finite + self.over_limit + self.inconsistent + self.unsolicited
+    }
 }
 
 /// The round-trip times recorded so far.

@@ -15,6 +15,12 @@ use super::pipe::Transport;
 /// [`Transport::recv`].
 const MIN_TIMEOUT: Duration = Duration::from_micros(1);
 
+/// How long a send may block before it fails with
+/// [`io::ErrorKind::TimedOut`] (a peer that stopped reading, a full kernel
+/// buffer): 100 ms, far above a frame's time on any link of section 8.6 and
+/// a bound on how long a dead peer can hold a sender.
+pub const WRITE_TIMEOUT: Duration = Duration::from_millis(100);
+
 /// `Ok(0)` for the errors that mean "nothing arrived in time".
 fn timed_out(r: io::Result<usize>) -> io::Result<usize> {
     match r {
@@ -39,17 +45,24 @@ fn timed_out(r: io::Result<usize>) -> io::Result<usize> {
 
 /// A TCP connection with Nagle's algorithm off (`TCP_NODELAY`): without it
 /// a 40-byte frame waits for the peer's delayed ACK and a round trip takes
-/// tens of milliseconds.
+/// tens of milliseconds. Sends time out after [`WRITE_TIMEOUT`].
 #[derive(Debug)]
 pub struct TcpTransport {
     stream: TcpStream,
 }
 
 impl TcpTransport {
-    /// Wraps a connected stream and sets `TCP_NODELAY` on it.
+    /// Wraps a connected stream and sets `TCP_NODELAY` and the write
+    /// timeout [`WRITE_TIMEOUT`] on it.
     pub fn new(stream: TcpStream) -> io::Result<Self> {
         stream.set_nodelay(true)?;
+        stream.set_write_timeout(Some(WRITE_TIMEOUT))?;
         Ok(Self { stream })
+    }
+
+    /// Sets how long a send may block (`None`: forever).
+    pub fn set_write_timeout(&mut self, timeout: Option<Duration>) -> io::Result<()> {
+        self.stream.set_write_timeout(timeout)
     }
 
     /// Connects to `addr` (a device server, or an emulator whose UART
@@ -76,9 +89,12 @@ impl Transport for TcpTransport {
     }
 }
 
-/// A serial port (or one end of a pseudo-terminal pair), 8N1, raw.
+/// A serial port (or one end of a pseudo-terminal pair), 8N1, raw. Sends
+/// time out after [`WRITE_TIMEOUT`] (the port's timeout is set to it for
+/// each send, to the receive timeout for each receive).
 pub struct SerialTransport {
     port: Box<dyn SerialPort>,
+    write_timeout: Duration,
 }
 
 impl std::fmt::Debug for SerialTransport {
@@ -100,12 +116,20 @@ impl SerialTransport {
             .stop_bits(serialport::StopBits::One)
             .flow_control(serialport::FlowControl::None)
             .open()?;
-        Ok(Self { port })
+        Ok(Self::from_port(port))
     }
 
     /// Wraps an open port.
     pub fn from_port(port: Box<dyn SerialPort>) -> Self {
-        Self { port }
+        Self {
+            port,
+            write_timeout: WRITE_TIMEOUT,
+        }
+    }
+
+    /// Sets how long a send may block.
+    pub fn set_write_timeout(&mut self, timeout: Duration) {
+        self.write_timeout = timeout.max(MIN_TIMEOUT);
     }
 
     /// A pseudo-terminal pair, both ends raw: the first for the host, the
@@ -127,6 +151,7 @@ impl SerialTransport {
 
 impl Transport for SerialTransport {
     fn send(&mut self, bytes: &[u8]) -> io::Result<()> {
+        self.port.set_timeout(self.write_timeout)?;
         self.port.write_all(bytes)?;
         self.port.flush()
     }
