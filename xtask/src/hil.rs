@@ -191,7 +191,10 @@ impl Bridge {
 
     /// The in-process device's watchdog at sample time `ts` (s).
     fn watchdog_at(&self, ts: f64) -> NonZeroU32 {
-        let realtime = matches!(self.transport, TransportSpec::Tcp(None) | TransportSpec::Pty);
+        let realtime = matches!(
+            self.transport,
+            TransportSpec::Tcp(None) | TransportSpec::Pty
+        );
         self.watchdog_periods.unwrap_or_else(|| {
             let periods = (REALTIME_WATCHDOG.as_secs_f64() / ts).ceil() as u32;
             match NonZeroU32::new(periods) {
@@ -404,9 +407,7 @@ impl Runner for Bridge {
             if self.in_process_device() {
                 match self.watchdog_periods {
                     Some(n) => format!("{n} sample periods (`--watchdog-periods`)"),
-                    None if self.transport == TransportSpec::Mem => {
-                        "3 sample periods".to_string()
-                    }
+                    None if self.transport == TransportSpec::Mem => "3 sample periods".to_string(),
                     None => format!(
                         "{} ms or 3 sample periods, whichever is longer (the default for a \
                          host that is not real-time; per run below)",
@@ -723,6 +724,80 @@ mod tests {
         for (id, cid) in pairs {
             assert_eq!(controller_id(id), cid, "{id}");
         }
+    }
+
+    /// A scenario file: the paper's, `duration` s long.
+    fn short_scenario(dir: &std::path::Path, duration: f64) -> std::path::PathBuf {
+        let paper = sil::workspace_root().join("scenarios/paper.toml");
+        let text = std::fs::read_to_string(&paper).expect("paper.toml");
+        let text = text.replace("duration = 10.0", &format!("duration = {duration}"));
+        assert!(text.contains(&format!("duration = {duration}")));
+        let path = dir.join("short.toml");
+        std::fs::write(&path, text).expect("write scenario");
+        path
+    }
+
+    /// Defect 4 of issue 10: a device that hangs up mid-run gave exit code
+    /// 0 and a normal-looking report. Now `main` fails with the reason and
+    /// the report says so at its top.
+    #[test]
+    fn a_device_that_hangs_up_mid_run_fails_the_run_and_the_report_says_so() {
+        use hil_bridge::host::WallClock;
+        use hil_bridge::{Device, MAX_FRAME_LEN};
+        let out = sil::workspace_root().join("target/xtask-test-hil-hangup");
+        let _ = std::fs::remove_dir_all(&out);
+        std::fs::create_dir_all(&out).expect("out dir");
+        let scenario = short_scenario(&out, 0.5);
+        let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
+        let addr = listener.local_addr().expect("addr");
+        // The device: answers the handshake and 100 samples, then closes.
+        let device = std::thread::spawn(move || {
+            let sc = Scenario::load(&scenario).expect("scenario");
+            let id = RunId::OfastsmcDigital;
+            let c = sc.controller::<f32>(id).expect("controller");
+            let mut d = Device::new(c, WallClock::new(), DeviceConfig::new(controller_id(id), 0));
+            let (stream, _) = listener.accept().expect("accept");
+            let mut t = TcpTransport::new(stream).expect("transport");
+            let (mut buf, mut out, mut commands) = ([0u8; 256], [0u8; MAX_FRAME_LEN], 0);
+            while commands < 100 {
+                let n = t.recv(&mut buf, Duration::from_millis(10)).unwrap_or(0);
+                let mut rest = &buf[..n];
+                while !rest.is_empty() {
+                    let r = d.receive(rest, &mut out);
+                    if r.written > 0 {
+                        let _ = t.send(&out[..r.written]);
+                        // A Command frame is 38 bytes on the wire.
+                        commands += usize::from(r.written == 38);
+                    }
+                    rest = r.remaining;
+                }
+            }
+        });
+        let mut runner = Bridge::new(
+            TransportSpec::Tcp(Some(addr.to_string())),
+            0.0,
+            1,
+            None,
+            DEFAULT_MAX_MISSING,
+        )
+        .expect("runner");
+        let opts = sil::Options {
+            scenario: out.join("short.toml"),
+            controllers: vec!["ofastsmc-digital".into()],
+            scalar: Scalar::F32,
+            out: out.clone(),
+        };
+        let result = main(&opts, &mut runner);
+        device.join().expect("device thread");
+        let err = result.expect_err("a failed link must fail the run");
+        assert!(err.contains("ofastsmc-digital"), "{err}");
+        assert!(!err.contains('\n'), "one line: {err}");
+        let report = std::fs::read_to_string(out.join("report.md")).expect("report");
+        assert!(
+            report.starts_with("**The link failed"),
+            "{}",
+            &report[..200.min(report.len())]
+        );
     }
 
     #[test]

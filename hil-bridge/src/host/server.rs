@@ -53,12 +53,21 @@ impl TickSource for WallClock {
 /// Sends one answer frame unless an earlier send of this turn timed out
 /// (a peer that stopped reading): then the frame is not sent, so that one
 /// turn blocks for at most one write timeout.
-fn send_answer<T: Transport>(transport: &mut T, frame: &[u8], stalled: &mut bool) -> io::Result<()> {
+fn send_answer<T: Transport>(
+    transport: &mut T,
+    frame: &[u8],
+    stalled: &mut bool,
+) -> io::Result<()> {
     if *stalled || frame.is_empty() {
         return Ok(());
     }
     match transport.send(frame) {
-        Err(e) if matches!(e.kind(), io::ErrorKind::TimedOut | io::ErrorKind::WouldBlock) => {
+        Err(e)
+            if matches!(
+                e.kind(),
+                io::ErrorKind::TimedOut | io::ErrorKind::WouldBlock
+            ) =>
+        {
             *stalled = true;
             Ok(())
         }
@@ -81,7 +90,11 @@ fn serve_once<C: Controller<f32, 2>, T: Transport>(
     let mut stalled = false;
     while !rest.is_empty() {
         let r = device.receive(rest, out);
-        send_answer(transport, out.get(..r.written).unwrap_or_default(), &mut stalled)?;
+        send_answer(
+            transport,
+            out.get(..r.written).unwrap_or_default(),
+            &mut stalled,
+        )?;
         rest = r.remaining;
     }
     let n = device.poll(out);
@@ -184,7 +197,10 @@ impl DeviceServer {
             Ok(r) => r,
             Err(RecvTimeoutError::Timeout) => Err(io::Error::new(
                 io::ErrorKind::TimedOut,
-                format!("the device thread did not stop within {:?}", Self::STOP_TIMEOUT),
+                format!(
+                    "the device thread did not stop within {:?}",
+                    Self::STOP_TIMEOUT
+                ),
             )),
             Err(RecvTimeoutError::Disconnected) => {
                 Err(io::Error::other("the device thread panicked"))
