@@ -73,6 +73,7 @@ fn codec(c: &mut Criterion) {
             step_cycles: 0,
             status: controller_core::Status::from_bits(0),
             flags: LinkFlags::NONE,
+            telemetry: None,
         }),
     );
     let mut buf = [0u8; MAX_FRAME_LEN];

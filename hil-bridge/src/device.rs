@@ -23,7 +23,7 @@ use crate::accumulator::{Accumulator, Feed};
 use crate::frame::{Frame, MAX_FRAME_LEN};
 use crate::message::{
     Command, Configure, ControllerId, DeviceState, ErrorCode, ErrorReport, LinkFlags, Message,
-    Sample, StatusReport,
+    Options, Sample, StatusReport, Telemetry,
 };
 
 /// The device's time base.
@@ -116,6 +116,8 @@ pub struct Device<C, K> {
     /// controller not stepped again) when that `Sample` arrives again;
     /// cleared on every state change ([`Device::enter`]).
     last_command: Option<Command>,
+    /// The accepted `Configure` asked for [`Options::TELEMETRY`].
+    telemetry: bool,
 }
 
 impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
@@ -140,6 +142,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             gap_pending: false,
             drops_reported: 0,
             last_command: None,
+            telemetry: false,
         }
     }
 
@@ -344,6 +347,11 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             },
             status: out.status,
             flags,
+            telemetry: self.telemetry.then(|| Telemetry {
+                tau_hat: out.tau_hat.into(),
+                k1: out.gain1.into(),
+                k2: out.gain2.into(),
+            }),
         };
         self.last_command = Some(command);
         Message::Command(command)
@@ -360,6 +368,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             step_cycles: 0,
             status: Status::OK,
             flags: self.take_flags(),
+            telemetry: self.telemetry.then(Telemetry::default),
         }
     }
 
@@ -403,6 +412,11 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             // `as` saturates (and maps NaN to 0): a detail, never a wrap.
             return Err((ErrorCode::SAMPLE_TIME_MISMATCH, own_us as u32));
         }
+        let supported = Options::TELEMETRY;
+        if c.options.bits() & !supported.bits() != 0 {
+            return Err((ErrorCode::UNSUPPORTED_OPTION, u32::from(supported.bits())));
+        }
+        self.telemetry = c.options.contains(Options::TELEMETRY);
         self.controller.reset();
         self.timeout_ticks = timeout;
         self.enter(DeviceState::Disarmed);

@@ -25,26 +25,28 @@ pub const HEADER_LEN: usize = 1 + 1 + 4;
 /// CRC length: a CRC-32, little-endian.
 pub const CRC_LEN: usize = 4;
 
-/// The longest body of any message ([`MessageType::max_body_len`]: 46
-/// bytes, the `Status` report).
+/// The longest body of any message ([`MessageType::max_body_len`]: 50
+/// bytes, a `Command` with telemetry).
 pub const MAX_BODY_LEN: usize = MessageType::max_body_len();
 
-/// The longest payload: header + longest body + CRC = 6 + 46 + 4 = 56 bytes.
+/// The longest payload: header + longest body + CRC = 6 + 50 + 4 = 60 bytes.
 pub const MAX_PAYLOAD_LEN: usize = HEADER_LEN + MAX_BODY_LEN + CRC_LEN;
 
 /// The longest COBS encoding of a payload, without the delimiter.
 ///
 /// COBS adds one code byte per started block of 254 payload bytes
-/// ([`cobs::max_encoding_length`]): `56 + ceil(56 / 254) = 57`. For a
+/// ([`cobs::max_encoding_length`]): `60 + ceil(60 / 254) = 61`. For a
 /// payload shorter than 254 bytes the overhead is exactly one byte whatever
 /// the content.
 pub const MAX_ENCODED_LEN: usize = cobs::max_encoding_length(MAX_PAYLOAD_LEN);
 
-/// The longest frame on the wire, delimiter included: 58 bytes.
+/// The longest frame on the wire, delimiter included: 62 bytes.
 ///
-/// Derivation: payload = header (6) + longest body (46, `Status`) + CRC (4)
-/// = 56 bytes; COBS overhead `ceil(56 / 254)` = 1 byte; the 0x00 delimiter
-/// 1 byte: 56 + 1 + 1 = 58. A buffer of this size holds any frame; the
+/// Derivation: payload = header (6) + longest body (50, a `Command` with
+/// telemetry) + CRC (4) = 60 bytes; COBS overhead `ceil(60 / 254)` = 1 byte;
+/// the 0x00 delimiter 1 byte: 60 + 1 + 1 = 62 (58 without the telemetry
+/// extension: the longest plain body is `Status`, 46 bytes). A buffer of
+/// this size holds any frame; the
 /// accumulator drops anything longer as [`FrameError::Oversized`].
 pub const MAX_FRAME_LEN: usize = MAX_ENCODED_LEN + 1;
 

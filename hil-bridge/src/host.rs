@@ -20,18 +20,40 @@
 //!   each retried), then each [`Controller::step`] rounds the
 //!   [`StepInput`](controller_core::StepInput) to `f32` with `as f32` (as
 //!   `Real::c` does for an `f32` controller), sends it as a `Sample`, waits
-//!   for the `Command` that echoes its sequence number, and returns its
-//!   torque and `s` widened to `f64` (other diagnostics zero) with its
-//!   status. Over a fault-free link the trajectories are bit-identical to
-//!   the direct `f32` run.
+//!   for the `Command` that echoes its sequence number, checks it, and
+//!   returns its torque and `s` (and with [`BridgeConfig::telemetry`] the
+//!   observer estimate and the gains; else those are zero) widened to
+//!   `f64`, with its status. Over a fault-free link the trajectories are
+//!   bit-identical to the direct `f32` run.
 //! - [`LinkStats`]: frames sent and received, corrupt frames by reason,
-//!   missing, late and duplicated replies, and round-trip latency.
+//!   missing, refused ([`Refusals`]), late and duplicated replies,
+//!   round-trip latency and the gaps between paced sends.
+//!
+//! # Checked replies
+//!
+//! A `Command` is refused (never applied, counted in
+//! [`LinkStats::refused`], the step handled like a missing reply) when a
+//! torque or `s` is not finite, a torque exceeds
+//! [`BridgeConfig::torque_limit`], it answers no `Sample` the host sent, or
+//! it is flagged `DISARMED`, `WATCHDOG` or with a controller fault yet
+//! carries a non-zero torque. A transport error ends the exchanges
+//! ([`BridgeController::failure`]); [`BridgeController::link_failure`] also
+//! calls a link failed when too many replies were missing or refused.
+//!
+//! # Lockstep
+//!
+//! With [`BridgeConfig::lockstep`] no reply is ever missing for lack of
+//! time: the host re-sends the same `Sample` (same `seq`) every reply
+//! timeout until its `Command` comes (the device answers a duplicate
+//! without stepping again), and declares the device dead only after the
+//! dead limit. Results then do not depend on the wall clock (an emulator
+//! on a loaded machine).
 //!
 //! # Missing or late replies
 //!
 //! A step whose `Command` (matched by `sample_seq`) has not arrived within
 //! [`BridgeConfig::reply_timeout`] (default one sample period; a
-//! [`Loopback`] answers at once or never):
+//! [`Loopback`] answers at once or never), or was refused:
 //!
 //! 1. for the first [`BridgeConfig::hold_samples`] (default 2) such steps
 //!    in a row, the bridge **holds the last torque** and sets

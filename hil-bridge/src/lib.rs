@@ -69,5 +69,5 @@ pub use frame::{
 };
 pub use message::{
     Command, Configure, ControllerId, DeviceState, DropCounts, ErrorCode, ErrorReport, LinkFlags,
-    Message, MessageType, Sample, StatusReport,
+    Message, MessageType, Options, Sample, StatusReport, Telemetry,
 };

@@ -73,8 +73,9 @@ impl MessageType {
         self.code() & 0x80 == 0
     }
 
-    /// The exact length of this type's body (bytes after the header, before
-    /// the CRC). A frame with any other body length is dropped.
+    /// The length of this type's plain body (bytes after the header,
+    /// before the CRC). A frame with a body length other than this and
+    /// [`MessageType::extended_body_len`] is dropped.
     pub const fn body_len(self) -> usize {
         match self {
             MessageType::Configure => Configure::BODY_LEN,
@@ -86,13 +87,29 @@ impl MessageType {
         }
     }
 
-    /// The longest body of any message type (46 bytes, [`StatusReport`]).
+    /// The length of this type's body with its negotiated extension, for
+    /// the types that have one: a [`Configure`] with [`Options`] (8 bytes),
+    /// a [`Command`] with [`Telemetry`] (50 bytes).
+    pub const fn extended_body_len(self) -> Option<usize> {
+        match self {
+            MessageType::Configure => Some(Configure::BODY_LEN + 1),
+            MessageType::Command => Some(Command::BODY_LEN + Telemetry::BODY_LEN),
+            _ => None,
+        }
+    }
+
+    /// The longest body of any message type (50 bytes, a [`Command`] with
+    /// [`Telemetry`]).
     pub const fn max_body_len() -> usize {
         let mut max = 0;
         let mut rest: &[MessageType] = &Self::ALL;
         while let [kind, tail @ ..] = rest {
-            if kind.body_len() > max {
-                max = kind.body_len();
+            let len = match kind.extended_body_len() {
+                Some(n) if n > kind.body_len() => n,
+                _ => kind.body_len(),
+            };
+            if len > max {
+                max = len;
             }
             rest = tail;
         }
@@ -161,6 +178,9 @@ impl ErrorCode {
     /// not stepped, the watchdog not fed; `detail` is the last stepped
     /// sample's `seq`.
     pub const STALE_SAMPLE: ErrorCode = ErrorCode(0x09);
+    /// `Configure` asks for an option this device does not have. Detail:
+    /// the option bits the device supports.
+    pub const UNSUPPORTED_OPTION: ErrorCode = ErrorCode(0x0A);
 }
 
 /// The device's state (the watchdog state machine of `docs/protocol.md`).
@@ -280,9 +300,37 @@ impl DropCounts {
     }
 }
 
+/// The optional extensions a host asks for in [`Configure`] (its 8th body
+/// byte; a `Configure` without options is the 7-byte body of protocol 1.0).
+/// Each bit is one extension in one format version; a device refuses bits
+/// it does not know ([`ErrorCode::UNSUPPORTED_OPTION`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Options(u8);
+
+impl Options {
+    /// No extension: the plain protocol.
+    pub const NONE: Options = Options(0);
+    /// Telemetry, format 1: every [`Command`] carries a [`Telemetry`]
+    /// block (the observer's estimate and the two adaptive gains).
+    pub const TELEMETRY: Options = Options(1 << 0);
+
+    /// The raw bits.
+    pub const fn bits(self) -> u8 {
+        self.0
+    }
+    /// Options from raw bits (unknown bits are kept).
+    pub const fn from_bits(bits: u8) -> Options {
+        Options(bits)
+    }
+    /// `true` when every option of `other` is set in `self`.
+    pub const fn contains(self, other: Options) -> bool {
+        self.0 & other.0 == other.0
+    }
+}
+
 /// Host to device: which controller with which parameters at which sample
-/// time. Accepted only when not armed; it resets the controller and leaves
-/// the device `Disarmed`.
+/// time, and which extensions. Accepted only when not armed; it resets the
+/// controller and leaves the device `Disarmed`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Configure {
     /// The controller (a [`ControllerId`] of the registry).
@@ -293,10 +341,13 @@ pub struct Configure {
     /// Sample time `Ts` in microseconds, 1 ..= 4 294 967 295 (resolution
     /// 1 us); 0 is refused. Sets the watchdog timeout.
     pub sample_time_us: u32,
+    /// The extensions asked for: [`Options::NONE`] sends the 7-byte body,
+    /// any other value an 8th byte with the bits.
+    pub options: Options,
 }
 
 impl Configure {
-    /// Body length on the wire.
+    /// Body length on the wire without options.
     pub const BODY_LEN: usize = 1 + 2 + 4;
 }
 
@@ -369,11 +420,35 @@ pub struct Command {
     pub status: Status,
     /// The bridge's flags ([`LinkFlags`]).
     pub flags: LinkFlags,
+    /// The step's diagnostics, when the host asked for them
+    /// ([`Options::TELEMETRY`]): then every `Command` carries them (zeros
+    /// in the safe state), else none does.
+    pub telemetry: Option<Telemetry>,
 }
 
 impl Command {
-    /// Body length on the wire.
+    /// Body length on the wire without telemetry.
     pub const BODY_LEN: usize = 4 + 2 * 4 + 2 * 4 + 4 + 1 + 1;
+}
+
+/// The controller's diagnostics of a step that the log of SPEC section 7
+/// needs beyond the torque and `s`: appended to a [`Command`] when the host
+/// asked for [`Options::TELEMETRY`] (format 1, 24 bytes). Zero where the
+/// controller has no such quantity, and in the safe state.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Telemetry {
+    /// The disturbance estimate `tau_hat` (N m).
+    pub tau_hat: [f32; 2],
+    /// The first adaptive gain used at the step (OFASTSMC `K1`, AGITSMC
+    /// `K_hat`).
+    pub k1: [f32; 2],
+    /// The second adaptive gain (OFASTSMC `K2`; 0 for AGITSMC).
+    pub k2: [f32; 2],
+}
+
+impl Telemetry {
+    /// Body length of the block.
+    pub const BODY_LEN: usize = 6 * 4;
 }
 
 /// Device to host: the device's state and counters, the answer to
@@ -456,13 +531,28 @@ impl Message {
         }
     }
 
-    /// Writes the body (exactly `self.kind().body_len()` bytes).
+    /// The length of this message's body on the wire: the type's
+    /// [`MessageType::body_len`], or its
+    /// [`MessageType::extended_body_len`] for a `Configure` with options or
+    /// a `Command` with telemetry.
+    pub const fn body_len(&self) -> usize {
+        match self {
+            Message::Configure(c) if c.options.0 != 0 => Configure::BODY_LEN + 1,
+            Message::Command(c) if c.telemetry.is_some() => Command::BODY_LEN + Telemetry::BODY_LEN,
+            m => m.kind().body_len(),
+        }
+    }
+
+    /// Writes the body (exactly [`Message::body_len`] bytes).
     pub(crate) fn write_body(&self, w: &mut Writer<'_>) {
         match self {
             Message::Configure(c) => {
                 w.u8(c.controller.0);
                 w.u16(c.param_set);
                 w.u32(c.sample_time_us);
+                if c.options != Options::NONE {
+                    w.u8(c.options.bits());
+                }
             }
             Message::Sample(s) => {
                 w.f32(s.t);
@@ -478,6 +568,11 @@ impl Message {
                 w.u32(c.step_cycles);
                 w.u8(c.status.bits());
                 w.u8(c.flags.bits());
+                if let Some(t) = &c.telemetry {
+                    for v in [t.tau_hat, t.k1, t.k2] {
+                        w.f32x2(v);
+                    }
+                }
             }
             Message::Status(r) => {
                 w.u8(r.state as u8);
@@ -507,17 +602,24 @@ impl Message {
     }
 
     /// Reads the body of a message of type `kind`: its length must be
-    /// exactly `kind.body_len()`.
+    /// `kind.body_len()` or `kind.extended_body_len()`.
     pub(crate) fn read_body(kind: MessageType, body: &[u8]) -> Result<Message, FrameError> {
-        if body.len() != kind.body_len() {
-            return Err(FrameError::BadLength);
-        }
+        let extended = match kind.extended_body_len() {
+            Some(n) if n == body.len() => true,
+            _ if body.len() == kind.body_len() => false,
+            _ => return Err(FrameError::BadLength),
+        };
         let mut r = Reader { rest: body };
         let msg = match kind {
             MessageType::Configure => Message::Configure(Configure {
                 controller: ControllerId(r.u8()?),
                 param_set: r.u16()?,
                 sample_time_us: r.u32()?,
+                options: if extended {
+                    Options::from_bits(r.u8()?)
+                } else {
+                    Options::NONE
+                },
             }),
             MessageType::Sample => Message::Sample(Sample {
                 t: r.f32()?,
@@ -537,6 +639,15 @@ impl Message {
                 step_cycles: r.u32()?,
                 status: Status::from_bits(r.u8()?),
                 flags: LinkFlags::from_bits(r.u8()?),
+                telemetry: if extended {
+                    Some(Telemetry {
+                        tau_hat: r.f32x2()?,
+                        k1: r.f32x2()?,
+                        k2: r.f32x2()?,
+                    })
+                } else {
+                    None
+                },
             }),
             MessageType::Status => Message::Status(StatusReport {
                 state: DeviceState::from_code(r.u8()?).ok_or(FrameError::BadField)?,

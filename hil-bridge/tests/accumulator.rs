@@ -185,7 +185,8 @@ fn model(chunk: &[u8]) -> Result<Vec<u8>, FrameError> {
     let Some(kind) = MessageType::from_code(content[1]) else {
         return Err(FrameError::UnknownType);
     };
-    if content.len() - HEADER_LEN != kind.body_len() {
+    let body = content.len() - HEADER_LEN;
+    if body != kind.body_len() && Some(body) != kind.extended_body_len() {
         return Err(FrameError::BadLength);
     }
     if kind == MessageType::Status && content[HEADER_LEN] > 3 {

@@ -8,8 +8,8 @@ use common::{any_f32, encode, message_with};
 use controller_core::Status;
 use hil_bridge::{
     crc32, BufferTooSmall, Command, Configure, ControllerId, DeviceState, DropCounts, ErrorCode,
-    ErrorReport, Frame, FrameError, LinkFlags, Message, MessageType, Sample, StatusReport,
-    CRC_ALGORITHM, CRC_LEN, HEADER_LEN, MAX_BODY_LEN, MAX_ENCODED_LEN, MAX_FRAME_LEN,
+    ErrorReport, Frame, FrameError, LinkFlags, Message, MessageType, Options, Sample, StatusReport,
+    Telemetry, CRC_ALGORITHM, CRC_LEN, HEADER_LEN, MAX_BODY_LEN, MAX_ENCODED_LEN, MAX_FRAME_LEN,
     MAX_PAYLOAD_LEN,
 };
 use proptest::prelude::*;
@@ -38,6 +38,7 @@ fn golden() -> Vec<(Frame, &'static [u8])> {
                     controller: ControllerId::OFASTSMC_CORRECTED,
                     param_set: 0,
                     sample_time_us: 1000,
+                    options: Options::NONE,
                 }),
             ),
             &[
@@ -92,6 +93,7 @@ fn golden() -> Vec<(Frame, &'static [u8])> {
                     step_cycles: 4321,
                     status: Status::SATURATED,
                     flags: LinkFlags::NONE,
+                    telemetry: None,
                 }),
             ),
             &[
@@ -156,24 +158,116 @@ fn golden_frames_of_every_message_type() {
     }
 }
 
+/// The golden frames of the telemetry extension (docs/protocol.md 9.1):
+/// a `Configure` asking for it and a `Command` carrying it. Cross-checked
+/// against the same independent Python encoder.
+fn golden_extension() -> Vec<(Frame, &'static [u8])> {
+    vec![
+        (
+            Frame::new(
+                0,
+                Message::Configure(Configure {
+                    controller: ControllerId::OFASTSMC_DIGITAL,
+                    param_set: 0,
+                    sample_time_us: 1000,
+                    options: Options::TELEMETRY,
+                }),
+            ),
+            &[
+                0x03, 0x01, 0x01, 0x01, 0x01, 0x01, 0x02, 0x04, 0x01, 0x03, 0xE8, 0x03, 0x01, 0x06,
+                0x01, 0xA8, 0x5C, 0x7E, 0x68, 0x00,
+            ],
+        ),
+        (
+            Frame::new(
+                5,
+                Message::Command(Command {
+                    sample_seq: 2,
+                    torque: [12.5, -3.75],
+                    s: [0.0625, -0.125],
+                    step_cycles: 4321,
+                    status: Status::SATURATED,
+                    flags: LinkFlags::NONE,
+                    telemetry: Some(Telemetry {
+                        tau_hat: [1.5, -0.5],
+                        k1: [20.0, 10.0],
+                        k2: [0.25, 2.0],
+                    }),
+                }),
+            ),
+            &[
+                0x04, 0x01, 0x81, 0x05, 0x01, 0x01, 0x02, 0x02, 0x01, 0x01, 0x01, 0x01, 0x03, 0x48,
+                0x41, 0x01, 0x03, 0x70, 0xC0, 0x01, 0x03, 0x80, 0x3D, 0x01, 0x01, 0x04, 0xBE, 0xE1,
+                0x10, 0x01, 0x02, 0x04, 0x01, 0x01, 0x03, 0xC0, 0x3F, 0x01, 0x01, 0x02, 0xBF, 0x01,
+                0x03, 0xA0, 0x41, 0x01, 0x03, 0x20, 0x41, 0x01, 0x03, 0x80, 0x3E, 0x01, 0x01, 0x06,
+                0x40, 0xF1, 0xBB, 0xC9, 0xDB, 0x00,
+            ],
+        ),
+    ]
+}
+
+#[test]
+fn golden_frames_of_the_telemetry_extension() {
+    for (frame, bytes) in golden_extension() {
+        let mut out = [0u8; MAX_FRAME_LEN];
+        let n = frame.encode(&mut out).expect("fits");
+        assert_eq!(&out[..n], bytes, "encoding of {frame:?}");
+        let encoded = bytes[..bytes.len() - 1].to_vec();
+        assert_eq!(Frame::decode(&encoded), Ok(frame), "decoding");
+    }
+    // The same messages without the extension are the plain golden frames
+    // of protocol 1.0, unchanged.
+    assert_eq!(golden()[0].1.len(), 19);
+    assert_eq!(golden()[5].1.len(), 38);
+}
+
 #[test]
 fn max_frame_len_derivation() {
     assert_eq!(HEADER_LEN, 6);
     assert_eq!(CRC_LEN, 4);
-    assert_eq!(MAX_BODY_LEN, StatusReport::BODY_LEN);
-    assert_eq!(MAX_BODY_LEN, 46);
-    assert_eq!(MAX_PAYLOAD_LEN, 56);
-    assert_eq!(MAX_ENCODED_LEN, 57);
-    assert_eq!(MAX_FRAME_LEN, 58);
+    // The longest body: a Command with telemetry (26 + 24); without the
+    // extension, Status (46).
+    assert_eq!(MAX_BODY_LEN, Command::BODY_LEN + Telemetry::BODY_LEN);
+    assert_eq!(MAX_BODY_LEN, 50);
+    assert_eq!(StatusReport::BODY_LEN, 46);
+    assert_eq!(MAX_PAYLOAD_LEN, 60);
+    assert_eq!(MAX_ENCODED_LEN, 61);
+    assert_eq!(MAX_FRAME_LEN, 62);
     for kind in MessageType::ALL {
         assert!(kind.body_len() <= MAX_BODY_LEN, "{kind:?}");
+        assert!(kind.extended_body_len().is_none_or(|n| n <= MAX_BODY_LEN));
     }
 }
 
-/// The longest message (`Status`) with worst-case content, encoded: its
-/// length is exactly `MAX_FRAME_LEN`, and one byte less does not hold it.
+/// The longest message (a `Command` with telemetry) with worst-case
+/// content, encoded: its length is exactly `MAX_FRAME_LEN`, and one byte
+/// less does not hold it; the longest plain message (`Status`) is 4 bytes
+/// shorter (58).
 #[test]
 fn max_frame_len_is_the_longest_encoded_frame() {
+    for v in [0x0101_0101u32, 0, u32::MAX] {
+        let x = f32::from_bits(v);
+        let frame = Frame::new(
+            v,
+            Message::Command(Command {
+                sample_seq: v,
+                torque: [x; 2],
+                s: [x; 2],
+                step_cycles: v,
+                status: Status::from_bits(v as u8),
+                flags: LinkFlags::from_bits(v as u8),
+                telemetry: Some(Telemetry {
+                    tau_hat: [x; 2],
+                    k1: [x; 2],
+                    k2: [x; 2],
+                }),
+            }),
+        );
+        let mut out = [0u8; MAX_FRAME_LEN + 8];
+        assert_eq!(frame.encode(&mut out), Ok(MAX_FRAME_LEN));
+        let mut short = [0u8; MAX_FRAME_LEN - 1];
+        assert_eq!(frame.encode(&mut short), Err(BufferTooSmall));
+    }
     // COBS overhead does not depend on the content below 254 bytes: no zero
     // (every counter 0x01010101) and all zeros (every counter 0) both give
     // the maximum, as does every byte 0xFF.
@@ -197,10 +291,10 @@ fn max_frame_len_is_the_longest_encoded_frame() {
     for (seq, v) in [(0x0101_0101, 0x0101_0101), (0, 0), (u32::MAX, u32::MAX)] {
         let frame = Frame::new(seq, Message::Status(report(v)));
         let mut out = [0u8; MAX_FRAME_LEN + 8];
-        assert_eq!(frame.encode(&mut out), Ok(MAX_FRAME_LEN));
-        assert_eq!(out[MAX_FRAME_LEN - 1], 0, "delimiter last");
-        assert!(!out[..MAX_FRAME_LEN - 1].contains(&0), "no zero inside");
-        let mut short = [0u8; MAX_FRAME_LEN - 1];
+        assert_eq!(frame.encode(&mut out), Ok(58));
+        assert_eq!(out[57], 0, "delimiter last");
+        assert!(!out[..57].contains(&0), "no zero inside");
+        let mut short = [0u8; 57];
         assert_eq!(frame.encode(&mut short), Err(BufferTooSmall));
     }
 }
@@ -209,8 +303,8 @@ fn max_frame_len_is_the_longest_encoded_frame() {
 /// delimiter.
 #[test]
 fn every_frame_length_is_its_body_plus_overhead() {
-    for (frame, bytes) in golden() {
-        let body = frame.message.kind().body_len();
+    for (frame, bytes) in golden().into_iter().chain(golden_extension()) {
+        let body = frame.message.body_len();
         assert_eq!(bytes.len(), HEADER_LEN + body + CRC_LEN + 2, "{frame:?}");
     }
 }
@@ -241,7 +335,7 @@ proptest! {
         let frame = Frame::new(seq, message);
         let bytes = encode(&frame);
         prop_assert!(bytes.len() <= MAX_FRAME_LEN);
-        prop_assert_eq!(bytes.len(), HEADER_LEN + message.kind().body_len() + CRC_LEN + 2);
+        prop_assert_eq!(bytes.len(), HEADER_LEN + message.body_len() + CRC_LEN + 2);
         prop_assert_eq!(bytes.last(), Some(&0));
         prop_assert!(!bytes[..bytes.len() - 1].contains(&0));
         let encoded = bytes[..bytes.len() - 1].to_vec();

@@ -10,7 +10,8 @@ use controller_core::{
 };
 use hil_bridge::{
     Accumulator, Command, Configure, ControllerId, Device, DeviceConfig, DeviceState, ErrorCode,
-    ErrorReport, Frame, LinkFlags, Message, Sample, StatusReport, TickSource, MAX_FRAME_LEN,
+    ErrorReport, Frame, LinkFlags, Message, Options, Sample, StatusReport, TickSource,
+    MAX_FRAME_LEN,
 };
 use nalgebra::Vector2;
 
@@ -119,6 +120,7 @@ impl Host {
             controller: ControllerId::OFASTSMC_CORRECTED,
             param_set: 0,
             sample_time_us,
+            options: Options::NONE,
         }))
     }
 
@@ -344,6 +346,7 @@ fn requests_are_checked() {
             controller,
             param_set,
             sample_time_us,
+            options: Options::NONE,
         })
     };
     let id = ControllerId::OFASTSMC_CORRECTED;
@@ -372,6 +375,7 @@ fn requests_are_checked() {
         step_cycles: 0,
         status: Status::OK,
         flags: LinkFlags::NONE,
+        telemetry: None,
     };
     assert_eq!(
         refused(h.send(Message::Command(cmd))),
@@ -592,4 +596,49 @@ fn after_disarm_or_a_trip_duplicated_and_stale_samples_get_the_safe_reply() {
             }
         }
     }
+}
+
+/// Telemetry (docs/protocol.md 9.1): asked for in `Configure`, every
+/// `Command` carries the step's `tau_hat` and gains, bit for bit those of
+/// the controller stepped directly (zeros in the safe reply); an unknown
+/// option is refused naming the supported ones.
+#[test]
+fn telemetry_carries_the_observer_and_the_gains_when_asked_for() {
+    let mut h = Host::standard();
+    let ask = |options| {
+        Message::Configure(Configure {
+            controller: ControllerId::OFASTSMC_CORRECTED,
+            param_set: 0,
+            sample_time_us: TS_US,
+            options,
+        })
+    };
+    match h.send(ask(Options::from_bits(0x03))) {
+        Message::Error(e) => {
+            assert_eq!((e.code, e.detail), (ErrorCode::UNSUPPORTED_OPTION, 1));
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(
+        h.send(ask(Options::TELEMETRY)),
+        Message::Status(_)
+    ));
+    let safe = h.sample(0);
+    assert_eq!(safe.telemetry, Some(hil_bridge::Telemetry::default()));
+    assert!(matches!(h.send(Message::Arm), Message::Status(_)));
+    let mut reference = controller();
+    reference.reset();
+    for k in 1..50 {
+        h.at(u64::from(k) * PERIOD);
+        let c = h.sample(k);
+        let want = reference.step(&input(k));
+        let t = c.telemetry.expect("telemetry asked for");
+        assert_eq!(bits(t.tau_hat), bits(want.tau_hat.into()), "tau_hat at {k}");
+        assert_eq!(bits(t.k1), bits(want.gain1.into()), "k1 at {k}");
+        assert_eq!(bits(t.k2), bits(want.gain2.into()), "k2 at {k}");
+    }
+    // A plain Configure turns it off again.
+    assert!(matches!(h.send(Message::Disarm), Message::Status(_)));
+    assert!(matches!(h.configure(TS_US), Message::Status(_)));
+    assert_eq!(h.sample(99).telemetry, None);
 }

@@ -280,3 +280,37 @@ fn fault_injection_is_deterministic_per_seed() {
     assert_eq!(good, c1.delivered_intact);
     assert_eq!(u64::from(acc.stats().dropped.total()), c1.delivered_damaged);
 }
+
+/// Telemetry over the link: with it the log's observer estimate and gains
+/// are the direct f32 run's bit for bit (without it they were 0, and
+/// `obs_nrmse` and the gain figures meaningless).
+#[test]
+fn telemetry_brings_the_observer_and_gains_into_the_log_bit_for_bit() {
+    let sc = Scenario::default();
+    for id in [RunId::OfastsmcDigital, RunId::Agitsmc] {
+        let want = direct(&sc, id);
+        let cid = controller_id(id);
+        let device = Loopback::new(
+            sc.controller::<f32>(id).expect("valid parameters"),
+            DeviceConfig::new(cid, 0),
+            FaultConfig::NONE,
+            FaultConfig::NONE,
+        );
+        let config = BridgeConfig {
+            telemetry: true,
+            ..BridgeConfig::new(cid, 0, 1000)
+        };
+        let mut b = BridgeController::connect(device, config).expect("handshake");
+        assert!(b.telemetry());
+        let got = plant_sim::run(&sc.plant_setup(), &mut b, id.as_str()).expect("bridge run");
+        let bits = |v: [f64; 2]| v.map(f64::to_bits);
+        let mut nonzero = false;
+        for (k, (g, w)) in got.rows.iter().zip(&want.rows).enumerate() {
+            assert_eq!(bits(g.tau_hat), bits(w.tau_hat), "{id}: tau_hat at {k}");
+            assert_eq!(bits(g.k1), bits(w.k1), "{id}: k1 at {k}");
+            assert_eq!(bits(g.k2), bits(w.k2), "{id}: k2 at {k}");
+            nonzero |= g.k1 != [0.0; 2];
+        }
+        assert!(nonzero, "{id}: the gains were carried");
+    }
+}

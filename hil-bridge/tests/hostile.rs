@@ -114,12 +114,15 @@ fn run_tampered(
     (b, torques)
 }
 
+/// A rewrite of a `Command`.
+type Tamper = fn(&mut Command);
+
 /// Defect 2: what comes back is checked before it is applied. After 10
 /// good replies every reply is bad: the host holds the last good torque
 /// for 2 steps, then applies zero; it never applies the bad torque.
 #[test]
 fn bad_replies_are_refused_counted_and_treated_as_missing() {
-    let cases: [(&str, fn(&mut Command), f32); 5] = [
+    let cases: [(&str, Tamper, f32); 5] = [
         ("NaN torque", |c| c.torque[0] = f32::NAN, f32::MAX),
         ("infinite s", |c| c.s[1] = f32::INFINITY, f32::MAX),
         ("beyond the limit", |c| c.torque = [6000.0, -1.0], 5000.0),

@@ -11,7 +11,7 @@
 use controller_core::{Controller, Status, StepInput, StepOutput};
 use hil_bridge::{
     Accumulator, Command, Configure, ControllerId, Device, DeviceConfig, DeviceState, ErrorCode,
-    Frame, LinkFlags, Message, Sample, TickSource, MAX_FRAME_LEN,
+    Frame, LinkFlags, Message, Options, Sample, TickSource, MAX_FRAME_LEN,
 };
 use nalgebra::Vector2;
 use proptest::prelude::*;
@@ -35,6 +35,9 @@ impl Controller<f32, 2> for Counter {
         let mut out = StepOutput::safe(Status::OK);
         out.torque = Vector2::new(self.steps as f32, input.t);
         out.s = Vector2::new(input.t, 0.0);
+        out.tau_hat = Vector2::new(1.0, 2.0);
+        out.gain1 = Vector2::new(3.0, 4.0);
+        out.gain2 = Vector2::new(5.0, input.t);
         out
     }
     fn reset(&mut self) {
@@ -60,7 +63,8 @@ impl TickSource for Clock {
 #[derive(Debug, Clone)]
 enum Event {
     /// `Configure`: 0 valid, 1 unknown controller, 2 unknown parameter set,
-    /// 3 sample time 0, 4 sample time mismatch.
+    /// 3 sample time 0, 4 sample time mismatch, 5 valid with telemetry, 6
+    /// an unknown option.
     Configure(u8),
     Arm,
     Disarm,
@@ -83,7 +87,7 @@ enum Event {
 
 fn event() -> impl Strategy<Value = Event> {
     prop_oneof![
-        2 => (0u8..5).prop_map(Event::Configure),
+        3 => (0u8..7).prop_map(Event::Configure),
         3 => Just(Event::Arm),
         2 => Just(Event::Disarm),
         1 => Just(Event::Ping),
@@ -114,6 +118,8 @@ struct Model {
     last_rx_seq: Option<u32>,
     seq_gaps: u32,
     trips: u32,
+    /// The accepted `Configure` asked for telemetry.
+    telemetry: bool,
 }
 
 impl Model {
@@ -129,6 +135,7 @@ impl Model {
             last_rx_seq: None,
             seq_gaps: 0,
             trips: 0,
+            telemetry: false,
         }
     }
 
@@ -175,12 +182,15 @@ fn configure(variant: u8) -> Configure {
         controller: ID,
         param_set: 0,
         sample_time_us: TS_US,
+        options: Options::NONE,
     };
     match variant {
         1 => c.controller = ControllerId(99),
         2 => c.param_set = 7,
         3 => c.sample_time_us = 0,
         4 => c.sample_time_us = 2 * TS_US,
+        5 => c.options = Options::TELEMETRY,
+        6 => c.options = Options::from_bits(0x81),
         _ => {}
     }
     c
@@ -272,7 +282,11 @@ fn run(start: u32, events: &[Event]) -> Vec<String> {
                 c if c.param_set != 0 => Want::Error(ErrorCode::UNKNOWN_PARAM_SET),
                 c if c.sample_time_us == 0 => Want::Error(ErrorCode::INVALID_SAMPLE_TIME),
                 c if c.sample_time_us != TS_US => Want::Error(ErrorCode::SAMPLE_TIME_MISMATCH),
-                _ => {
+                c if c.options.bits() & !Options::TELEMETRY.bits() != 0 => {
+                    Want::Error(ErrorCode::UNSUPPORTED_OPTION)
+                }
+                c => {
+                    m.telemetry = c.options == Options::TELEMETRY;
                     m.timeout = WATCHDOG_PERIODS * u64::from(TS_US) * u64::from(TPS) / 1_000_000;
                     m.steps = 0;
                     m.enter(Disarmed);
@@ -356,26 +370,35 @@ fn run(start: u32, events: &[Event]) -> Vec<String> {
 
 /// Compares one answer with the model's.
 fn check(v: &mut Vec<String>, i: usize, ev: &Event, want: &Want, got: &[Message], m: &Model) {
-    let ok = match (want, got) {
-        (Want::Nothing, []) => true,
-        (Want::Status(s), [Message::Status(r)]) => r.state == *s,
-        (Want::Error(code), [Message::Error(e)]) => e.code == *code,
-        (Want::Safe(watchdog), [Message::Command(c)]) => {
-            c.torque == [0.0; 2]
-                && c.s == [0.0; 2]
-                && c.step_cycles == 0
-                && c.status == Status::OK
-                && c.flags.contains(LinkFlags::DISARMED)
-                && c.flags.contains(LinkFlags::WATCHDOG) == *watchdog
-        }
-        (Want::Stepped(t), [Message::Command(c)]) => {
-            c.torque.map(f32::to_bits) == t.map(f32::to_bits)
-                && !c.flags.contains(LinkFlags::DISARMED)
-                && !c.flags.contains(LinkFlags::WATCHDOG)
-        }
-        (Want::Again(c0), [Message::Command(c)]) => c == c0,
-        _ => false,
-    };
+    let telemetry_ok = got.iter().all(|g| match g {
+        Message::Command(c) => c.telemetry.is_some() == m.telemetry,
+        _ => true,
+    });
+    let ok = telemetry_ok
+        && match (want, got) {
+            (Want::Nothing, []) => true,
+            (Want::Status(s), [Message::Status(r)]) => r.state == *s,
+            (Want::Error(code), [Message::Error(e)]) => e.code == *code,
+            (Want::Safe(watchdog), [Message::Command(c)]) => {
+                c.torque == [0.0; 2]
+                    && c.telemetry
+                        .is_none_or(|x| x == hil_bridge::Telemetry::default())
+                    && c.s == [0.0; 2]
+                    && c.step_cycles == 0
+                    && c.status == Status::OK
+                    && c.flags.contains(LinkFlags::DISARMED)
+                    && c.flags.contains(LinkFlags::WATCHDOG) == *watchdog
+            }
+            (Want::Stepped(t), [Message::Command(c)]) => {
+                c.torque.map(f32::to_bits) == t.map(f32::to_bits)
+                    && c.telemetry
+                        .is_none_or(|x| x.k2[1] == t[1] && x.tau_hat == [1.0, 2.0])
+                    && !c.flags.contains(LinkFlags::DISARMED)
+                    && !c.flags.contains(LinkFlags::WATCHDOG)
+            }
+            (Want::Again(c0), [Message::Command(c)]) => c == c0,
+            _ => false,
+        };
     if !ok {
         v.push(format!(
             "#{i} {ev:?} in {:?}: want {want:?}, got {got:?}",

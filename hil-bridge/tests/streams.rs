@@ -30,9 +30,11 @@ fn device_config() -> DeviceConfig {
         // The watchdog is tested on a simulated clock (tests/host.rs);
         // here the device runs on the wall clock of a shared 2-core CI
         // machine, where a descheduled host thread can miss three 1 ms
-        // periods without the link being lost. 100 periods (0.1 s) keeps a
-        // real loss detectable and scheduling jitter out of the result.
-        watchdog_periods: NonZeroU32::new(100).expect("non-zero"),
+        // periods without the link being lost (gaps of 70 ms measured, and
+        // a 100-period watchdog tripped once). 250 periods (0.25 s, the
+        // default of `cargo xtask hil` over a real-time link) keeps a real
+        // loss detectable and scheduling jitter out of the result.
+        watchdog_periods: NonZeroU32::new(250).expect("non-zero"),
         ..DeviceConfig::new(CID, 0)
     }
 }
@@ -118,4 +120,59 @@ fn paced_run_over_a_pty_pair_matches_the_direct_run() {
     let (host, device) = SerialTransport::pty_pair().expect("pty pair");
     assert!(device.name().is_some_and(|n| n.starts_with("/dev/pts/")));
     run_over(host, device);
+}
+
+/// The watchdog a host that is not real-time gets (`cargo xtask hil
+/// --transport tcp` and `pty`: 250 ms, docs/protocol.md 8.3) still latches
+/// the safe state when the host stalls: the device trips between 250 ms and
+/// 250 ms plus a scheduling allowance after the last sample, on its own
+/// clock, and answers from then on with the safe reply.
+#[test]
+fn a_stalled_host_trips_the_realtime_watchdog_within_its_bound() {
+    const TIMEOUT_US: u32 = 250_000;
+    let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
+    let host = TcpTransport::connect(listener.local_addr().expect("address")).expect("connect");
+    let (stream, _) = listener.accept().expect("accept");
+    let sc = scenario();
+    let server = DeviceServer::spawn(
+        sc.controller::<f32>(ID).expect("valid parameters"),
+        DeviceConfig {
+            watchdog_periods: NonZeroU32::new(TIMEOUT_US / 1000).expect("non-zero"),
+            ..DeviceConfig::new(CID, 0)
+        },
+        TcpTransport::new(stream).expect("device end"),
+    );
+    let mut bridge = BridgeController::connect(host, bridge_config()).expect("handshake");
+    let x = controller_core::StepInput {
+        t: 0.0,
+        q: nalgebra::Vector2::new(0.1, 0.0),
+        dq: nalgebra::Vector2::zeros(),
+        qd: nalgebra::Vector2::zeros(),
+        dqd: nalgebra::Vector2::zeros(),
+        ddqd: nalgebra::Vector2::zeros(),
+    };
+    use controller_core::Controller;
+    for _ in 0..100 {
+        bridge.step(&x);
+    }
+    // The host stalls for twice the watchdog.
+    std::thread::sleep(Duration::from_micros(2 * u64::from(TIMEOUT_US)));
+    let status = bridge.ping().expect("ping");
+    assert_eq!(status.state, DeviceState::Tripped, "{status:?}");
+    assert_eq!(status.watchdog_trips, 1);
+    let e = bridge.last_error().expect("the unasked WATCHDOG_TIMEOUT");
+    assert_eq!(e.code, hil_bridge::ErrorCode::WATCHDOG_TIMEOUT);
+    // Ticks (us) since the last sample when it tripped: more than the
+    // timeout by definition, and at most 100 ms more (the server polls
+    // every 0.1 ms; the rest allows for a descheduled thread on a loaded
+    // 2-core machine).
+    assert!(
+        e.detail > TIMEOUT_US && e.detail <= TIMEOUT_US + 100_000,
+        "{e:?}"
+    );
+    let safe = bridge.step(&x);
+    assert_eq!(safe.torque, nalgebra::Vector2::zeros());
+    bridge.disarm().expect("disarm");
+    drop(bridge);
+    server.stop().expect("device thread");
 }

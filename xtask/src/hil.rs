@@ -104,13 +104,13 @@ pub const HOST_TORQUE_LIMIT: f32 = 10_000.0;
 /// unless `--watchdog-periods` says otherwise: at least this long (and at
 /// least the protocol's default of 3 sample periods). This host is not
 /// real-time: on this 2-core machine shared with other jobs the gaps
-/// between paced samples reached 14 ms (docs/performance.md, "The link"),
-/// so 3 periods (3 ms) tripped within seconds; 100 ms rides through those
-/// gaps with a margin of 7 and still latches the safe state within
-/// 100 ms + 0.1 ms (the server's poll) of the last sample when the host
-/// stalls or the link dies. The `mem` device runs on simulated time and
-/// keeps 3 periods.
-pub const REALTIME_WATCHDOG: Duration = Duration::from_millis(100);
+/// between paced samples reached 70 ms (p99 8 ms; docs/performance.md,
+/// "The link"), so 3 periods (3 ms) tripped within seconds; 250 ms rides
+/// through the longest gap measured with a margin of 3.5 and still latches
+/// the safe state within 250 ms + 0.1 ms (the server's poll) of the last
+/// sample when the host stalls or the link dies. The `mem` device runs on
+/// simulated time and keeps 3 periods.
+pub const REALTIME_WATCHDOG: Duration = Duration::from_millis(250);
 
 /// The default share of steps that may go without an applicable reply
 /// (missing or refused) before the link counts as failed: 10 %, above the
@@ -268,6 +268,9 @@ impl Runner for Bridge {
 
         let unpaced = BridgeConfig {
             torque_limit: HOST_TORQUE_LIMIT,
+            // The observer estimate and the gains for the CSV (SPEC
+            // section 7); a device without the extension runs without.
+            telemetry: true,
             ..BridgeConfig::new(cid, 0, ts_us)
         };
         let paced = BridgeConfig {

@@ -564,6 +564,8 @@ impl Pil {
         // Sample), so the run does not depend on the machine's load; 30 s
         // without an answer means QEMU is dead.
         config.lockstep = Some(Duration::from_secs(30));
+        // tau_hat and the gains for the CSV (docs/protocol.md 9.1).
+        config.telemetry = true;
         let mut bridge = BridgeController::connect(transport, config)
             .map_err(|e| format!("{id}: connecting to the firmware: {e}"))?;
 
@@ -786,7 +788,7 @@ impl Runner for Pil {
                 r.wall.as_secs_f64(),
             ));
         }
-        md.push_str("\nThe bridge carries only the torque and s back: the CSV's gains and observer estimate are 0 in a PIL run, so the metrics and figures that use them (observer error, gains) are not the controller's.\n");
+        md.push_str("\nThe bridge carries the torque, s, the observer estimate and the two gains back (the telemetry extension, docs/protocol.md 9.1): the CSV's columns, the observer error and the gain figures are the firmware controller's.\n");
         md.push_str(&firmware_section(&self.elf, &self.records));
         md
     }

@@ -14,7 +14,7 @@ use crate::accumulator::{Accumulator, Feed};
 use crate::frame::Frame;
 use crate::message::{
     Command, Configure, ControllerId, DeviceState, ErrorCode, ErrorReport, LinkFlags, Message,
-    MessageType, Sample, StatusReport,
+    MessageType, Options, Sample, StatusReport,
 };
 
 /// Host-side status bits a [`BridgeController`] adds to a step's
@@ -78,6 +78,10 @@ pub struct BridgeConfig {
     /// (default): a real-time run, the policy on missing replies of the
     /// [module](super) docs.
     pub lockstep: Option<Duration>,
+    /// Ask the device for telemetry ([`Options::TELEMETRY`]: `tau_hat` and
+    /// the two gains in every `Command`, which the step's output then
+    /// carries); a device without it is run without (default off).
+    pub telemetry: bool,
 }
 
 impl BridgeConfig {
@@ -95,6 +99,7 @@ impl BridgeConfig {
             pace_spin: Duration::from_micros(300),
             torque_limit: f32::MAX,
             lockstep: None,
+            telemetry: false,
         }
     }
 }
@@ -202,6 +207,8 @@ pub struct BridgeController<T> {
     gaps: Rtt,
     /// The first transport failure; after it no step touches the link.
     failure: Option<String>,
+    /// The device accepted [`Options::TELEMETRY`].
+    telemetry: bool,
     /// `Command::step_cycles` of the accepted replies that measured one.
     step_cycles: Vec<u32>,
 }
@@ -228,18 +235,42 @@ impl<T: Transport> BridgeController<T> {
             last_send: None,
             gaps: Rtt::default(),
             failure: None,
+            telemetry: false,
             step_cycles: Vec::new(),
         };
         bridge.transport.send(&[0])?;
         bridge.ping()?;
-        let configure = Message::Configure(Configure {
-            controller: config.controller,
-            param_set: config.param_set,
-            sample_time_us: config.sample_time_us,
-        });
-        bridge.request(configure, Some(DeviceState::Disarmed))?;
+        let configure = |options| {
+            Message::Configure(Configure {
+                controller: config.controller,
+                param_set: config.param_set,
+                sample_time_us: config.sample_time_us,
+                options,
+            })
+        };
+        let disarmed = Some(DeviceState::Disarmed);
+        if config.telemetry {
+            // A device without the extension refuses the option, or (a
+            // protocol 1.0 device) drops the 8-byte body unanswered: then
+            // the plain Configure.
+            match bridge.request(configure(Options::TELEMETRY), disarmed) {
+                Ok(_) => bridge.telemetry = true,
+                Err(BridgeError::NoAnswer(_)) => {}
+                Err(BridgeError::Refused(e)) if e.code == ErrorCode::UNSUPPORTED_OPTION => {}
+                Err(e) => return Err(e),
+            }
+        }
+        if !bridge.telemetry {
+            bridge.request(configure(Options::NONE), disarmed)?;
+        }
         bridge.arm()?;
         Ok(bridge)
+    }
+
+    /// Whether the device sends [`Telemetry`](crate::Telemetry) (asked for
+    /// with [`BridgeConfig::telemetry`] and accepted).
+    pub fn telemetry(&self) -> bool {
+        self.telemetry
     }
 
     /// Sends `Arm` until the device reports `Armed` (the way out of the
@@ -563,6 +594,11 @@ impl<T: Transport> Controller<f64, 2> for BridgeController<T> {
                 let mut out = StepOutput::safe(c.status);
                 out.torque = widen(c.torque);
                 out.s = widen(c.s);
+                if let Some(t) = c.telemetry {
+                    out.tau_hat = widen(t.tau_hat);
+                    out.gain1 = widen(t.k1);
+                    out.gain2 = widen(t.k2);
+                }
                 if c.flags.contains(LinkFlags::DISARMED) {
                     self.stats.device_safe += 1;
                     out.status.insert(link_status::DEVICE_SAFE);

@@ -4,7 +4,7 @@
 use controller_core::Status;
 use hil_bridge::{
     Command, Configure, ControllerId, DeviceState, DropCounts, ErrorCode, ErrorReport, Frame,
-    LinkFlags, Message, Sample, StatusReport, MAX_FRAME_LEN,
+    LinkFlags, Message, Options, Sample, StatusReport, Telemetry, MAX_FRAME_LEN,
 };
 use proptest::prelude::*;
 
@@ -39,13 +39,14 @@ pub fn message_with(
         Just(DeviceState::Tripped),
     ];
     prop_oneof![
-        (any::<u8>(), any::<u16>(), any::<u32>()).prop_map(|(c, p, ts)| Message::Configure(
-            Configure {
+        (any::<u8>(), any::<u16>(), any::<u32>(), any::<u8>()).prop_map(|(c, p, ts, o)| {
+            Message::Configure(Configure {
                 controller: ControllerId(c),
                 param_set: p,
                 sample_time_us: ts,
-            }
-        )),
+                options: Options::from_bits(o),
+            })
+        }),
         (
             f.clone(),
             pair(f.clone()),
@@ -68,19 +69,21 @@ pub fn message_with(
         (
             any::<u32>(),
             pair(f.clone()),
-            pair(f),
+            pair(f.clone()),
             any::<u32>(),
             any::<u8>(),
-            any::<u8>()
+            any::<u8>(),
+            proptest::option::of((pair(f.clone()), pair(f.clone()), pair(f)))
         )
             .prop_map(
-                |(seq, torque, s, cycles, st, fl)| Message::Command(Command {
+                |(seq, torque, s, cycles, st, fl, tel)| Message::Command(Command {
                     sample_seq: seq,
                     torque,
                     s,
                     step_cycles: cycles,
                     status: Status::from_bits(st),
                     flags: LinkFlags::from_bits(fl),
+                    telemetry: tel.map(|(tau_hat, k1, k2)| Telemetry { tau_hat, k1, k2 }),
                 })
             ),
         (state, any::<u8>(), any::<[u32; 4]>(), drop_counts()).prop_map(
