@@ -30,11 +30,12 @@ fn device_config() -> DeviceConfig {
         // The watchdog is tested on a simulated clock (tests/host.rs);
         // here the device runs on the wall clock of a shared 2-core CI
         // machine, where a descheduled host thread can miss three 1 ms
-        // periods without the link being lost (gaps of 70 ms measured, and
-        // a 100-period watchdog tripped once). 250 periods (0.25 s, the
-        // default of `cargo xtask hil` over a real-time link) keeps a real
-        // loss detectable and scheduling jitter out of the result.
-        watchdog_periods: NonZeroU32::new(250).expect("non-zero"),
+        // periods without the link being lost (stalls of up to 380 ms
+        // measured, and a 100-period watchdog tripped once). 1000 periods
+        // (1 s, the default of `cargo xtask hil` over a real-time link)
+        // keeps a real loss detectable and scheduling jitter out of the
+        // result.
+        watchdog_periods: NonZeroU32::new(1000).expect("non-zero"),
         ..DeviceConfig::new(CID, 0)
     }
 }
@@ -123,13 +124,13 @@ fn paced_run_over_a_pty_pair_matches_the_direct_run() {
 }
 
 /// The watchdog a host that is not real-time gets (`cargo xtask hil
-/// --transport tcp` and `pty`: 250 ms, docs/protocol.md 8.3) still latches
-/// the safe state when the host stalls: the device trips between 250 ms and
-/// 250 ms plus a scheduling allowance after the last sample, on its own
-/// clock, and answers from then on with the safe reply.
+/// --transport tcp` and `pty`: 1 s, docs/protocol.md 8.3) still latches
+/// the safe state when the host stalls: the device trips between 1 s and
+/// 1 s plus a scheduling allowance after the last sample, on its own clock,
+/// and answers from then on with the safe reply.
 #[test]
 fn a_stalled_host_trips_the_realtime_watchdog_within_its_bound() {
-    const TIMEOUT_US: u32 = 250_000;
+    const TIMEOUT_US: u32 = 1_000_000;
     let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
     let host = TcpTransport::connect(listener.local_addr().expect("address")).expect("connect");
     let (stream, _) = listener.accept().expect("accept");

@@ -104,13 +104,24 @@ pub const HOST_TORQUE_LIMIT: f32 = 10_000.0;
 /// unless `--watchdog-periods` says otherwise: at least this long (and at
 /// least the protocol's default of 3 sample periods). This host is not
 /// real-time: on this 2-core machine shared with other jobs the gaps
-/// between paced samples reached 70 ms (p99 8 ms; docs/performance.md,
-/// "The link"), so 3 periods (3 ms) tripped within seconds; 250 ms rides
-/// through the longest gap measured with a margin of 3.5 and still latches
-/// the safe state within 250 ms + 0.1 ms (the server's poll) of the last
-/// sample when the host stalls or the link dies. The `mem` device runs on
+/// between paced samples reached 380 ms (p99 8-16 ms; docs/performance.md,
+/// "The link"), so 3 periods (3 ms) tripped within seconds and 250 ms
+/// tripped 3 times in 11 runs; 1 s rides through the longest gap measured
+/// with a margin of 2.6 and still latches the safe state within 1 s +
+/// 0.1 ms (the server's poll) of the last sample when the host stalls or
+/// the link dies. The `mem` device runs on
 /// simulated time and keeps 3 periods.
-pub const REALTIME_WATCHDOG: Duration = Duration::from_millis(250);
+pub const REALTIME_WATCHDOG: Duration = Duration::from_secs(1);
+
+/// How long the host waits for a reply from the in-process device over a
+/// real-time link (`tcp`, `pty`), instead of one sample period: the plant
+/// is simulated, so waiting costs wall time, not physics, and on this
+/// non-real-time host a one-period timeout counted the host's own
+/// scheduling delays as lost replies (round trips p99 8 ms at 1 ms: 10-17 %
+/// of the replies held over `pty` on the loaded machine,
+/// docs/performance.md, "The link"). 50 ms, a twentieth of the watchdog: a
+/// reply later than that is still held, then zeroed.
+pub const REALTIME_REPLY_TIMEOUT: Duration = Duration::from_millis(50);
 
 /// The default share of steps that may go without an applicable reply
 /// (missing or refused) before the link counts as failed: 10 %, above the
@@ -315,7 +326,11 @@ impl Runner for Bridge {
                     device
                 };
                 let server = DeviceServer::spawn(controller, device_config, device);
-                let mut bridge = BridgeController::connect(host_end(host, to_device), paced)
+                let config = BridgeConfig {
+                    reply_timeout: REALTIME_REPLY_TIMEOUT,
+                    ..paced
+                };
+                let mut bridge = BridgeController::connect(host_end(host, to_device), config)
                     .map_err(|e| link(&e))?;
                 let r = plant_sim::run(&setup, &mut bridge, id.as_str());
                 record.failure = end_session(&mut bridge, max_missing);
@@ -398,9 +413,9 @@ impl Runner for Bridge {
             md,
             "Transport `{}`; controllers in `f32` on the device side{}; watchdog: {}. \
              Faults: {}. \
-             Missing replies: the host holds the last torque for 2 samples, then applies zero \
-             (docs/protocol.md). Round-trip time: send of a `Sample` to receipt of its \
-             `Command`, wall clock{}.\n",
+             Missing replies (none within {}, or refused): the host holds the last torque for \
+             2 samples, then applies zero (docs/protocol.md 8.5). Round-trip time: send of a \
+             `Sample` to receipt of its `Command`, wall clock{}.\n",
             self.transport,
             if self.transport == TransportSpec::Mem {
                 " (in-process, on simulated time)"
@@ -434,6 +449,14 @@ impl Runner for Bridge {
                 )
             } else {
                 "none injected".to_string()
+            },
+            match self.transport {
+                TransportSpec::Mem => "the step (the device answers at once or never)".to_string(),
+                TransportSpec::Tcp(None) | TransportSpec::Pty => format!(
+                    "{} ms (this host is not real-time; the plant is simulated)",
+                    REALTIME_REPLY_TIMEOUT.as_millis()
+                ),
+                _ => "one sample period".to_string(),
             },
             if self.transport == TransportSpec::Mem {
                 " (the device runs in the host's thread: this is codec and controller time)"
