@@ -30,12 +30,12 @@ fn device_config() -> DeviceConfig {
         // The watchdog is tested on a simulated clock (tests/host.rs);
         // here the device runs on the wall clock of a shared 2-core CI
         // machine, where a descheduled host thread can miss three 1 ms
-        // periods without the link being lost (stalls of up to 380 ms
-        // measured, and a 100-period watchdog tripped once). 1000 periods
-        // (1 s, the default of `cargo xtask hil` over a real-time link)
+        // periods without the link being lost (stalls of up to 794 ms
+        // measured, and a 100-period watchdog tripped once). 2000 periods
+        // (2 s, the default of `cargo xtask hil` over a real-time link)
         // keeps a real loss detectable and scheduling jitter out of the
         // result.
-        watchdog_periods: NonZeroU32::new(1000).expect("non-zero"),
+        watchdog_periods: NonZeroU32::new(2000).expect("non-zero"),
         ..DeviceConfig::new(CID, 0)
     }
 }
@@ -124,13 +124,13 @@ fn paced_run_over_a_pty_pair_matches_the_direct_run() {
 }
 
 /// The watchdog a host that is not real-time gets (`cargo xtask hil
-/// --transport tcp` and `pty`: 1 s, docs/protocol.md 8.3) still latches
-/// the safe state when the host stalls: the device trips between 1 s and
-/// 1 s plus a scheduling allowance after the last sample, on its own clock,
+/// --transport tcp` and `pty`: 2 s, docs/protocol.md 8.3) still latches
+/// the safe state when the host stalls: the device trips between 2 s and
+/// 2 s plus a scheduling allowance after the last sample, on its own clock,
 /// and answers from then on with the safe reply.
 #[test]
 fn a_stalled_host_trips_the_realtime_watchdog_within_its_bound() {
-    const TIMEOUT_US: u32 = 1_000_000;
+    const TIMEOUT_US: u32 = 2_000_000;
     let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
     let host = TcpTransport::connect(listener.local_addr().expect("address")).expect("connect");
     let (stream, _) = listener.accept().expect("accept");
@@ -156,8 +156,8 @@ fn a_stalled_host_trips_the_realtime_watchdog_within_its_bound() {
     for _ in 0..100 {
         bridge.step(&x);
     }
-    // The host stalls for twice the watchdog.
-    std::thread::sleep(Duration::from_micros(2 * u64::from(TIMEOUT_US)));
+    // The host stalls for 1.5 times the watchdog.
+    std::thread::sleep(Duration::from_micros(3 * u64::from(TIMEOUT_US) / 2));
     let status = bridge.ping().expect("ping");
     assert_eq!(status.state, DeviceState::Tripped, "{status:?}");
     assert_eq!(status.watchdog_trips, 1);

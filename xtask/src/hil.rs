@@ -104,14 +104,14 @@ pub const HOST_TORQUE_LIMIT: f32 = 10_000.0;
 /// unless `--watchdog-periods` says otherwise: at least this long (and at
 /// least the protocol's default of 3 sample periods). This host is not
 /// real-time: on this 2-core machine shared with other jobs the gaps
-/// between paced samples reached 380 ms (p99 8-16 ms; docs/performance.md,
+/// between paced samples reached 794 ms (p99 8-28 ms; docs/performance.md,
 /// "The link"), so 3 periods (3 ms) tripped within seconds and 250 ms
-/// tripped 3 times in 11 runs; 1 s rides through the longest gap measured
-/// with a margin of 2.6 and still latches the safe state within 1 s +
-/// 0.1 ms (the server's poll) of the last sample when the host stalls or
-/// the link dies. The `mem` device runs on
+/// tripped 3 times in 11 runs; 2 s rides through the longest stall
+/// measured with a margin of 2.5 and still latches the safe state within
+/// 2 s + 0.1 ms (the server's poll) of the last sample when the host
+/// stalls or the link dies. The `mem` device runs on
 /// simulated time and keeps 3 periods.
-pub const REALTIME_WATCHDOG: Duration = Duration::from_secs(1);
+pub const REALTIME_WATCHDOG: Duration = Duration::from_secs(2);
 
 /// How long the host waits for a reply from the in-process device over a
 /// real-time link (`tcp`, `pty`), instead of one sample period: the plant
@@ -119,7 +119,7 @@ pub const REALTIME_WATCHDOG: Duration = Duration::from_secs(1);
 /// non-real-time host a one-period timeout counted the host's own
 /// scheduling delays as lost replies (round trips p99 8 ms at 1 ms: 10-17 %
 /// of the replies held over `pty` on the loaded machine,
-/// docs/performance.md, "The link"). 50 ms, a twentieth of the watchdog: a
+/// docs/performance.md, "The link"). 50 ms, a fortieth of the watchdog: a
 /// reply later than that is still held, then zeroed.
 pub const REALTIME_REPLY_TIMEOUT: Duration = Duration::from_millis(50);
 

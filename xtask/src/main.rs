@@ -152,7 +152,7 @@ enum Task {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Watchdog timeout of an in-process device (mem, tcp, pty), in
-        /// sample periods [default: 3 for mem; for tcp and pty 1 s or 3
+        /// sample periods [default: 3 for mem; for tcp and pty 2 s or 3
         /// periods, whichever is longer: this host is not real-time].
         #[arg(long)]
         watchdog_periods: Option<u32>,
