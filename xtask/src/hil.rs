@@ -335,8 +335,12 @@ impl Runner for Bridge {
                 let r = plant_sim::run(&setup, &mut bridge, id.as_str());
                 record.failure = end_session(&mut bridge, max_missing);
                 record.stats = bridge.stats();
+                // Stop the device before the host end closes: a device
+                // still answering into a closed pty fails its send ("flush
+                // failed"), which is the teardown, not the link.
+                let stopped = server.stop();
                 drop(bridge);
-                match server.stop() {
+                match stopped {
                     Ok(report) => record.device = Some(report.status),
                     Err(e) => {
                         record.failure.get_or_insert(format!("device server: {e}"));
@@ -792,8 +796,11 @@ mod tests {
                     let r = d.receive(rest, &mut out);
                     if r.written > 0 {
                         let _ = t.send(&out[..r.written]);
-                        // A Command frame is 38 bytes on the wire.
-                        commands += usize::from(r.written == 38);
+                        let answer = hil_bridge::Frame::decode(&out[..r.written - 1]);
+                        commands += usize::from(matches!(
+                            answer.map(|f| f.message),
+                            Ok(hil_bridge::Message::Command(_))
+                        ));
                     }
                     rest = r.remaining;
                 }
