@@ -34,12 +34,17 @@
 //! would wind the gains up to `K_max` for nothing (the usual anti-windup
 //! choice).
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
-use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
+use crate::board::Board;
+use crate::controller::{
+    commanded_torque_within, Controller, Status, StepInput, StepOutput, Terms,
+};
+use crate::differentiator::{self, bandwidth, DifferentiatorGains};
 use crate::error::{check, ParamError};
 use crate::eso::{self, EsoGains, EsoParams, EsoState};
 use crate::model::Manipulator;
+use crate::predictor::{self, TorqueHistory};
 use crate::real::{abs_pow, abs_pow_rho, exp_neg_abs, log2_abs, pow_from_log2, sat, sign};
 use crate::Real;
 
@@ -145,6 +150,31 @@ pub struct OfastsmcParams<T> {
     pub loop_gain_bound: T,
     /// Optional symmetric torque limit per joint (N m), > 0 when set.
     pub torque_limit: Option<T>,
+    /// Torque ripple one encoder count may cause (N m), > 0
+    /// ([`ControlLaw::Digital`] on a board with quantised positions): the
+    /// loop's bandwidth is limited to `sqrt(2 torque_ripple / (H_max r))`
+    /// (see [`Ofastsmc::with_board`]).
+    pub torque_ripple: T,
+    /// Bound on the disturbance estimate the digital law compensates (N m),
+    /// positive ([`ControlLaw::Digital`]): each joint's estimate is clamped to
+    /// `[-observer_bound, observer_bound]`, so that a torque the actuator
+    /// does not deliver (a saturation the controller is not told about)
+    /// cannot wind the estimate up.
+    pub observer_bound: T,
+    /// Largest joint speed the state estimator may report (rad/s), > 0
+    /// ([`ControlLaw::Digital`] with estimation): a bound of the arm, which
+    /// also keeps the model's quadratic Coriolis term in the estimator's
+    /// prediction from running away on garbage positions.
+    pub velocity_bound: T,
+    /// Stated relative uncertainty `u` of the nominal inertia, >= 0
+    /// ([`ControlLaw::Digital`]): the true `H` may be as small as
+    /// `H_nom / (1 + u)`, so the sampled loop's gain may be `1 + u` times
+    /// the nominal one. The surface's slope bound is `b / ((1 + u) Ts)`
+    /// (the core widens by `(1 + u)^(1/(1 - p_min))`), and the disturbance
+    /// compensation is the estimate filtered with weight `1 / (1 + u)`
+    /// (docs/math.md 4d). Default 0.75: masses and lengths 20 % off make
+    /// `H` 1.2^3 = 1.73 times off.
+    pub inertia_uncertainty: T,
 }
 
 impl<T: Real> Default for OfastsmcParams<T> {
@@ -173,6 +203,10 @@ impl<T: Real> Default for OfastsmcParams<T> {
             eso_rate_bound: T::c(50.0),
             loop_gain_bound: T::c(1.0),
             torque_limit: None,
+            torque_ripple: T::c(1.0),
+            velocity_bound: T::c(100.0),
+            observer_bound: T::c(60.0),
+            inertia_uncertainty: T::c(0.75),
         }
     }
 }
@@ -208,6 +242,10 @@ impl<T: Real> OfastsmcParams<T> {
         self.eso().validate()?;
         check::open_closed("loop_gain_bound", self.loop_gain_bound, 0.0, 1.0, "(0, 1]")?;
         check::positive_if_set("torque_limit", self.torque_limit)?;
+        check::positive("observer_bound", self.observer_bound)?;
+        check::positive("torque_ripple", self.torque_ripple)?;
+        check::positive("velocity_bound", self.velocity_bound)?;
+        check::non_negative("inertia_uncertainty", self.inertia_uncertainty)?;
         Ok(())
     }
 
@@ -246,6 +284,10 @@ impl<T: Real> OfastsmcParams<T> {
             eso_rate_bound: U::c(self.eso_rate_bound.to_f64()),
             loop_gain_bound: U::c(self.loop_gain_bound.to_f64()),
             torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
+            observer_bound: U::c(self.observer_bound.to_f64()),
+            torque_ripple: U::c(self.torque_ripple.to_f64()),
+            velocity_bound: U::c(self.velocity_bound.to_f64()),
+            inertia_uncertainty: U::c(self.inertia_uncertainty.to_f64()),
         }
     }
 }
@@ -264,8 +306,43 @@ pub struct OfastsmcState<T: Real, const N: usize> {
     pub u_prev: SVector<T, N>,
     /// ESO memory ([`ObserverKind::Eso`]).
     pub eso: EsoState<T, N>,
+    /// The disturbance compensation of the digital law, `d_hat` filtered
+    /// (see [`OfastsmcParams::inertia_uncertainty`]).
+    pub compensation: SVector<T, N>,
+    /// State estimate from the positions ([`Board::needs_estimation`]).
+    pub estimate: StateEstimate<T, N>,
+    /// The torques sent, newest first (the delay predictor's input).
+    pub history: TorqueHistory<T, N>,
     /// `false` until the first valid step (then `s_prev` is meaningful).
     pub started: bool,
+}
+
+/// The digital law's own estimate of the measured-time state, when the
+/// board's measurements are not the exact present state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct StateEstimate<T: Real, const N: usize> {
+    /// Position estimate at the measurement's time (rad).
+    pub q: SVector<T, N>,
+    /// Velocity estimate at the measurement's time (rad/s).
+    pub v: SVector<T, N>,
+    /// Disturbance estimate (N m), within `observer_bound`.
+    pub d_hat: SVector<T, N>,
+    /// Acceleration over the next sample from the model, the torque applied
+    /// then and `d_hat` (rad/s^2).
+    pub a_next: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> StateEstimate<T, N> {
+    fn zeros() -> Self {
+        let z = SVector::zeros();
+        Self {
+            q: z,
+            v: z,
+            d_hat: z,
+            a_next: z,
+        }
+    }
 }
 
 /// Smallest half-width of the smoothed core (rad): far below any encoder's
@@ -294,6 +371,9 @@ pub struct Design<T> {
     pub log2_eps: T,
     /// The ESO's gains ([`ObserverKind::Eso`]).
     pub eso: EsoGains<T>,
+    /// Weight `beta = 1 / (1 + inertia_uncertainty)` of the new estimate in
+    /// the digital law's compensation (1 for the other laws).
+    pub beta: T,
 }
 
 impl<T: Real> Design<T> {
@@ -320,11 +400,22 @@ impl<T: Real> Design<T> {
     /// ```
     /// use controller_core::ofastsmc::Design;
     /// use controller_core::{ControlLaw, OfastsmcParams, Planar2Dof};
-    /// let p = OfastsmcParams::<f64> { law: ControlLaw::Digital, ..Default::default() };
+    /// let p = OfastsmcParams::<f64> {
+    ///     law: ControlLaw::Digital,
+    ///     inertia_uncertainty: 0.0,
+    ///     ..Default::default()
+    /// };
     /// let d = Design::new::<_, 2>(&p, &Planar2Dof::default()).unwrap();
     /// assert!((d.mu - 0.0816588).abs() < 1e-7); // lambda_min(H) at q2 = 0
     /// // (1e-3 * 8 * (3 - 1/3) / 2)^1.5 = 1.1016e-3 rad
     /// assert!((d.delta - 1.1016e-3).abs() < 1e-7);
+    /// // The default stated uncertainty u = 0.75 widens the core by
+    /// // 1.75^1.5 = 2.315 and weighs new estimates by 1 / 1.75.
+    /// let pu = OfastsmcParams::<f64> { law: ControlLaw::Digital, ..Default::default() };
+    /// let du = Design::new::<_, 2>(&pu,
+    ///     &Planar2Dof::default()).unwrap();
+    /// assert!((du.delta / d.delta - 1.75f64.powf(1.5)).abs() < 1e-9);
+    /// assert!((du.beta - 1.0 / 1.75).abs() < 1e-15 && d.beta == 1.0);
     /// // (mu / Ts - lambda) / 2 = 35.83; / (2 * 1.5 * 0.05^-0.5) = 5.342
     /// assert!((d.k1_range.1 - 35.83).abs() < 0.01 && (d.k2_range.1 - 5.342).abs() < 0.001);
     /// assert_eq!(d.dead_zone, p.phi);
@@ -344,12 +435,17 @@ impl<T: Real> Design<T> {
                 log2_delta: T::zero(),
                 log2_eps: p.eps.log2(),
                 eso: p.eso().gains(),
+                beta: T::one(),
             });
         }
         let b = p.loop_gain_bound;
         let two = T::c(2.0);
         let p_min = T::one() / (T::one() + p.kappa1.max(p.kappa2));
-        let base = p.ts * (p.alpha1 + p.alpha2) * (T::c(3.0) - p_min) / (two * b);
+        // The slope bound with the stated inertia uncertainty: the true loop
+        // gain of the core can be (1 + u) times the nominal one.
+        let base =
+            p.ts * (T::one() + p.inertia_uncertainty) * (p.alpha1 + p.alpha2) * (T::c(3.0) - p_min)
+                / (two * b);
         // base < 1 (so delta < 1 rad) is what makes p_min the worst case: then
         // (3 - p)/2 delta^(p-1) decreases in p, and the slope bound holds for
         // every p in [p_min, 1). Beyond it no delta can bound the slope (at
@@ -358,21 +454,23 @@ impl<T: Real> Design<T> {
             return Err(ParamError::OutOfRange {
                 field: "ts",
                 value: p.ts.to_f64(),
-                range: "Ts (alpha1 + alpha2) (3 - p_min) / (2 loop_gain_bound) < 1: \
+                range: "Ts (1 + inertia_uncertainty) (alpha1 + alpha2) (3 - p_min) \
+                        / (2 loop_gain_bound) < 1: \
                         the surface is too stiff for the sample time",
             });
         }
-        // A floor keeps delta representable in f32 (a tiny delta only makes
-        // the core's slope smaller than the bound requires).
-        let delta = abs_pow(base, T::one() / (T::one() - p_min)).max(T::c(DELTA_FLOOR));
-        let budget = b * mu / p.ts - p.lambda;
-        if budget <= T::zero() {
+        let delta = core_width(base, p_min);
+        if b * mu / p.ts - p.lambda <= T::zero() {
             return Err(ParamError::OutOfRange {
                 field: "lambda",
                 value: p.lambda.to_f64(),
                 range: "(0, loop_gain_bound * mu / ts): the sampled loop is too stiff",
             });
         }
+        // The caps use the smallest true inertia the stated uncertainty
+        // allows; where that leaves no budget beyond lambda, the adaptive
+        // gains are held at zero.
+        let budget = (b * mu / p.ts - p.lambda).max(T::zero());
         let k1_hi = (budget / two).min(p.k_max);
         let slope2 = (T::one() + p.rho) * abs_pow(p.phi, p.rho - T::one());
         let k2_hi = (budget / (two * slope2)).min(p.k_max);
@@ -385,8 +483,18 @@ impl<T: Real> Design<T> {
             log2_delta: delta.log2(),
             log2_eps: p.eps.log2(),
             eso: p.eso().gains(),
+            beta: T::one() / (T::one() + p.inertia_uncertainty),
         })
     }
+}
+
+/// `delta = base^(1 / (1 - p_min))`, at least [`DELTA_FLOOR`], with
+/// `base = (alpha1 + alpha2) (3 - p_min) / (2 Omega)` for the slope bound
+/// `Omega` (`b / Ts` for the sampled loop).
+fn core_width<T: Real>(base: T, p_min: T) -> T {
+    // A floor keeps delta representable in f32 (a tiny delta only makes
+    // the core's slope smaller than the bound requires).
+    abs_pow(base, T::one() / (T::one() - p_min)).max(T::c(DELTA_FLOOR))
 }
 
 /// The OFASTSMC controller for an `N`-joint manipulator model `M`.
@@ -408,6 +516,11 @@ pub struct Ofastsmc<T: Real, M, const N: usize> {
     params: OfastsmcParams<T>,
     design: Design<T>,
     model: M,
+    board: Board<T, N>,
+    /// Per-joint torque limit: the smaller of `torque_limit` and the board's.
+    limits: SVector<T, N>,
+    /// The differentiator's gains when the digital law estimates its state.
+    estimator: Option<DifferentiatorGains<T>>,
     state: OfastsmcState<T, N>,
 }
 
@@ -418,12 +531,68 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         params.validate()?;
         model.validate()?;
         let design = Design::new(&params, &model)?;
+        let none = T::max_value().unwrap_or(T::one());
         Ok(Self {
             state: Self::initial_state(&design),
             design,
+            limits: SVector::repeat(params.torque_limit.unwrap_or(none)),
             params,
             model,
+            board: Board::ideal(),
+            estimator: None,
         })
+    }
+
+    /// Tells the controller its hardware ([`Board`]): every law clips to the
+    /// board's torque limits (with the anti-windup of a clipped joint); the
+    /// digital law, when the measurements are not the exact present state
+    /// ([`Board::needs_estimation`]), estimates position, velocity and
+    /// disturbance from the positions ([`crate::differentiator`], bandwidth
+    /// [`bandwidth`] from the coarsest joint's resolution, the rate bound
+    /// `eso_rate_bound / mu` and the cap `eso_omega`) and predicts over the
+    /// delay ([`crate::predictor`]). Resets the state.
+    pub fn with_board(mut self, board: Board<T, N>) -> Result<Self, ParamError> {
+        board.validate()?;
+        let own = self.limits;
+        self.limits = own.zip_map(&board.limits(), |a, b| a.min(b));
+        let p = self.params;
+        let digital = p.law == ControlLaw::Digital;
+        let r = board.q_resolution.max();
+        if digital && r > T::zero() {
+            // The loop's bandwidth from the encoder: the surface's slope
+            // Omega turns one count r into H_max Omega^2 r / 2 of torque
+            // (through Psi and the velocity estimate); at most torque_ripple.
+            let zero = SVector::zeros();
+            let h_max = self.model.dynamics(&zero, &zero).h.trace();
+            let omega_r = (T::c(2.0) * p.torque_ripple / (h_max * r)).sqrt_r();
+            let omega =
+                omega_r.min(p.loop_gain_bound / ((T::one() + p.inertia_uncertainty) * p.ts));
+            let p_min = T::one() / (T::one() + p.kappa1.max(p.kappa2));
+            let base = (p.alpha1 + p.alpha2) * (T::c(3.0) - p_min) / (T::c(2.0) * omega);
+            // A core wider than 0.9^1.5 = 0.85 rad would leave no finite-time
+            // part of the surface within the reference's range: the width is
+            // held there (a coarser encoder then gives more ripple).
+            self.design.delta = core_width(base.min(T::c(0.9)), p_min);
+            self.design.log2_delta = self.design.delta.log2();
+        }
+        self.estimator = (digital && board.needs_estimation()).then(|| {
+            let jerk = p.eso_rate_bound / self.design.mu;
+            let omega = bandwidth(r, jerk, p.eso_omega);
+            DifferentiatorGains::new(omega, p.ts)
+        });
+        self.board = board;
+        self.reset();
+        Ok(self)
+    }
+
+    /// The board the controller was told about.
+    pub fn board(&self) -> &Board<T, N> {
+        &self.board
+    }
+
+    /// The state estimator's gains, when the digital law estimates its state.
+    pub fn estimator(&self) -> Option<&DifferentiatorGains<T>> {
+        self.estimator.as_ref()
     }
 
     fn initial_state(d: &Design<T>) -> OfastsmcState<T, N> {
@@ -433,6 +602,9 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             s_prev: SVector::zeros(),
             u_prev: SVector::zeros(),
             eso: EsoState::new(),
+            compensation: SVector::zeros(),
+            estimate: StateEstimate::zeros(),
+            history: TorqueHistory::new(),
             started: false,
         }
     }
@@ -458,25 +630,99 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     }
 }
 
+/// One sample of the digital law's state estimation (see
+/// [`Ofastsmc::with_board`]).
+struct Estimated<T: Real, const N: usize> {
+    /// Estimate at the measurement's time.
+    q_m: SVector<T, N>,
+    v_m: SVector<T, N>,
+    d_hat: SVector<T, N>,
+    /// Model terms there, and the inverse inertia.
+    dm: crate::model::Dynamics<T, N>,
+    h_inv: SMatrix<T, N, N>,
+    /// The present state predicted over the delay.
+    q_now: SVector<T, N>,
+    v_now: SVector<T, N>,
+}
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
+    /// Corrects the estimate with the measured position and predicts the
+    /// present state; `None` if the nominal inertia is not invertible at the
+    /// estimate (an absurd state).
+    fn estimate(
+        &self,
+        g: &DifferentiatorGains<T>,
+        inp: &StepInput<T, N>,
+    ) -> Option<Estimated<T, N>> {
+        let st = &self.state;
+        let (q_m, v_m, dw, d_prev) = if st.started {
+            let e = &st.estimate;
+            let (qp, vp) = differentiator::predict(g.ts, &e.q, &e.v, &e.a_next);
+            let (q, v, dw) = differentiator::correct(g, &qp, &vp, &inp.q);
+            let vb = self.params.velocity_bound;
+            (q, v.map(|x| x.clamp(-vb, vb)), dw, e.d_hat)
+        } else {
+            // First sample: the position as measured, the board's velocity.
+            (inp.q, inp.dq, SVector::zeros(), SVector::zeros())
+        };
+        let dm = self.model.dynamics(&q_m, &v_m);
+        let b = self.params.observer_bound;
+        let d_hat = (d_prev + dm.h * dw).map(|x| x.clamp(-b, b));
+        let h_inv = dm.h.try_inverse()?;
+        let (q_now, v_now) = predictor::present(
+            g.ts,
+            &dm,
+            &h_inv,
+            &q_m,
+            &v_m,
+            &d_hat,
+            &st.history,
+            self.board.delay,
+        );
+        let finite = |v: &SVector<T, N>| v.iter().all(|x| x.is_finite());
+        (finite(&q_now) && finite(&v_now) && finite(&d_hat)).then_some(Estimated {
+            q_m,
+            v_m,
+            d_hat,
+            dm,
+            h_inv,
+            q_now,
+            v_now,
+        })
+    }
+}
+
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsmc<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {
         if !inp.is_finite() {
             return StepOutput::safe(Status::NONFINITE_INPUT);
         }
+        // The state the law acts on: as measured, or (digital law on a board
+        // that needs it) estimated from the positions and predicted over the
+        // delay.
+        let est = match self.estimator.as_ref().map(|g| self.estimate(g, inp)) {
+            None => None,
+            Some(Some(e)) => Some(e),
+            Some(None) => return StepOutput::safe(Status::NONFINITE_OUTPUT),
+        };
+        let (q, dq) = est.as_ref().map_or((inp.q, inp.dq), |e| (e.q_now, e.v_now));
         let p = &self.params;
         let st = &self.state;
         let one = T::one();
 
         // (4) errors and (6) exponents.
-        let e1 = inp.q - inp.qd;
-        let e2 = inp.dq - inp.dqd;
-        let p1 = inp.dq.map(|v| one / (one + p.kappa1 * exp_neg_abs(v)));
+        let e1 = q - inp.qd;
+        let e2 = dq - inp.dqd;
+        let p1 = dq.map(|v| one / (one + p.kappa1 * exp_neg_abs(v)));
         let p2 = inp.ddqd.map(|a| one / (one + p.kappa2 * exp_neg_abs(a)));
 
         // (5) reinforced surface; both powers of |e1| share one logarithm.
         let log2_e = e1.map(log2_abs);
         let sign_e = e1.map(sign);
-        let d = self.model.dynamics(&inp.q, &inp.dq);
+        let d = match &est {
+            Some(e) if self.board.delay == 0 => e.dm,
+            _ => self.model.dynamics(&q, &dq),
+        };
         let (s, accel) = if p.law == ControlLaw::Digital {
             // Smoothed surface and its slope, and Psi on it.
             let delta = self.design.delta;
@@ -525,31 +771,47 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             (s, accel)
         };
 
-        // Observers: (7), or the ESO from the previous command.
-        let eso = match p.observer {
-            ObserverKind::Eso => {
-                let (mom, beta) = eso::momentum_terms(&d, &inp.dq);
+        // Observers: (7), or the ESO from the previous (applied: after the
+        // limit) command, or the estimator's. The digital law bounds its
+        // estimate (no wind-up on an actuator that delivers less).
+        let mut eso = match p.observer {
+            ObserverKind::Eso if est.is_none() => {
+                let (mom, beta) = eso::momentum_terms(&d, &dq);
                 eso::update_with(&self.design.eso, &st.eso, &mom, &beta, &st.u_prev)
             }
-            ObserverKind::Paper | ObserverKind::None => st.eso,
+            _ => st.eso,
         };
-        let tau_hat = match p.observer {
-            ObserverKind::Paper if st.started => (s - st.s_prev) * (p.lambda0 / p.ts),
-            ObserverKind::Eso => eso.d_hat,
-            ObserverKind::Paper | ObserverKind::None => SVector::zeros(),
+        if p.law == ControlLaw::Digital {
+            let b = p.observer_bound;
+            eso.d_hat = eso.d_hat.map(|x| x.clamp(-b, b));
+        }
+        let tau_hat = match (p.observer, &est) {
+            (ObserverKind::Paper, _) if st.started => (s - st.s_prev) * (p.lambda0 / p.ts),
+            (ObserverKind::Eso, Some(e)) => e.d_hat,
+            (ObserverKind::Eso, None) => eso.d_hat,
+            (ObserverKind::Paper | ObserverKind::None, _) => SVector::zeros(),
         };
+        let mut compensation = tau_hat;
+        if p.law == ControlLaw::Digital && st.started {
+            // c_k = c_{k-1} + beta (d_hat_k - c_{k-1}), beta = 1 / (1 + u):
+            // an inertia error makes the estimate a lagged multiple of the
+            // torque, d_hat_k ~ u u_{k-1}; compensating it whole closes a loop
+            // with factor -u per sample (chatter), the filter makes that loop's
+            // factor 1 - beta (1 + u), zero at the stated uncertainty.
+            compensation = st.compensation + (tau_hat - st.compensation) * self.design.beta;
+        }
 
         // (9) with boundary-layer smoothing.
         let s_rho = s.map(|x| abs_pow_rho(x, p.rho));
         let terms = Terms {
-            equivalent: d.bias(&inp.dq) + d.h * accel,
+            equivalent: d.bias(&dq) + d.h * accel,
             linear: -st.k1.add_scalar(p.lambda).component_mul(&s),
             switching: st
                 .k2
                 .zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(x / p.phi)),
-            observer: -tau_hat,
+            observer: -compensation,
         };
-        let (torque, clipped, status) = match commanded_torque(&terms, p.torque_limit) {
+        let (torque, clipped, status) = match commanded_torque_within(&terms, &self.limits) {
             Ok(t) => t,
             Err(safe) => return safe,
         };
@@ -580,12 +842,33 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
                 *k2 = (*k2 + p.ts * p.gamma2 * ri).clamp(dz.k2_range.0, dz.k2_range.1);
             }
         }
+        let (estimate, history) = match &est {
+            Some(e) => {
+                let mut history = st.history;
+                history.push(torque);
+                // The acceleration over the sample after the estimate's time,
+                // under the torque applied then (u_k when there is no delay).
+                let u = history.get(self.board.delay);
+                let a_next = predictor::acceleration(&e.dm, &e.h_inv, &e.v_m, &u, &e.d_hat);
+                let estimate = StateEstimate {
+                    q: e.q_m,
+                    v: e.v_m,
+                    d_hat: e.d_hat,
+                    a_next,
+                };
+                (estimate, history)
+            }
+            None => (st.estimate, st.history),
+        };
         self.state = OfastsmcState {
             k1,
             k2,
             s_prev: s,
             u_prev: torque,
+            compensation,
             eso,
+            estimate,
+            history,
             started: true,
         };
         let mut out = out;
