@@ -42,12 +42,11 @@ const STRESS_STATES: usize = 2000;
 const STRESS_SEED: u64 = 0x0FA5_75AC;
 /// Longest wait for QEMU to connect to the host's socket.
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(20);
-/// How long one step waits for its `Command`: far above the round trip
-/// (median 1-5 ms, but up to 206 ms measured while five other sessions
-/// built on this 2-core machine, when 250 ms let 3 replies in about
-/// 250 000 go missing and those runs diverge from SIL), so that a slow host never
-/// makes the bridge hold a torque. The emulator is lockstep: waiting longer
-/// changes no result, only how long a dead emulator takes to notice.
+/// How long one step waits for its `Command` before the bridge re-sends the
+/// same `Sample` (lockstep, below): far above the round trip (median 1-5 ms,
+/// up to 886 ms measured while five other sessions built on this 2-core
+/// machine), so that re-sends are rare. In lockstep no wait changes a
+/// result: a missing reply is re-asked for, never held.
 const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
 
 /// Options of `cargo xtask pil`.
@@ -534,6 +533,12 @@ impl Pil {
         let mut config = BridgeConfig::new(cid, set, ts_us);
         config.reply_timeout = REPLY_TIMEOUT;
         config.request_timeout = Duration::from_millis(500);
+        // Lockstep: each step waits for its own Command (re-sending the
+        // Sample), so the run does not depend on the machine's load; 30 s
+        // without an answer means QEMU is dead.
+        config.lockstep = Some(Duration::from_secs(30));
+        // tau_hat and the gains for the CSV (docs/protocol.md 9.1).
+        config.telemetry = true;
         let mut bridge = BridgeController::connect(transport, config)
             .map_err(|e| format!("{id}: connecting to the firmware: {e}"))?;
 
@@ -779,7 +784,7 @@ impl Runner for Pil {
                 r.wall.as_secs_f64(),
             ));
         }
-        md.push_str("\nThe bridge carries only the torque and s back: the CSV's gains and observer estimate are 0 in a PIL run, so the metrics and figures that use them (observer error, gains) are not the controller's.\n");
+        md.push_str("\nThe bridge carries the torque, s, the observer estimate and the two gains back (the telemetry extension, docs/protocol.md 9.1): the CSV's columns, the observer error and the gain figures are the firmware controller's.\n");
         md.push_str(&firmware_section(self.board, &self.elf, &self.records));
         md
     }
