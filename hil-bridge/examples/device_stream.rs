@@ -7,8 +7,8 @@
 
 use controller_core::{ControlLaw, Ofastsmc, OfastsmcParams, Planar2Dof};
 use hil_bridge::{
-    Accumulator, Configure, ControllerId, Device, DeviceConfig, Frame, Message, Sample, TickSource,
-    MAX_FRAME_LEN,
+    Accumulator, Configure, ControllerId, Device, DeviceConfig, Frame, Message, Options, Sample,
+    TickSource, MAX_FRAME_LEN,
 };
 
 /// A fake microsecond clock that advances 1 ms (one sample period) per read.
@@ -38,6 +38,7 @@ fn main() {
         controller: ControllerId::OFASTSMC_CORRECTED,
         param_set: 0,
         sample_time_us: 1000,
+        options: Options::NONE,
     };
     let mut messages = vec![Message::Configure(configure), Message::Arm];
     for k in 0..3u8 {
