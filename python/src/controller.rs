@@ -32,12 +32,35 @@ pub enum Inner {
 impl Inner {
     /// Builds the controller of `id` with the parameters of `sc`.
     pub fn build(sc: &Scenario, id: RunId, scalar: Scalar) -> PyResult<Self> {
-        let err = |e: plant_sim::ScenarioError| PyValueError::new_err(format!("{id}: {e}"));
+        let err = |e| param_error(id, e);
         Ok(match scalar {
             Scalar::F32 => Inner::F32(sc.controller::<f32>(id).map_err(err)?),
             Scalar::F64 => Inner::F64(sc.controller::<f64>(id).map_err(err)?),
         })
     }
+}
+
+/// A parameter error as a `ValueError` in the words of the keyword
+/// arguments: the field is the keyword, the scenario key without its
+/// section (`ofastsmc.rho` -> `rho`; the nominal model, `[controller_model]`
+/// or `[plant]`, is the `model` keyword: `controller_model.m2` ->
+/// `model.m2`), with the range. A scenario read from a file keeps its file,
+/// line and whole key.
+fn param_error(id: RunId, e: plant_sim::ScenarioError) -> PyErr {
+    let from_keywords = e.file.is_none() && e.line.is_none();
+    let field = e.key.as_deref().map(|k| match k.split_once('.') {
+        Some(("controller_model" | "plant", rest)) => format!("model.{rest}"),
+        Some((_, rest)) => rest.to_string(),
+        None => k.to_string(),
+    });
+    let msg = match field {
+        Some(field) if from_keywords && e.message.starts_with('=') => {
+            format!("`{field}` {}", e.message)
+        }
+        Some(field) if from_keywords => format!("`{field}`: {}", e.message),
+        _ => e.to_string(),
+    };
+    PyValueError::new_err(format!("{id}: {msg}"))
 }
 
 /// Parses a run id, as a `ValueError` listing the known ones.
