@@ -112,3 +112,30 @@ fn digital_law_is_stable_and_smooth_at_other_sample_times() {
         }
     }
 }
+
+#[test]
+fn readme_headline_claims_of_the_digital_law_hold() {
+    // The README's paragraph on `ofastsmc-digital` in the paper scenario,
+    // each claim at a stated margin of the value measured on 2026-12-16
+    // (`cargo xtask sil`, f64):
+    // - "|s| inside the boundary layer for good within 1 s": t_reach 0.912 /
+    //   0.841 s, asserted < 1 s (the claim itself; 9 % margin);
+    // - "errors after the first second more than 3 000 times smaller than
+    //   AGITSMC's": e_max_1s ratio 4 036 / 7 493, asserted > 3 000 (25 %
+    //   below the smaller);
+    // - "the disturbance plus fault estimated within 2 % (RMS)": obs_nrmse
+    //   0.0164 / 0.0034, asserted <= 0.02 (the claim; 18 % margin).
+    let (d, a) = paper_pair();
+    for j in 0..2 {
+        let joint = j + 1;
+        assert!(
+            d[j].t_reach < 1.0,
+            "joint {joint}: t_reach {}",
+            d[j].t_reach
+        );
+        let ratio = a[j].e_max_1s / d[j].e_max_1s;
+        assert!(ratio > 3000.0, "joint {joint}: e_max_1s ratio {ratio}");
+        let nrmse = d[j].obs_nrmse.expect("the ESO is an observer");
+        assert!(nrmse <= 0.02, "joint {joint}: obs_nrmse {nrmse}");
+    }
+}
