@@ -54,6 +54,10 @@ fn seconds(ts_us: u32) -> f32 {
 }
 
 /// Any of the firmware's controllers, in `f32` for the 2-DOF arm.
+// One instance lives for the whole run and there is no heap to box the
+// larger variant into: the enum is as large as OFASTSMC (with the board
+// estimator's state) whatever its layout.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum FirmwareController {
     /// OFASTSMC (any law and observer).
