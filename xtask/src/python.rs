@@ -10,21 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use crate::sil::{self, workspace_root};
+use crate::test::run;
 use crate::Scalar;
-
-/// Runs `cmd`, failing with `what` unless it succeeds.
-fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
-    println!("==> {what}");
-    let status = cmd
-        .current_dir(workspace_root())
-        .status()
-        .map_err(|e| format!("{what}: cannot start: {e}"))?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err(format!("{what} failed ({status})"))
-    }
-}
 
 fn cargo(root: &Path, venv_python: &Path) -> Command {
     let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));

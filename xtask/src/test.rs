@@ -16,7 +16,8 @@ fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
 
-fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
+/// Runs `cmd` in the workspace root, failing with `what` unless it succeeds.
+pub(crate) fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
     println!("==> {what}");
     let status = cmd
         .current_dir(crate::sil::workspace_root())
