@@ -35,7 +35,10 @@ pub mod model;
 pub mod ofastsmc;
 pub mod pid;
 pub mod predictor;
+pub mod puma560;
 pub mod real;
+pub mod serial_chain;
+mod spatial;
 pub mod super_twisting;
 
 pub use agitsmc::{Agitsmc, AgitsmcParams, AgitsmcState};
@@ -48,5 +51,7 @@ pub use eso::{EsoParams, EsoState};
 pub use model::{Dynamics, Manipulator, Planar2Dof};
 pub use ofastsmc::{ControlLaw, ObserverKind, Ofastsmc, OfastsmcParams, OfastsmcState};
 pub use pid::{Pid, PidParams, PidState};
+pub use puma560::puma560;
 pub use real::Real;
+pub use serial_chain::{Link, SerialChain};
 pub use super_twisting::{SuperTwisting, SuperTwistingParams, SuperTwistingState};

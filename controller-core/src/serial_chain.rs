@@ -1,0 +1,499 @@
+//! A serial chain of `N` revolute joints from a table of links: the
+//! dynamics (1) of any serial arm (the PUMA 560 in [`crate::puma560`]).
+//!
+//! # Kinematics: standard Denavit-Hartenberg
+//!
+//! Link `i` (`i = 1..N`) carries frame `i`; joint `i` turns about the `z`
+//! axis of frame `i - 1` (frame 0 is the base, gravity given in it). The
+//! transform from frame `i - 1` to frame `i` is, with `theta = q_i + offset_i`,
+//!
+//! ```text
+//! A_i = Rot_z(theta) Trans_z(d_i) Trans_x(a_i) Rot_x(alpha_i)
+//! ```
+//!
+//! (standard DH, as the Robotics Toolbox's `RevoluteDH`; Spong, Hutchinson
+//! and Vidyasagar, *Robot Modeling and Control*, 2006, section 3.2). A link's
+//! centre of mass `r_i` and its inertia tensor about the centre of mass are
+//! given in frame `i`.
+//!
+//! # Dynamics
+//!
+//! All spatial quantities are in world coordinates at the base origin
+//! ([`crate::spatial`]). With `s_i` the unit twist of joint `i` (axis
+//! `z_{i-1}` through `p_{i-1}`: `s_i = (z, p x z)`), the body twists are
+//! `v_i = v_{i-1} + s_i q'_i` and the axes move as `s'_i = v_{i-1} x s_i`.
+//! With `I_i` the spatial inertia of link `i` and the composite inertia
+//! `I^c_m = sum_{i >= m} I_i`:
+//!
+//! - **Inertia, composite-rigid-body algorithm** (Featherstone 2008,
+//!   (6.27)): `H_jk = s_j . I^c_m s_k` with `m = max(j, k)`, plus the
+//!   `armature` of joint `j` on the diagonal (a rotor's inertia reflected
+//!   through its gear, `J_m G^2`).
+//! - **Coriolis matrix, Christoffel-consistent** (Echeandia and Wensing,
+//!   "Numerical methods to compute the Coriolis matrix and Christoffel
+//!   symbols for rigid-body systems", J. Comput. Nonlinear Dyn. 16, 2021,
+//!   eq. (27)): `C = sum_i J_i^T (I_i J'_i + B(I_i, v_i) J_i)` with
+//!   `B(I, v) = ((v x*) I - I (v x) + (I v) xbar*) / 2`, where
+//!   `(f xbar*) m = m x* f`. Both terms are linear in the body, so with the
+//!   composites `B^c_m = sum_{i >= m} B(I_i, v_i)`:
+//!
+//!   ```text
+//!   C_jk = s_j . (I^c_k s'_k + B^c_k s_k)                j <= k
+//!   C_jk = (I^c_j s_j) . s'_k + (B^c_j^T s_j) . s_k      j >  k
+//!   ```
+//!
+//!   This is the `C` of the Christoffel symbols of the first kind,
+//!   `C_jk = sum_l (dH_jk/dq_l + dH_jl/dq_k - dH_kl/dq_j) q'_l / 2` (Spong
+//!   et al. (7.51)), the one the Robotics Toolbox's `coriolis` returns and
+//!   [`crate::Planar2Dof`]'s (36): `C q'` is the velocity term of (1) and
+//!   `H' - 2C` is skew-symmetric (property P2), which the momentum
+//!   observer ([`crate::eso`]) needs.
+//! - **Gravity**: the recursive Newton-Euler algorithm (Featherstone (5.7))
+//!   at `q' = q'' = 0` with the base accelerating at `a_0 = (0, -g)`: every
+//!   body has `a_i = a_0`, so `G_j = s_j . I^c_j a_0`, from the same
+//!   composites.
+//! - **Inverse dynamics** ([`SerialChain::inverse_dynamics`]), the full
+//!   recursive Newton-Euler algorithm, `a_i = a_{i-1} + s_i q''_i + s'_i q'_i`,
+//!   `f_i = I_i a_i + v_i x* I_i v_i`, `tau_j = s_j . sum_{i >= j} f_i`
+//!   (plus armature and viscous friction): an independent evaluation of
+//!   `H q'' + C q' + G + Fv q'` for the tests and the simulator.
+//!
+//! Each evaluation is two passes over the links, `N` `sin_cos` calls and
+//! `O(N^2)` arithmetic, without branches on the data.
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+use crate::error::{check, ParamError};
+use crate::model::{Dynamics, Manipulator};
+use crate::spatial::{Block6, RigidInertia, Spatial};
+use crate::Real;
+
+/// One link of a [`SerialChain`]: its standard Denavit-Hartenberg
+/// parameters, its mass properties and its joint's rotor and friction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct Link<T> {
+    /// Link offset `d` along `z_{i-1}` (m).
+    pub d: T,
+    /// Link length `a` along `x_i` (m).
+    pub a: T,
+    /// Link twist `alpha` about `x_i` (rad).
+    pub alpha: T,
+    /// Joint angle offset: `theta = q + offset` (rad).
+    pub offset: T,
+    /// Mass (kg), >= 0.
+    pub mass: T,
+    /// Centre of mass in frame `i` (m).
+    pub com: [T; 3],
+    /// Inertia tensor about the centre of mass in the axes of frame `i`,
+    /// `[Ixx, Iyy, Izz, Ixy, Iyz, Ixz]` (kg m^2; the Robotics Toolbox's
+    /// order), positive semidefinite.
+    pub inertia: [T; 6],
+    /// Rotor inertia reflected to the joint, `J_m G^2` (kg m^2), >= 0.
+    pub armature: T,
+    /// Viscous friction at the joint, the diagonal entry of `Fv`
+    /// (N m s/rad), >= 0.
+    pub viscous: T,
+}
+
+impl<T: Real> Link<T> {
+    /// The same link in another scalar type (rounded to nearest).
+    pub fn cast<U: Real>(&self) -> Link<U> {
+        let c = |x: T| U::c(x.to_f64());
+        Link {
+            d: c(self.d),
+            a: c(self.a),
+            alpha: c(self.alpha),
+            offset: c(self.offset),
+            mass: c(self.mass),
+            com: self.com.map(c),
+            inertia: self.inertia.map(c),
+            armature: c(self.armature),
+            viscous: c(self.viscous),
+        }
+    }
+
+    /// The inertia tensor as a symmetric matrix.
+    fn inertia_matrix(&self) -> Matrix3<T> {
+        let [xx, yy, zz, xy, yz, xz] = self.inertia;
+        Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+    }
+
+    /// Checks the link's parameters; `names` are its field names.
+    fn validate(&self, names: &LinkNames) -> Result<(), ParamError> {
+        let any = |field, x| check::open(field, x, f64::NEG_INFINITY, f64::INFINITY, "(-inf, inf)");
+        any(names.d, self.d)?;
+        any(names.a, self.a)?;
+        any(names.alpha, self.alpha)?;
+        any(names.offset, self.offset)?;
+        check::non_negative(names.mass, self.mass)?;
+        for x in self.com {
+            any(names.com, x)?;
+        }
+        for x in self.inertia {
+            any(names.inertia, x)?;
+        }
+        // Positive semidefinite: every principal minor >= 0 (the triangle
+        // inequality is not required: the Toolbox's PUMA link 1 is
+        // diag(0, 0.35, 0), its inertia about the joint axis only).
+        let [xx, yy, zz, xy, yz, xz] = self.inertia.map(|x| x.to_f64());
+        let minors = [
+            xx,
+            yy,
+            zz,
+            xx * yy - xy * xy,
+            yy * zz - yz * yz,
+            xx * zz - xz * xz,
+            self.inertia_matrix().determinant().to_f64(),
+        ];
+        // Rounding of the minors: an exactly singular tensor may come out
+        // at -1e-16 of its scale.
+        let scale = xx.abs() + yy.abs() + zz.abs();
+        let floor = -1e-12 * scale * scale * scale.max(1.0);
+        if let Some(&m) = minors.iter().find(|&&m| m < floor) {
+            return Err(ParamError::OutOfRange {
+                field: names.inertia,
+                value: m,
+                range: "positive semidefinite (every principal minor >= 0)",
+            });
+        }
+        check::non_negative(names.armature, self.armature)?;
+        check::non_negative(names.viscous, self.viscous)?;
+        Ok(())
+    }
+}
+
+/// The field names of one link in a [`ParamError`].
+struct LinkNames {
+    d: &'static str,
+    a: &'static str,
+    alpha: &'static str,
+    offset: &'static str,
+    mass: &'static str,
+    com: &'static str,
+    inertia: &'static str,
+    armature: &'static str,
+    viscous: &'static str,
+}
+
+macro_rules! link_names {
+    ($($i:literal)*) => {
+        [$(LinkNames {
+            d: concat!("chain.links[", $i, "].d"),
+            a: concat!("chain.links[", $i, "].a"),
+            alpha: concat!("chain.links[", $i, "].alpha"),
+            offset: concat!("chain.links[", $i, "].offset"),
+            mass: concat!("chain.links[", $i, "].mass"),
+            com: concat!("chain.links[", $i, "].com"),
+            inertia: concat!("chain.links[", $i, "].inertia"),
+            armature: concat!("chain.links[", $i, "].armature"),
+            viscous: concat!("chain.links[", $i, "].viscous"),
+        }),*]
+    };
+}
+
+/// Field names of links 0..16; later links share [`LATER_LINK_NAMES`].
+const LINK_NAMES: [LinkNames; 16] = link_names!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15);
+/// Field names of links 16 and later.
+const LATER_LINK_NAMES: LinkNames = LinkNames {
+    d: "chain.links[>15].d",
+    a: "chain.links[>15].a",
+    alpha: "chain.links[>15].alpha",
+    offset: "chain.links[>15].offset",
+    mass: "chain.links[>15].mass",
+    com: "chain.links[>15].com",
+    inertia: "chain.links[>15].inertia",
+    armature: "chain.links[>15].armature",
+    viscous: "chain.links[>15].viscous",
+};
+
+/// A serial arm of `N` revolute joints from a link table (standard DH; see
+/// the module docs for the equations).
+///
+/// ```
+/// use controller_core::serial_chain::{Link, SerialChain};
+/// use controller_core::Manipulator;
+/// use nalgebra::Vector1;
+/// // A pendulum: point mass 2 kg at 0.5 m, gravity along the base's x axis.
+/// let link = Link { d: 0.0, a: 0.5, alpha: 0.0, offset: 0.0, mass: 2.0,
+///     com: [0.0; 3], inertia: [0.0; 6], armature: 0.0, viscous: 0.1 };
+/// let arm = SerialChain::new([link], [9.81, 0.0, 0.0], 0.5).unwrap();
+/// let q = Vector1::new(0.3_f64);
+/// let d = arm.dynamics(&q, &Vector1::zeros());
+/// assert!((d.h[(0, 0)] - 0.5).abs() < 1e-15); // m a^2
+/// assert!((d.g[0] - 2.0 * 9.81 * 0.5 * 0.3_f64.sin()).abs() < 1e-14);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SerialChain<T: Real, const N: usize> {
+    links: [Link<T>; N],
+    /// `(sin alpha_i, cos alpha_i)`, computed once.
+    twist: [(T, T); N],
+    gravity: Vector3<T>,
+    inertia_lower_bound: T,
+}
+
+/// What the forward pass knows about one link.
+#[derive(Debug, Clone, Copy)]
+struct LinkState<T: Real> {
+    /// The joint's unit twist `s_i`.
+    s: Spatial<T>,
+    /// Its rate `s'_i = v_{i-1} x s_i`.
+    s_dot: Spatial<T>,
+    /// The link's twist `v_i`.
+    v: Spatial<T>,
+    /// The link's spatial inertia.
+    inertia: RigidInertia<T>,
+}
+
+impl<T: Real> LinkState<T> {
+    fn zeros() -> Self {
+        Self {
+            s: Spatial::zeros(),
+            s_dot: Spatial::zeros(),
+            v: Spatial::zeros(),
+            inertia: RigidInertia::zeros(),
+        }
+    }
+}
+
+/// What the backward pass leaves for joint `m`.
+#[derive(Debug, Clone, Copy)]
+struct Composite<T: Real> {
+    /// `I^c_m s_m`.
+    a: Spatial<T>,
+    /// `I^c_m s'_m + B^c_m s_m`.
+    g: Spatial<T>,
+    /// `B^c_m^T s_m`.
+    b: Spatial<T>,
+}
+
+impl<T: Real, const N: usize> SerialChain<T, N> {
+    /// A chain from its links, the gravitational acceleration in the base
+    /// frame (m/s^2; e.g. `[0, 0, -9.81]` for a base with `z` up) and a
+    /// lower bound `mu > 0` on the eigenvalues of `H(q)` over all `q` (see
+    /// [`Manipulator::inertia_lower_bound`]; [`Self::armature_bound`] is one
+    /// when every joint has a rotor). The bound is the caller's statement:
+    /// it cannot be checked here.
+    pub fn new(
+        links: [Link<T>; N],
+        gravity: [T; 3],
+        inertia_lower_bound: T,
+    ) -> Result<Self, ParamError> {
+        let chain = Self::new_unchecked(links, gravity, inertia_lower_bound);
+        chain.validate()?;
+        Ok(chain)
+    }
+
+    /// [`Self::new`] without the validation, for the crate's fixed tables
+    /// (each validated by a test).
+    pub(crate) fn new_unchecked(
+        links: [Link<T>; N],
+        gravity: [T; 3],
+        inertia_lower_bound: T,
+    ) -> Self {
+        Self {
+            links,
+            twist: links.map(|l| l.alpha.sin_cos_r()),
+            gravity: Vector3::from(gravity),
+            inertia_lower_bound,
+        }
+    }
+
+    /// The link table.
+    pub fn links(&self) -> &[Link<T>; N] {
+        &self.links
+    }
+
+    /// The gravitational acceleration in the base frame (m/s^2).
+    pub fn gravity(&self) -> [T; 3] {
+        self.gravity.into()
+    }
+
+    /// `min_j armature_j`: a lower bound on the eigenvalues of `H(q)` for
+    /// every `q`, since `H = H_links(q) + diag(armature)` and `H_links` is
+    /// positive semidefinite (a sum of `J_i^T I_i J_i`). Zero if a joint has
+    /// no rotor.
+    pub fn armature_bound(links: &[Link<T>; N]) -> T {
+        links
+            .iter()
+            .map(|l| l.armature)
+            .fold(T::max_value().unwrap_or(T::zero()), |m, x| m.min(x))
+    }
+
+    /// The same chain in another scalar type (rounded to nearest).
+    pub fn cast<U: Real>(&self) -> SerialChain<U, N> {
+        SerialChain::new_unchecked(
+            self.links.map(|l| l.cast()),
+            self.gravity.map(|x| U::c(x.to_f64())).into(),
+            U::c(self.inertia_lower_bound.to_f64()),
+        )
+    }
+
+    /// The forward pass: joint twists, link twists and inertias in world
+    /// coordinates.
+    fn kinematics(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> [LinkState<T>; N] {
+        let mut out = [LinkState::zeros(); N];
+        // Pose of frame i - 1 and twist of link i - 1.
+        let mut r = Matrix3::<T>::identity();
+        let mut p = Vector3::<T>::zeros();
+        let mut v = Spatial::zeros();
+        let zero = T::zero();
+        for (((st, link), &(sa, ca)), (&qi, &dqi)) in out
+            .iter_mut()
+            .zip(&self.links)
+            .zip(&self.twist)
+            .zip(q.iter().zip(dq.iter()))
+        {
+            let z = Vector3::new(r.m13, r.m23, r.m33);
+            let s = Spatial::new(z, p.cross(&z));
+            let s_dot = v.cross_motion(&s);
+            v += s * dqi;
+            let (sn, cs) = (qi + link.offset).sin_cos_r();
+            // A_i: origin p + R (a cos, a sin, d), axes R Rot_z Rot_x.
+            p += r * Vector3::new(link.a * cs, link.a * sn, link.d);
+            #[rustfmt::skip]
+            let rot = Matrix3::new(
+                cs, -sn * ca, sn * sa,
+                sn, cs * ca, -cs * sa,
+                zero, sa, ca,
+            );
+            r *= rot;
+            let c = p + r * Vector3::from(link.com);
+            let i_c = r * link.inertia_matrix() * r.transpose();
+            *st = LinkState {
+                s,
+                s_dot,
+                v,
+                inertia: RigidInertia::from_body(link.mass, c, i_c),
+            };
+        }
+        out
+    }
+
+    /// The base acceleration `a_0 = (0, -g)` that stands for gravity.
+    fn base_acceleration(&self) -> Spatial<T> {
+        Spatial::new(Vector3::zeros(), -self.gravity)
+    }
+
+    /// The joint torques `H q'' + C q' + G + Fv q'` by the recursive
+    /// Newton-Euler algorithm (independent of [`Manipulator::dynamics`]'s
+    /// composite form; see the module docs).
+    pub fn inverse_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        dq: &SVector<T, N>,
+        ddq: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        let ks = self.kinematics(q, dq);
+        let mut a = self.base_acceleration();
+        let mut forces = [Spatial::zeros(); N];
+        for ((f, st), (&dqi, &ddqi)) in forces.iter_mut().zip(&ks).zip(dq.iter().zip(ddq.iter())) {
+            a += st.s * ddqi + st.s_dot * dqi;
+            let momentum = st.inertia.apply(&st.v);
+            *f = st.inertia.apply(&a) + st.v.cross_force(&momentum);
+        }
+        let mut total = Spatial::zeros();
+        let mut tau = [T::zero(); N];
+        for ((t, f), st) in tau.iter_mut().zip(&forces).zip(&ks).rev() {
+            total += *f;
+            *t = st.s.dot(&total);
+        }
+        let mut out = SVector::from(tau);
+        for ((t, link), (&dqi, &ddqi)) in out
+            .iter_mut()
+            .zip(&self.links)
+            .zip(dq.iter().zip(ddq.iter()))
+        {
+            *t += link.armature * ddqi + link.viscous * dqi;
+        }
+        out
+    }
+}
+
+impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
+    /// `H` by the composite-rigid-body algorithm, the Christoffel `C`, and
+    /// `G` from the same composites (module docs).
+    fn dynamics(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> Dynamics<T, N> {
+        let ks = self.kinematics(q, dq);
+        let half = T::c(0.5);
+        let mut inertia = RigidInertia::zeros();
+        let mut cross = Block6::zeros();
+        let mut momentum = Spatial::zeros();
+        let mut comp = [Composite {
+            a: Spatial::zeros(),
+            g: Spatial::zeros(),
+            b: Spatial::zeros(),
+        }; N];
+        for (cm, st) in comp.iter_mut().zip(&ks).rev() {
+            inertia += st.inertia;
+            cross += st.inertia.cross_left(&st.v);
+            momentum += st.inertia.apply(&st.v);
+            // B^c = (M + M^T + X) / 2 with M = sum (v_i x*) I_i (whose
+            // transpose is -I_i (v_i x)) and X s = s x* sum I_i v_i
+            // (antisymmetric in s): B^c s and B^c^T s.
+            let sym = cross.mul(&st.s) + cross.tr_mul(&st.s);
+            let skew = st.s.cross_force(&momentum);
+            *cm = Composite {
+                a: inertia.apply(&st.s),
+                g: inertia.apply(&st.s_dot) + (sym + skew) * half,
+                b: (sym - skew) * half,
+            };
+        }
+        let h = SMatrix::from_fn(|j, k| {
+            let (lo, hi) = if j <= k { (j, k) } else { (k, j) };
+            let diag = if j == k {
+                self.links[j].armature
+            } else {
+                T::zero()
+            };
+            comp[hi].a.dot(&ks[lo].s) + diag
+        });
+        let c = SMatrix::from_fn(|j, k| {
+            if j <= k {
+                ks[j].s.dot(&comp[k].g)
+            } else {
+                comp[j].a.dot(&ks[k].s_dot) + comp[j].b.dot(&ks[k].s)
+            }
+        });
+        let a0 = self.base_acceleration();
+        Dynamics {
+            h,
+            c,
+            g: SVector::from(comp.map(|cm| cm.a.dot(&a0))),
+            fv: SVector::from(self.links.map(|l| l.viscous)),
+        }
+    }
+
+    /// `P = -g . sum_i m_i c_i`, zero-referenced at the base origin.
+    fn potential_energy(&self, q: &SVector<T, N>) -> T {
+        let ks = self.kinematics(q, &SVector::zeros());
+        let first_moment = ks.iter().fold(Vector3::zeros(), |h, st| h + st.inertia.h);
+        -self.gravity.dot(&first_moment)
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        for (i, link) in self.links.iter().enumerate() {
+            link.validate(LINK_NAMES.get(i).unwrap_or(&LATER_LINK_NAMES))?;
+        }
+        for x in self.gravity.iter() {
+            check::open(
+                "chain.gravity",
+                *x,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                "(-inf, inf)",
+            )?;
+        }
+        check::positive("chain.inertia_lower_bound", self.inertia_lower_bound)
+    }
+
+    /// The bound given to [`SerialChain::new`].
+    fn inertia_lower_bound(&self) -> T {
+        self.inertia_lower_bound
+    }
+}
