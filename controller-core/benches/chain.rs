@@ -1,0 +1,166 @@
+//! Criterion benchmarks of the serial-chain model on the host: one model
+//! evaluation (`dynamics`, i.e. `H` and `C`, then `bias`, i.e.
+//! `C q' + G + Fv q'`) of the PUMA 560 (`SerialChain<_, 6>`) in `f64` and
+//! `f32`, of the paper's arm as a chain (`SerialChain<f64, 2>`) and in closed
+//! form (`Planar2Dof`), the PUMA's recursive Newton-Euler inverse dynamics,
+//! and one `ofastsmc-digital` step (digital law, extended state observer,
+//! default parameters) with the PUMA 560 and, for comparison in the same
+//! run, the paper's arm as the nominal model.
+//!
+//! The states are a fixed stream of 1 024 quasi-random joint states (a Weyl
+//! sequence: `q` over [-pi, pi], `q'` over [-3, 3] rad/s); the controller
+//! sees a smooth reference (`qd_i = 0.5 sin(0.5 t + i)`) with tracking errors
+//! of up to 0.05 rad and 0.5 rad/s from the same sequence, and is `reset()`
+//! once per pass over the stream.
+//!
+//! Run with (results in `docs/performance.md`):
+//!
+//! ```text
+//! cargo bench -p controller-core --bench chain
+//! ```
+
+use std::hint::black_box;
+
+use controller_core::serial_chain::Link;
+use controller_core::{
+    puma560, ControlLaw, Controller, Manipulator, ObserverKind, Ofastsmc, OfastsmcParams,
+    Planar2Dof, Real, SerialChain, StepInput,
+};
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::SVector;
+
+/// Length of the stream (a power of two).
+const SAMPLES: usize = 1024;
+
+/// Coordinate `dim` of sample `k` in `[-1, 1)`: `2 frac(k sqrt(p)) - 1` for
+/// the `dim`-th prime `p`.
+fn weyl(k: usize, dim: usize) -> f64 {
+    const PRIMES: [f64; 12] = [2., 3., 5., 7., 11., 13., 17., 19., 23., 29., 31., 37.];
+    2.0 * (0.5 + k as f64 * PRIMES[dim % 12].sqrt()).fract() - 1.0
+}
+
+/// The joint states `(q, q')` of the stream, in `T`.
+fn states<T: Real, const N: usize>() -> Vec<(SVector<T, N>, SVector<T, N>)> {
+    let pi = std::f64::consts::PI;
+    (0..SAMPLES)
+        .map(|k| {
+            (
+                SVector::from_fn(|i, _| T::c(pi * weyl(k, i))),
+                SVector::from_fn(|i, _| T::c(3.0 * weyl(k, N + i))),
+            )
+        })
+        .collect()
+}
+
+/// The controller's input stream for `N` joints over 10 s.
+fn inputs<T: Real, const N: usize>() -> Vec<StepInput<T, N>> {
+    (0..SAMPLES)
+        .map(|k| {
+            let t = k as f64 * 10.0 / SAMPLES as f64;
+            let v = |f: &dyn Fn(usize) -> f64| SVector::<T, N>::from_fn(|i, _| T::c(f(i)));
+            let phase = |i: usize| 0.5 * t + i as f64;
+            StepInput {
+                t: T::c(t),
+                q: v(&|i| 0.5 * phase(i).sin() + 0.05 * weyl(k, i)),
+                dq: v(&|i| 0.25 * phase(i).cos() + 0.5 * weyl(k, N + i)),
+                qd: v(&|i| 0.5 * phase(i).sin()),
+                dqd: v(&|i| 0.25 * phase(i).cos()),
+                ddqd: v(&|i| -0.125 * phase(i).sin()),
+            }
+        })
+        .collect()
+}
+
+/// Benchmarks `dynamics` + `bias` of `model` over the state stream.
+fn bench_model<T: Real, M: Manipulator<T, N>, const N: usize>(
+    c: &mut Criterion,
+    id: &str,
+    model: M,
+) {
+    let states = states::<T, N>();
+    let mut k = 0;
+    c.bench_function(id, |b| {
+        b.iter(|| {
+            let (q, dq) = black_box(&states[k]);
+            k = (k + 1) % SAMPLES;
+            let d = model.dynamics(q, dq);
+            (d.h, d.bias(dq))
+        })
+    });
+}
+
+/// The paper's arm as a chain (as in `tests/serial_chain.rs`).
+fn planar_chain() -> SerialChain<f64, 2> {
+    let m = Planar2Dof::<f64>::default();
+    let link = |mass: f64, a: f64, viscous: f64| Link {
+        d: 0.0,
+        a,
+        alpha: 0.0,
+        offset: 0.0,
+        mass,
+        com: [0.0; 3],
+        inertia: [0.0; 6],
+        armature: 0.0,
+        viscous,
+    };
+    SerialChain::new(
+        [link(m.m1, m.l1, m.fv[0]), link(m.m2, m.l2, m.fv[1])],
+        [m.g, 0.0, 0.0],
+        m.inertia_lower_bound(),
+    )
+    .expect("valid chain")
+}
+
+/// Benchmarks one `ofastsmc-digital` step with the nominal model `model`.
+fn bench_digital_step<T: Real, M: Manipulator<T, N>, const N: usize>(
+    c: &mut Criterion,
+    id: &str,
+    model: M,
+) {
+    let params = OfastsmcParams::<T> {
+        law: ControlLaw::Digital,
+        observer: ObserverKind::Eso,
+        ..Default::default()
+    };
+    let mut controller = Ofastsmc::new(params, model).expect("default parameters are valid");
+    let inputs = inputs::<T, N>();
+    for input in &inputs {
+        let out = controller.step(input);
+        assert!(!out.status.is_fault(), "fault {:?}", out.status);
+    }
+    let mut k = 0;
+    c.bench_function(id, |b| {
+        b.iter(|| {
+            if k == 0 {
+                controller.reset();
+            }
+            let out = controller.step(black_box(&inputs[k]));
+            k = (k + 1) % SAMPLES;
+            out
+        })
+    });
+}
+
+fn chain(c: &mut Criterion) {
+    bench_model::<f64, _, 2>(c, "model/planar2dof/f64", Planar2Dof::default());
+    bench_model::<f64, _, 2>(c, "model/planar-chain/f64", planar_chain());
+    bench_model::<f64, _, 6>(c, "model/puma560/f64", puma560::<f64>());
+    bench_model::<f32, _, 6>(c, "model/puma560/f32", puma560::<f32>());
+    let arm = puma560::<f64>();
+    let states = states::<f64, 6>();
+    let mut k = 0;
+    c.bench_function("rnea/puma560/f64", |b| {
+        b.iter(|| {
+            let (q, dq) = black_box(&states[k]);
+            k = (k + 1) % SAMPLES;
+            arm.inverse_dynamics(q, dq, dq)
+        })
+    });
+    let planar = Planar2Dof::<f64>::default();
+    bench_digital_step(c, "step/ofastsmc-digital-planar2dof/f64", planar);
+    bench_digital_step(c, "step/ofastsmc-digital-puma560/f64", puma560::<f64>());
+    bench_digital_step(c, "step/ofastsmc-digital-puma560/f32", puma560::<f32>());
+}
+
+criterion_group!(benches, chain);
+criterion_main!(benches);
