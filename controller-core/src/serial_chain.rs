@@ -34,8 +34,12 @@
 //!   symbols for rigid-body systems", J. Comput. Nonlinear Dyn. 16, 2021,
 //!   eq. (27)): `C = sum_i J_i^T (I_i J'_i + B(I_i, v_i) J_i)` with
 //!   `B(I, v) = ((v x*) I - I (v x) + (I v) xbar*) / 2`, where
-//!   `(f xbar*) m = m x* f`. Both terms are linear in the body, so with the
-//!   composites `B^c_m = sum_{i >= m} B(I_i, v_i)`:
+//!   `(f xbar*) m = m x* f`. The first two terms are the rate of the
+//!   body's inertia, `I'_i = (v_i x*) I_i - I_i (v_i x)`, itself an
+//!   inertia (of zero mass); the third is linear in the momentum `I_i v_i`.
+//!   So `B^c_m = sum_{i >= m} B(I_i, v_i) = (I^c'_m + P_m xbar*) / 2` with
+//!   the composite rate `I^c'_m` and momentum `P_m = sum_{i >= m} I_i v_i`,
+//!   and
 //!
 //!   ```text
 //!   C_jk = s_j . (I^c_k s'_k + B^c_k s_k)                j <= k
@@ -65,7 +69,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use crate::error::{check, ParamError};
 use crate::model::{Dynamics, Manipulator};
-use crate::spatial::{Block6, RigidInertia, Spatial};
+use crate::spatial::{RigidInertia, Spatial};
 use crate::Real;
 
 /// One link of a [`SerialChain`]: its standard Denavit-Hartenberg
@@ -422,7 +426,7 @@ impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
         let ks = self.kinematics(q, dq);
         let half = T::c(0.5);
         let mut inertia = RigidInertia::zeros();
-        let mut cross = Block6::zeros();
+        let mut rate = RigidInertia::zeros();
         let mut momentum = Spatial::zeros();
         let mut comp = [Composite {
             a: Spatial::zeros(),
@@ -431,12 +435,12 @@ impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
         }; N];
         for (cm, st) in comp.iter_mut().zip(&ks).rev() {
             inertia += st.inertia;
-            cross += st.inertia.cross_left(&st.v);
+            rate += st.inertia.rate(&st.v);
             momentum += st.inertia.apply(&st.v);
-            // B^c = (M + M^T + X) / 2 with M = sum (v_i x*) I_i (whose
-            // transpose is -I_i (v_i x)) and X s = s x* sum I_i v_i
-            // (antisymmetric in s): B^c s and B^c^T s.
-            let sym = cross.mul(&st.s) + cross.tr_mul(&st.s);
+            // B^c = (I^c' + X) / 2: (v x*) I - I (v x) = I' is the
+            // symmetric part (summed as the composite rate I^c'), and
+            // X s = s x* sum_i I_i v_i the antisymmetric one.
+            let sym = rate.apply(&st.s);
             let skew = st.s.cross_force(&momentum);
             *cm = Composite {
                 a: inertia.apply(&st.s),
@@ -444,15 +448,17 @@ impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
                 b: (sym - skew) * half,
             };
         }
-        let h = SMatrix::from_fn(|j, k| {
-            let (lo, hi) = if j <= k { (j, k) } else { (k, j) };
-            let diag = if j == k {
-                self.links[j].armature
-            } else {
-                T::zero()
-            };
-            comp[hi].a.dot(&ks[lo].s) + diag
-        });
+        // H_jk = (I^c_j s_j) . s_k for k <= j, mirrored (21 of the 36
+        // entries for N = 6).
+        let mut h = SMatrix::<T, N, N>::zeros();
+        for (j, (cj, link)) in comp.iter().zip(&self.links).enumerate() {
+            for (k, sk) in ks.iter().take(j).enumerate() {
+                let x = cj.a.dot(&sk.s);
+                h[(j, k)] = x;
+                h[(k, j)] = x;
+            }
+            h[(j, j)] = cj.a.dot(&ks[j].s) + link.armature;
+        }
         let c = SMatrix::from_fn(|j, k| {
             if j <= k {
                 ks[j].s.dot(&comp[k].g)

@@ -147,25 +147,27 @@ impl<T: Real> RigidInertia<T> {
         )
     }
 
-    /// The matrix `(v x*) I` of a motion `v`, by blocks. With
-    /// `v x* = [[w^, v^], [0, w^]]` and `a^ b^ = b a^T - (a . b) 1`:
+    /// The rate `I' = (v x*) I - I (v x)` of the inertia of a body moving
+    /// with the twist `v = (w, v_O)` (Featherstone (2.65)). It has the
+    /// structure of an inertia with zero mass:
     ///
     /// ```text
-    /// (v x*) I = [[w^ I_O - v^ h^,  w^ h^ + m v^],
-    ///             [-w^ h^,          m w^       ]]
+    /// h'   = m v_O + w x h
+    /// I_O' = w^ I_O - I_O w^ - (v_O^ h^ + h^ v_O^)
+    ///      = Y + Y^T - (h v_O^T + v_O h^T) + 2 (v_O . h) 1,    Y = w^ I_O
     /// ```
-    pub fn cross_left(&self, v: &Spatial<T>) -> Block6<T> {
-        let (w, vl, h) = (&v.ang, &v.lin, &self.h);
-        let hat = |a: &Vector3<T>| a.cross_matrix();
-        let hat_hat = |a: &Vector3<T>, b: &Vector3<T>| {
-            b * a.transpose() - Matrix3::from_diagonal_element(a.dot(b))
-        };
-        let w_h = hat_hat(w, h);
-        Block6 {
-            aa: hat(w) * self.rot - hat_hat(vl, h),
-            al: w_h + hat(vl) * self.mass,
-            la: -w_h,
-            ll: hat(w) * self.mass,
+    ///
+    /// (with `a^ b^ = b a^T - (a . b) 1`).
+    pub fn rate(&self, v: &Spatial<T>) -> Self {
+        let (w, vo, h) = (&v.ang, &v.lin, &self.h);
+        let y = w.cross_matrix() * self.rot;
+        let hv = h * vo.transpose();
+        let two = T::c(2.0);
+        Self {
+            mass: T::zero(),
+            h: vo * self.mass + w.cross(h),
+            rot: y + y.transpose() - hv - hv.transpose()
+                + Matrix3::from_diagonal_element(two * vo.dot(h)),
         }
     }
 }
@@ -176,60 +178,5 @@ impl<T: Real> AddAssign for RigidInertia<T> {
         self.mass += o.mass;
         self.h += o.h;
         self.rot += o.rot;
-    }
-}
-
-/// A 6x6 matrix by 3x3 blocks, `[[aa, al], [la, ll]]`, mapping motions to
-/// forces.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Block6<T: Real> {
-    /// Angular row, angular column.
-    pub aa: Matrix3<T>,
-    /// Angular row, linear column.
-    pub al: Matrix3<T>,
-    /// Linear row, angular column.
-    pub la: Matrix3<T>,
-    /// Linear row, linear column.
-    pub ll: Matrix3<T>,
-}
-
-impl<T: Real> Block6<T> {
-    /// The zero matrix.
-    #[inline]
-    pub fn zeros() -> Self {
-        Self {
-            aa: Matrix3::zeros(),
-            al: Matrix3::zeros(),
-            la: Matrix3::zeros(),
-            ll: Matrix3::zeros(),
-        }
-    }
-
-    /// `self m`.
-    #[inline]
-    pub fn mul(&self, m: &Spatial<T>) -> Spatial<T> {
-        Spatial::new(
-            self.aa * m.ang + self.al * m.lin,
-            self.la * m.ang + self.ll * m.lin,
-        )
-    }
-
-    /// `self^T m`.
-    #[inline]
-    pub fn tr_mul(&self, m: &Spatial<T>) -> Spatial<T> {
-        Spatial::new(
-            self.aa.tr_mul(&m.ang) + self.la.tr_mul(&m.lin),
-            self.al.tr_mul(&m.ang) + self.ll.tr_mul(&m.lin),
-        )
-    }
-}
-
-impl<T: Real> AddAssign for Block6<T> {
-    #[inline]
-    fn add_assign(&mut self, o: Self) {
-        self.aa += o.aa;
-        self.al += o.al;
-        self.la += o.la;
-        self.ll += o.ll;
     }
 }
