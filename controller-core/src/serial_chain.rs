@@ -216,6 +216,15 @@ const LATER_LINK_NAMES: LinkNames = LinkNames {
     viscous: "chain.links[>15].viscous",
 };
 
+/// `R I R^T` for a symmetric `I`: `Y = R I`, then only the six distinct
+/// entries of `Y R^T` (45 + 30 multiplications instead of 54 + 27).
+fn rotate_symmetric<T: Real>(r: &Matrix3<T>, i: &Matrix3<T>) -> Matrix3<T> {
+    let y = r * i;
+    let e = |j: usize, k: usize| y.row(j).dot(&r.row(k));
+    let (xx, yy, zz, xy, yz, xz) = (e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(1, 2), e(0, 2));
+    Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+}
+
 /// A serial arm of `N` revolute joints from a link table (standard DH; see
 /// the module docs for the equations).
 ///
@@ -368,7 +377,7 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
             );
             r *= rot;
             let c = p + r * Vector3::from(link.com);
-            let i_c = r * link.inertia_matrix() * r.transpose();
+            let i_c = rotate_symmetric(&r, &link.inertia_matrix());
             *st = LinkState {
                 s,
                 s_dot,
