@@ -10,7 +10,10 @@
 //!   mode with `sat(s/phi)`) and [`SuperTwisting`] (Levant's STA).
 //! - [`Manipulator`]: the dynamics (1), with [`Planar2Dof`], the paper's arm
 //!   (35)-(37), used both as the controllers' nominal model and by the plant
-//!   simulator.
+//!   simulator; [`SerialChain`], any serial arm of revolute joints from a
+//!   Denavit-Hartenberg link table (composite-rigid-body inertia,
+//!   Christoffel Coriolis matrix, Newton-Euler gravity and inverse
+//!   dynamics), with the PUMA 560 of the Robotics Toolbox ([`puma560()`]).
 //!
 //! Everything is generic over the scalar ([`Real`]: `f32` and `f64`) and the
 //! number of joints `N` (a const generic). Each controller implements

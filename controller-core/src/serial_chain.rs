@@ -217,7 +217,7 @@ const LATER_LINK_NAMES: LinkNames = LinkNames {
 };
 
 /// `R I R^T` for a symmetric `I`: `Y = R I`, then only the six distinct
-/// entries of `Y R^T` (45 + 30 multiplications instead of 54 + 27).
+/// entries of `Y R^T` (27 + 18 multiplications instead of 27 + 27).
 fn rotate_symmetric<T: Real>(r: &Matrix3<T>, i: &Matrix3<T>) -> Matrix3<T> {
     let y = r * i;
     let e = |j: usize, k: usize| y.row(j).dot(&r.row(k));
