@@ -512,3 +512,36 @@ impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
         self.inertia_lower_bound
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `(C^T q')_j = s'_j . P_j` with the composite momentum
+    /// `P_j = sum_{i >= j} I_i v_i` (from `p = H q'`, `p_j = s_j . P_j` and
+    /// `H' = C + C^T`): the `O(N)` form of what the momentum observer needs,
+    /// quoted in `docs/performance.md`. Tolerance: 1e-12 of the largest
+    /// entry (both are f64 sums of a few hundred terms of size < 100).
+    #[test]
+    fn coriolis_transpose_times_velocity_is_axis_rate_dot_composite_momentum() {
+        let arm = crate::puma560::<f64>();
+        for k in 0..100 {
+            let x = |i: usize| (0.5 + (k * 6 + i) as f64 * core::f64::consts::SQRT_2).fract();
+            let q = SVector::<f64, 6>::from_fn(|i, _| 6.0 * x(i) - 3.0);
+            let dq = SVector::<f64, 6>::from_fn(|i, _| 4.0 * x(i + 3) - 2.0);
+            let ks = arm.kinematics(&q, &dq);
+            let mut momentum = Spatial::zeros();
+            let mut ctdq = [0.0; 6];
+            for (c, st) in ctdq.iter_mut().zip(&ks).rev() {
+                momentum += st.inertia.apply(&st.v);
+                *c = st.s_dot.dot(&momentum);
+            }
+            let reference = arm.dynamics(&q, &dq).c.tr_mul(&dq);
+            let err = (SVector::from(ctdq) - reference).amax();
+            assert!(
+                err <= 1e-12 * reference.amax().max(1.0),
+                "state {k}: {err:e}"
+            );
+        }
+    }
+}
