@@ -21,7 +21,6 @@
 
 use std::hint::black_box;
 
-use controller_core::serial_chain::Link;
 use controller_core::{
     puma560, ControlLaw, Controller, Manipulator, ObserverKind, Ofastsmc, OfastsmcParams,
     Planar2Dof, Real, SerialChain, StepInput,
@@ -89,28 +88,6 @@ fn bench_model<T: Real, M: Manipulator<T, N>, const N: usize>(
     });
 }
 
-/// The paper's arm as a chain (as in `tests/serial_chain.rs`).
-fn planar_chain() -> SerialChain<f64, 2> {
-    let m = Planar2Dof::<f64>::default();
-    let link = |mass: f64, a: f64, viscous: f64| Link {
-        d: 0.0,
-        a,
-        alpha: 0.0,
-        offset: 0.0,
-        mass,
-        com: [0.0; 3],
-        inertia: [0.0; 6],
-        armature: 0.0,
-        viscous,
-    };
-    SerialChain::new(
-        [link(m.m1, m.l1, m.fv[0]), link(m.m2, m.l2, m.fv[1])],
-        [m.g, 0.0, 0.0],
-        m.inertia_lower_bound(),
-    )
-    .expect("valid chain")
-}
-
 /// Benchmarks one `ofastsmc-digital` step with the nominal model `model`.
 fn bench_digital_step<T: Real, M: Manipulator<T, N>, const N: usize>(
     c: &mut Criterion,
@@ -143,7 +120,8 @@ fn bench_digital_step<T: Real, M: Manipulator<T, N>, const N: usize>(
 
 fn chain(c: &mut Criterion) {
     bench_model::<f64, _, 2>(c, "model/planar2dof/f64", Planar2Dof::default());
-    bench_model::<f64, _, 2>(c, "model/planar-chain/f64", planar_chain());
+    let chain = SerialChain::from_planar(&Planar2Dof::default()).expect("valid arm");
+    bench_model::<f64, _, 2>(c, "model/planar-chain/f64", chain);
     bench_model::<f64, _, 6>(c, "model/puma560/f64", puma560::<f64>());
     bench_model::<f32, _, 6>(c, "model/puma560/f32", puma560::<f32>());
     let arm = puma560::<f64>();

@@ -68,7 +68,7 @@
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use crate::error::{check, ParamError};
-use crate::model::{Dynamics, Manipulator};
+use crate::model::{Dynamics, Manipulator, Planar2Dof};
 use crate::spatial::{RigidInertia, Spatial};
 use crate::Real;
 
@@ -425,6 +425,37 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
             *t += link.armature * ddqi + link.viscous * dqi;
         }
         out
+    }
+}
+
+impl<T: Real> SerialChain<T, 2> {
+    /// The paper's arm ([`Planar2Dof`], (35)-(37)) as a chain: two links in
+    /// the base's x-y plane (`a_i = l_i`, `alpha_i = d_i = 0`), point masses
+    /// at the link tips (the frame origins), gravity along the base's `+x`
+    /// (the angles are measured from the downward vertical), and
+    /// `Planar2Dof`'s inertia bound. Equal to `Planar2Dof` up to rounding
+    /// (`tests/serial_chain.rs`).
+    pub fn from_planar(arm: &Planar2Dof<T>) -> Result<Self, ParamError> {
+        arm.validate()?;
+        let link = |mass: T, a: T, viscous: T| Link {
+            d: T::zero(),
+            a,
+            alpha: T::zero(),
+            offset: T::zero(),
+            mass,
+            com: [T::zero(); 3],
+            inertia: [T::zero(); 6],
+            armature: T::zero(),
+            viscous,
+        };
+        Self::new(
+            [
+                link(arm.m1, arm.l1, arm.fv[0]),
+                link(arm.m2, arm.l2, arm.fv[1]),
+            ],
+            [arm.g, T::zero(), T::zero()],
+            arm.inertia_lower_bound(),
+        )
     }
 }
 

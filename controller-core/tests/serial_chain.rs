@@ -8,7 +8,6 @@
 //! States are quasi-random (a Weyl sequence per coordinate), so every run
 //! checks the same states and the worst error found is printed.
 
-use controller_core::serial_chain::Link;
 use controller_core::{puma560, Manipulator, ParamError, Planar2Dof, SerialChain};
 use nalgebra::{SMatrix, SVector};
 
@@ -40,30 +39,6 @@ fn mixed<const R: usize, const C: usize>(x: &SMatrix<f64, R, C>, y: &SMatrix<f64
     (x - y).amax() / y.amax().max(1.0)
 }
 
-/// The paper's arm as a chain: two links in the base's x-y plane (standard
-/// DH `a_i = l_i`, `alpha = d = 0`), point masses at the tips (the frame
-/// origins), gravity along the base's +x (angles from the downward
-/// vertical).
-fn planar_chain(m: &Planar2Dof<f64>) -> SerialChain<f64, 2> {
-    let link = |mass: f64, a: f64, viscous: f64| Link {
-        d: 0.0,
-        a,
-        alpha: 0.0,
-        offset: 0.0,
-        mass,
-        com: [0.0; 3],
-        inertia: [0.0; 6],
-        armature: 0.0,
-        viscous,
-    };
-    SerialChain::new(
-        [link(m.m1, m.l1, m.fv[0]), link(m.m2, m.l2, m.fv[1])],
-        [m.g, 0.0, 0.0],
-        m.inertia_lower_bound(),
-    )
-    .expect("valid chain")
-}
-
 // Tolerance: 1e-12 in the mixed norm above. Both evaluate the same
 // equations in f64 in different orders (closed form against world-frame
 // composites), so they differ by a few ulp of the terms (|H| < 6,
@@ -73,7 +48,7 @@ const PLANAR_TOL: f64 = 1e-12;
 #[test]
 fn planar_chain_equals_planar2dof_at_5000_states() {
     let closed = Planar2Dof::<f64>::default();
-    let chain = planar_chain(&closed);
+    let chain = SerialChain::from_planar(&closed).expect("valid arm");
     let mut worst = [0.0_f64; 6];
     for k in 0..5000 {
         let [q, dq, tau] = state::<2>(k);
