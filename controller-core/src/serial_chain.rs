@@ -242,6 +242,7 @@ fn rotate_symmetric<T: Real>(r: &Matrix3<T>, i: &Matrix3<T>) -> Matrix3<T> {
 /// assert!((d.g[0] - 2.0 * 9.81 * 0.5 * 0.3_f64.sin()).abs() < 1e-14);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct SerialChain<T: Real, const N: usize> {
     links: [Link<T>; N],
     /// `(sin alpha_i, cos alpha_i)`, computed once.
