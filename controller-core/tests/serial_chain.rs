@@ -3,12 +3,17 @@
 //! C q' + G + Fv q'` against the recursive Newton-Euler inverse dynamics,
 //! `C` against the Christoffel symbols of finite-difference `dH/dq`, `G`
 //! against the gradient of the potential energy, the inertia bound, `f32`
-//! against `f64`, and the validation errors.
+//! against `f64`, and the validation errors; and every controller built and
+//! stepped with the PUMA 560 (`N = 6`) as its nominal model.
 //!
 //! States are quasi-random (a Weyl sequence per coordinate), so every run
 //! checks the same states and the worst error found is printed.
 
-use controller_core::{puma560, Manipulator, ParamError, Planar2Dof, SerialChain};
+use controller_core::{
+    puma560, Agitsmc, BoundarySmc, ComputedTorque, ControlLaw, Controller, Manipulator,
+    ObserverKind, Ofastsmc, OfastsmcParams, ParamError, Pid, Planar2Dof, SerialChain, StepInput,
+    SuperTwisting,
+};
 use nalgebra::{SMatrix, SVector};
 
 /// Coordinate `dim` of state `k`, uniform in `[lo, hi)`: `frac(k sqrt(p))`
@@ -218,4 +223,72 @@ fn invalid_links_are_rejected_naming_the_field() {
     assert_eq!(err.field(), "chain.inertia_lower_bound");
     let err = SerialChain::new(links, [0.0, f64::INFINITY, 0.0], 0.1).unwrap_err();
     assert_eq!(err.field(), "chain.gravity");
+}
+
+/// Steps `controller` along a smooth 6-joint reference (`qd_i = 0.5
+/// sin(0.5 t + i)`) with quasi-random tracking errors (up to 0.05 rad,
+/// 0.5 rad/s) for 1 000 samples of 1 ms; every output must be a finite
+/// torque without a fault flag.
+fn steps_without_fault<C: Controller<f64, 6>>(name: &str, mut controller: C) {
+    for k in 0..1000 {
+        let t = k as f64 * 1e-3;
+        let [e, de, _] = state::<6>(k);
+        let phase = |i: usize| 0.5 * t + i as f64;
+        let qd = SVector::<f64, 6>::from_fn(|i, _| 0.5 * phase(i).sin());
+        let dqd = SVector::<f64, 6>::from_fn(|i, _| 0.25 * phase(i).cos());
+        let input = StepInput {
+            t,
+            q: qd + e * (0.05 / std::f64::consts::PI),
+            dq: dqd + de * (0.5 / 3.0),
+            qd,
+            dqd,
+            ddqd: -qd * 0.25,
+        };
+        let out = controller.step(&input);
+        assert!(
+            !out.status.is_fault(),
+            "{name}, sample {k}: {:?}",
+            out.status
+        );
+        assert!(
+            out.torque.iter().all(|x| x.is_finite()),
+            "{name}, sample {k}"
+        );
+    }
+}
+
+#[test]
+fn every_controller_builds_and_steps_with_the_puma560_as_its_model() {
+    let arm = puma560::<f64>;
+    let digital = OfastsmcParams {
+        law: ControlLaw::Digital,
+        observer: ObserverKind::Eso,
+        ..Default::default()
+    };
+    let ofa = |p: OfastsmcParams<f64>| Ofastsmc::new(p, arm()).expect("valid");
+    steps_without_fault("ofastsmc-digital", ofa(digital));
+    steps_without_fault(
+        "ofastsmc-corrected",
+        ofa(OfastsmcParams {
+            law: ControlLaw::Corrected,
+            ..Default::default()
+        }),
+    );
+    steps_without_fault(
+        "agitsmc",
+        Agitsmc::new(Default::default(), arm()).expect("valid"),
+    );
+    steps_without_fault("pid", Pid::new(Default::default(), arm()).expect("valid"));
+    steps_without_fault(
+        "ctc",
+        ComputedTorque::new(Default::default(), arm()).expect("valid"),
+    );
+    steps_without_fault(
+        "smc",
+        BoundarySmc::new(Default::default(), arm()).expect("valid"),
+    );
+    steps_without_fault(
+        "sta",
+        SuperTwisting::new(Default::default(), arm()).expect("valid"),
+    );
 }
