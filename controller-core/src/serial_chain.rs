@@ -1,5 +1,5 @@
 //! A serial chain of `N` revolute joints from a table of links: the
-//! dynamics (1) of any serial arm (the PUMA 560 in [`crate::puma560`]).
+//! dynamics (1) of any serial arm (the PUMA 560 in [`mod@crate::puma560`]).
 //!
 //! # Kinematics: standard Denavit-Hartenberg
 //!
@@ -19,20 +19,21 @@
 //! # Dynamics
 //!
 //! All spatial quantities are in world coordinates at the base origin
-//! ([`crate::spatial`]). With `s_i` the unit twist of joint `i` (axis
+//! (`spatial.rs`; Featherstone, *Rigid Body Dynamics Algorithms*, 2008,
+//! ch. 2). With `s_i` the unit twist of joint `i` (axis
 //! `z_{i-1}` through `p_{i-1}`: `s_i = (z, p x z)`), the body twists are
 //! `v_i = v_{i-1} + s_i q'_i` and the axes move as `s'_i = v_{i-1} x s_i`.
 //! With `I_i` the spatial inertia of link `i` and the composite inertia
 //! `I^c_m = sum_{i >= m} I_i`:
 //!
 //! - **Inertia, composite-rigid-body algorithm** (Featherstone 2008,
-//!   (6.27)): `H_jk = s_j . I^c_m s_k` with `m = max(j, k)`, plus the
+//!   section 6.2): `H_jk = s_j . I^c_m s_k` with `m = max(j, k)`, plus the
 //!   `armature` of joint `j` on the diagonal (a rotor's inertia reflected
 //!   through its gear, `J_m G^2`).
 //! - **Coriolis matrix, Christoffel-consistent** (Echeandia and Wensing,
 //!   "Numerical methods to compute the Coriolis matrix and Christoffel
-//!   symbols for rigid-body systems", J. Comput. Nonlinear Dyn. 16, 2021,
-//!   eq. (27)): `C = sum_i J_i^T (I_i J'_i + B(I_i, v_i) J_i)` with
+//!   symbols for rigid-body systems", J. Comput. Nonlinear Dyn. 16,
+//!   2021): `C = sum_i J_i^T (I_i J'_i + B(I_i, v_i) J_i)` with
 //!   `B(I, v) = ((v x*) I - I (v x) + (I v) xbar*) / 2`, where
 //!   `(f xbar*) m = m x* f`. The first two terms are the rate of the
 //!   body's inertia, `I'_i = (v_i x*) I_i - I_i (v_i x)`, itself an
@@ -48,11 +49,12 @@
 //!
 //!   This is the `C` of the Christoffel symbols of the first kind,
 //!   `C_jk = sum_l (dH_jk/dq_l + dH_jl/dq_k - dH_kl/dq_j) q'_l / 2` (Spong
-//!   et al. (7.51)), the one the Robotics Toolbox's `coriolis` returns and
+//!   et al., ch. 7), the one the Robotics Toolbox's `coriolis` returns and
 //!   [`crate::Planar2Dof`]'s (36): `C q'` is the velocity term of (1) and
 //!   `H' - 2C` is skew-symmetric (property P2), which the momentum
 //!   observer ([`crate::eso`]) needs.
-//! - **Gravity**: the recursive Newton-Euler algorithm (Featherstone (5.7))
+//! - **Gravity**: the recursive Newton-Euler algorithm (Featherstone 2008,
+//!   section 5.3)
 //!   at `q' = q'' = 0` with the base accelerating at `a_0 = (0, -g)`: every
 //!   body has `a_i = a_0`, so `G_j = s_j . I^c_j a_0`, from the same
 //!   composites.
@@ -63,7 +65,8 @@
 //!   `H q'' + C q' + G + Fv q'` for the tests and the simulator.
 //!
 //! Each evaluation is two passes over the links, `N` `sin_cos` calls and
-//! `O(N^2)` arithmetic, without branches on the data.
+//! `O(N^2)` arithmetic: loops of fixed length `N`, no data-dependent
+//! branches outside `sin_cos`.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 

@@ -8,14 +8,14 @@
 //! `m . f = w . n + v . f` (power). The two cross products are
 //!
 //! ```text
-//! m x  m' = (w x w',  w x v' + v x w')       (motion, Featherstone (2.31))
-//! m x* f  = (w x n + v x f,  w x f)          (force,  Featherstone (2.32))
+//! m x  m' = (w x w',  w x v' + v x w')       (motion)
+//! m x* f  = (w x n + v x f,  w x f)          (force)
 //! ```
 //!
 //! A rigid body of mass `m`, first moment `h = m c` (centre of mass `c`) and
 //! rotational inertia `I_O` about the origin has the spatial inertia
 //! `I = [[I_O, h^], [-h^, m 1]]` (`h^` the cross-product matrix of `h`), so
-//! `I (w, v) = (I_O w + h x v, m v - h x w)` (Featherstone (2.63)).
+//! `I (w, v) = (I_O w + h x v, m v - h x w)`.
 
 use core::ops::{Add, AddAssign, Mul, Sub};
 
@@ -148,7 +148,7 @@ impl<T: Real> RigidInertia<T> {
     }
 
     /// The rate `I' = (v x*) I - I (v x)` of the inertia of a body moving
-    /// with the twist `v = (w, v_O)` (Featherstone (2.65)). It has the
+    /// with the twist `v = (w, v_O)` (Featherstone, ch. 2). It has the
     /// structure of an inertia with zero mass:
     ///
     /// ```text
