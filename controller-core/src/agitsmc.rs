@@ -24,101 +24,44 @@
 use nalgebra::SVector;
 
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
-use crate::error::{check, ParamError};
+use crate::error::ParamError;
 use crate::model::Manipulator;
+use crate::params::params;
 use crate::real::{exp_neg_abs, log2_abs, pow_from_log2, sat, sig, sign};
 use crate::Real;
 
-/// AGITSMC parameters. [`Default`] gives the paper's values, plus SPEC's
-/// choices for those it does not print (`phi`, `gamma_k`, `k_max`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields, default)
-)]
-pub struct AgitsmcParams<T> {
-    /// Sample time `Ts` (s), > 0.
-    pub ts: T,
-    /// Decay rate `beta` of the global term, > 0.
-    pub beta: T,
-    /// Linear reaching gain `k1`, > 0.
-    pub k1: T,
-    /// Position gain `k2` of the integral surface, > 0.
-    pub k2: T,
-    /// Velocity gain `k3` of the integral surface, > 0.
-    pub k3: T,
-    /// Exponent `gamma3` of the fast term, > 1.
-    pub gamma3: T,
-    /// Exponent `gamma4` of the terminal term, in (0, 1).
-    pub gamma4: T,
-    /// Boundary-layer width `phi`, > 0.
-    pub phi: T,
-    /// Adaptation rate `gamma_k` of `K_hat`, >= 0.
-    pub gamma_k: T,
-    /// Upper limit of `K_hat`, > 0.
-    pub k_max: T,
-    /// Optional symmetric torque limit per joint (N m), > 0 when set.
-    pub torque_limit: Option<T>,
-}
-
-impl<T: Real> Default for AgitsmcParams<T> {
-    fn default() -> Self {
-        Self {
-            ts: T::c(1e-3),
-            beta: T::c(3.0),
-            k1: T::c(10.0),
-            k2: T::c(4.0),
-            k3: T::c(2.0),
-            gamma3: T::c(5.0 / 3.0),
-            gamma4: T::c(3.0 / 5.0),
-            phi: T::c(0.05),
-            gamma_k: T::c(5.0),
-            k_max: T::c(100.0),
-            torque_limit: None,
-        }
-    }
-}
-
-impl<T: Real> AgitsmcParams<T> {
-    /// Checks every field; the error names the first invalid one and its range.
+params! {
+    /// AGITSMC parameters. [`Default`] gives the paper's values, plus SPEC's
+    /// choices for those it does not print (`phi`, `gamma_k`, `k_max`).
     ///
     /// ```
     /// use controller_core::AgitsmcParams;
     /// let p = AgitsmcParams::<f64> { gamma3: 0.9, ..Default::default() };
     /// assert_eq!(p.validate().unwrap_err().field(), "gamma3");
     /// ```
-    pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("ts", self.ts)?;
-        check::positive("beta", self.beta)?;
-        check::positive("k1", self.k1)?;
-        check::positive("k2", self.k2)?;
-        check::positive("k3", self.k3)?;
-        check::open("gamma3", self.gamma3, 1.0, f64::INFINITY, "(1, inf)")?;
-        check::open("gamma4", self.gamma4, 0.0, 1.0, "(0, 1)")?;
-        check::positive("phi", self.phi)?;
-        check::non_negative("gamma_k", self.gamma_k)?;
-        check::positive("k_max", self.k_max)?;
-        check::positive_if_set("torque_limit", self.torque_limit)?;
-        Ok(())
-    }
-
-    /// The same parameters in another scalar type (rounded to nearest).
-    pub fn cast<U: Real>(&self) -> AgitsmcParams<U> {
-        AgitsmcParams {
-            ts: U::c(self.ts.to_f64()),
-            beta: U::c(self.beta.to_f64()),
-            k1: U::c(self.k1.to_f64()),
-            k2: U::c(self.k2.to_f64()),
-            k3: U::c(self.k3.to_f64()),
-            gamma3: U::c(self.gamma3.to_f64()),
-            gamma4: U::c(self.gamma4.to_f64()),
-            phi: U::c(self.phi.to_f64()),
-            gamma_k: U::c(self.gamma_k.to_f64()),
-            k_max: U::c(self.k_max.to_f64()),
-            torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
-        }
+    pub struct AgitsmcParams<T> {
+        /// Sample time `Ts` (s), > 0.
+        ts: T = T::c(1e-3); positive,
+        /// Decay rate `beta` of the global term, > 0.
+        beta: T = T::c(3.0); positive,
+        /// Linear reaching gain `k1`, > 0.
+        k1: T = T::c(10.0); positive,
+        /// Position gain `k2` of the integral surface, > 0.
+        k2: T = T::c(4.0); positive,
+        /// Velocity gain `k3` of the integral surface, > 0.
+        k3: T = T::c(2.0); positive,
+        /// Exponent `gamma3` of the fast term, > 1.
+        gamma3: T = T::c(5.0 / 3.0); open(1.0, f64::INFINITY, "(1, inf)"),
+        /// Exponent `gamma4` of the terminal term, in (0, 1).
+        gamma4: T = T::c(3.0 / 5.0); open(0.0, 1.0, "(0, 1)"),
+        /// Boundary-layer width `phi`, > 0.
+        phi: T = T::c(0.05); positive,
+        /// Adaptation rate `gamma_k` of `K_hat`, >= 0.
+        gamma_k: T = T::c(5.0); non_negative,
+        /// Upper limit of `K_hat`, > 0.
+        k_max: T = T::c(100.0); positive,
+        /// Optional symmetric torque limit per joint (N m), > 0 when set.
+        torque_limit: Option<T> = None; positive_if_set,
     }
 }
 

@@ -27,70 +27,31 @@
 use nalgebra::SVector;
 
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
-use crate::error::{check, ParamError};
+use crate::error::ParamError;
 use crate::model::Manipulator;
+use crate::params::params;
 use crate::real::sat;
 use crate::Real;
 
-/// Boundary-layer SMC parameters; [`Default`] as in the [module docs](self).
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields, default)
-)]
-pub struct BoundarySmcParams<T> {
-    /// Sample time `Ts` (s), > 0.
-    pub ts: T,
-    /// Surface slope `lambda` (1/s), > 0.
-    pub lambda: T,
-    /// Switching gain `k` (rad/s^2), >= 0.
-    pub k: T,
-    /// Boundary-layer width `phi` (rad/s), > 0.
-    pub phi: T,
-    /// Optional symmetric torque limit per joint (N m), > 0 when set.
-    pub torque_limit: Option<T>,
-}
-
-impl<T: Real> Default for BoundarySmcParams<T> {
-    fn default() -> Self {
-        Self {
-            ts: T::c(1e-3),
-            lambda: T::c(10.0),
-            k: T::c(25.0),
-            phi: T::c(0.05),
-            torque_limit: None,
-        }
-    }
-}
-
-impl<T: Real> BoundarySmcParams<T> {
-    /// Checks every field; the error names the first invalid one and its range.
+params! {
+    /// Boundary-layer SMC parameters; [`Default`] as in the [module docs](self).
     ///
     /// ```
     /// use controller_core::BoundarySmcParams;
     /// let p = BoundarySmcParams::<f64> { phi: 0.0, ..Default::default() };
     /// assert_eq!(p.validate().unwrap_err().field(), "phi");
     /// ```
-    pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("ts", self.ts)?;
-        check::positive("lambda", self.lambda)?;
-        check::non_negative("k", self.k)?;
-        check::positive("phi", self.phi)?;
-        check::positive_if_set("torque_limit", self.torque_limit)?;
-        Ok(())
-    }
-
-    /// The same parameters in another scalar type (rounded to nearest).
-    pub fn cast<U: Real>(&self) -> BoundarySmcParams<U> {
-        BoundarySmcParams {
-            ts: U::c(self.ts.to_f64()),
-            lambda: U::c(self.lambda.to_f64()),
-            k: U::c(self.k.to_f64()),
-            phi: U::c(self.phi.to_f64()),
-            torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
-        }
+    pub struct BoundarySmcParams<T> {
+        /// Sample time `Ts` (s), > 0.
+        ts: T = T::c(1e-3); positive,
+        /// Surface slope `lambda` (1/s), > 0.
+        lambda: T = T::c(10.0); positive,
+        /// Switching gain `k` (rad/s^2), >= 0.
+        k: T = T::c(25.0); non_negative,
+        /// Boundary-layer width `phi` (rad/s), > 0.
+        phi: T = T::c(0.05); positive,
+        /// Optional symmetric torque limit per joint (N m), > 0 when set.
+        torque_limit: Option<T> = None; positive_if_set,
     }
 }
 

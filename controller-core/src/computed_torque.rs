@@ -23,65 +23,29 @@
 use nalgebra::SVector;
 
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
-use crate::error::{check, ParamError};
+use crate::error::ParamError;
 use crate::model::Manipulator;
+use crate::params::params;
 use crate::Real;
 
-/// Computed-torque parameters. [`Default`]: a double closed-loop pole at
-/// `-10 rad/s` (`kp = 100`, `kd = 20`), `Ts = 1 ms`, no torque limit.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields, default)
-)]
-pub struct ComputedTorqueParams<T> {
-    /// Sample time `Ts` (s), > 0.
-    pub ts: T,
-    /// Position gain `kp` (1/s^2), > 0.
-    pub kp: T,
-    /// Velocity gain `kd` (1/s), > 0.
-    pub kd: T,
-    /// Optional symmetric torque limit per joint (N m), > 0 when set.
-    pub torque_limit: Option<T>,
-}
-
-impl<T: Real> Default for ComputedTorqueParams<T> {
-    fn default() -> Self {
-        Self {
-            ts: T::c(1e-3),
-            kp: T::c(100.0),
-            kd: T::c(20.0),
-            torque_limit: None,
-        }
-    }
-}
-
-impl<T: Real> ComputedTorqueParams<T> {
-    /// Checks every field; the error names the first invalid one and its range.
+params! {
+    /// Computed-torque parameters. [`Default`]: a double closed-loop pole at
+    /// `-10 rad/s` (`kp = 100`, `kd = 20`), `Ts = 1 ms`, no torque limit.
     ///
     /// ```
     /// use controller_core::ComputedTorqueParams;
     /// let p = ComputedTorqueParams::<f64> { kd: 0.0, ..Default::default() };
     /// assert_eq!(p.validate().unwrap_err().field(), "kd");
     /// ```
-    pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("ts", self.ts)?;
-        check::positive("kp", self.kp)?;
-        check::positive("kd", self.kd)?;
-        check::positive_if_set("torque_limit", self.torque_limit)?;
-        Ok(())
-    }
-
-    /// The same parameters in another scalar type (rounded to nearest).
-    pub fn cast<U: Real>(&self) -> ComputedTorqueParams<U> {
-        ComputedTorqueParams {
-            ts: U::c(self.ts.to_f64()),
-            kp: U::c(self.kp.to_f64()),
-            kd: U::c(self.kd.to_f64()),
-            torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
-        }
+    pub struct ComputedTorqueParams<T> {
+        /// Sample time `Ts` (s), > 0.
+        ts: T = T::c(1e-3); positive,
+        /// Position gain `kp` (1/s^2), > 0.
+        kp: T = T::c(100.0); positive,
+        /// Velocity gain `kd` (1/s), > 0.
+        kd: T = T::c(20.0); positive,
+        /// Optional symmetric torque limit per joint (N m), > 0 when set.
+        torque_limit: Option<T> = None; positive_if_set,
     }
 }
 

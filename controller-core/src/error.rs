@@ -101,6 +101,11 @@ pub(crate) mod check {
         }
     }
 
+    /// No check: a choice (an enum) every value of which is valid.
+    pub fn unchecked<X>(_field: &'static str, _x: X) -> Result<(), ParamError> {
+        Ok(())
+    }
+
     /// `x` in (0, inf) when it is set (an optional limit); `None` passes.
     pub fn positive_if_set<T: Real>(field: &'static str, x: Option<T>) -> Result<(), ParamError> {
         x.map_or(Ok(()), |x| positive(field, x))

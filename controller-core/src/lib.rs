@@ -33,6 +33,7 @@ pub mod error;
 pub mod eso;
 pub mod model;
 pub mod ofastsmc;
+mod params;
 pub mod pid;
 pub mod predictor;
 pub mod real;

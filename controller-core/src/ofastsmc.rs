@@ -41,9 +41,10 @@ use crate::controller::{
     commanded_torque_within, Controller, Status, StepInput, StepOutput, Terms,
 };
 use crate::differentiator::{self, bandwidth, DifferentiatorGains};
-use crate::error::{check, ParamError};
+use crate::error::ParamError;
 use crate::eso::{self, EsoGains, EsoParams, EsoState};
 use crate::model::Manipulator;
+use crate::params::{cast_as_copy, params};
 use crate::predictor::{self, TorqueHistory};
 use crate::real::{abs_pow, abs_pow_rho, exp_neg_abs, log2_abs, pow_from_log2, sat, sign};
 use crate::Real;
@@ -91,128 +92,8 @@ pub enum ObserverKind {
     None,
 }
 
-/// OFASTSMC parameters. [`Default`] gives the paper's values (SPEC section 4).
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields, default)
-)]
-pub struct OfastsmcParams<T> {
-    /// Sample time `Ts` (s), > 0.
-    pub ts: T,
-    /// Equivalent control of (9).
-    pub law: ControlLaw,
-    /// Disturbance observer.
-    pub observer: ObserverKind,
-    /// Linear reaching gain `lambda` of (9), > 0.
-    pub lambda: T,
-    /// Surface gain `alpha1` of (5), > 0.
-    pub alpha1: T,
-    /// Surface gain `alpha2` of (5), > 0.
-    pub alpha2: T,
-    /// Super-twisting exponent `rho` of (8) and (9), in (0, 1).
-    pub rho: T,
-    /// Adaptation rate `gamma1` of `K1` (8), >= 0.
-    pub gamma1: T,
-    /// Adaptation rate `gamma2` of `K2` (8), >= 0.
-    pub gamma2: T,
-    /// Exponent shaping `kappa1` of `p1` (6), > 0.
-    pub kappa1: T,
-    /// Exponent shaping `kappa2` of `p2` (6), > 0.
-    pub kappa2: T,
-    /// Boundary-layer width `phi` of `sat(s/phi)`, > 0.
-    pub phi: T,
-    /// Initial gain `K1(0)`, in (0, k_max].
-    pub k1_0: T,
-    /// Initial gain `K2(0)`, in (0, k_max].
-    pub k2_0: T,
-    /// Upper limit `K_max` of both adaptive gains (not in the paper), finite.
-    pub k_max: T,
-    /// Observer gain `lambda0` of (7), > 0 (not in the paper). The sampled
-    /// loop needs it below the smallest eigenvalue of `H(q)`.
-    pub lambda0: T,
-    /// Adaptation dead-zone: no adaptation while `|s_i| <= dead_zone`, >= 0.
-    pub dead_zone: T,
-    /// Floor `eps` of `|e1|` in the negative powers of `Psi`, > 0.
-    pub eps: T,
-    /// Clamp `psi_max` of each `Psi_i`, > 0.
-    pub psi_max: T,
-    /// Bandwidth `omega` of the ESO (rad/s), > 0 ([`ObserverKind::Eso`]).
-    pub eso_omega: T,
-    /// Disturbance-rate bound `L` the ESO's super-twisting gains assume
-    /// (N m/s), > 0 ([`ObserverKind::Eso`]).
-    pub eso_rate_bound: T,
-    /// Bound `b` on the sampled loop gain, `gain x Ts / mu <= b`, in (0, 1]
-    /// ([`ControlLaw::Digital`]; 1 is the non-oscillatory limit of an
-    /// explicit first-order loop).
-    pub loop_gain_bound: T,
-    /// Optional symmetric torque limit per joint (N m), > 0 when set.
-    pub torque_limit: Option<T>,
-    /// Torque ripple one encoder count may cause (N m), > 0
-    /// ([`ControlLaw::Digital`] on a board with quantised positions): the
-    /// loop's bandwidth is limited to `sqrt(2 torque_ripple / (H_max r))`
-    /// (see [`Ofastsmc::with_board`]).
-    pub torque_ripple: T,
-    /// Bound on the disturbance estimate the digital law compensates (N m),
-    /// positive ([`ControlLaw::Digital`]): each joint's estimate is clamped to
-    /// `[-observer_bound, observer_bound]`, so that a torque the actuator
-    /// does not deliver (a saturation the controller is not told about)
-    /// cannot wind the estimate up.
-    pub observer_bound: T,
-    /// Largest joint speed the state estimator may report (rad/s), > 0
-    /// ([`ControlLaw::Digital`] with estimation): a bound of the arm, which
-    /// also keeps the model's quadratic Coriolis term in the estimator's
-    /// prediction from running away on garbage positions.
-    pub velocity_bound: T,
-    /// Stated relative uncertainty `u` of the nominal inertia, >= 0
-    /// ([`ControlLaw::Digital`]): the true `H` may be as small as
-    /// `H_nom / (1 + u)`, so the sampled loop's gain may be `1 + u` times
-    /// the nominal one. The surface's slope bound is `b / ((1 + u) Ts)`
-    /// (the core widens by `(1 + u)^(1/(1 - p_min))`), and the disturbance
-    /// compensation is the estimate filtered with weight `1 / (1 + u)`
-    /// (docs/math.md 4d). Default 0.75: masses and lengths 20 % off make
-    /// `H` 1.2^3 = 1.73 times off.
-    pub inertia_uncertainty: T,
-}
-
-impl<T: Real> Default for OfastsmcParams<T> {
-    fn default() -> Self {
-        Self {
-            ts: T::c(1e-3),
-            law: ControlLaw::Paper,
-            observer: ObserverKind::Paper,
-            lambda: T::c(10.0),
-            alpha1: T::c(5.0),
-            alpha2: T::c(3.0),
-            rho: T::c(0.5),
-            gamma1: T::c(10.0),
-            gamma2: T::c(3.0),
-            kappa1: T::c(2.0),
-            kappa2: T::c(2.0),
-            phi: T::c(0.05),
-            k1_0: T::c(5.0),
-            k2_0: T::c(5.0),
-            k_max: T::c(100.0),
-            lambda0: T::c(0.05),
-            dead_zone: T::zero(),
-            eps: T::c(1e-3),
-            psi_max: T::c(50.0),
-            eso_omega: T::c(500.0),
-            eso_rate_bound: T::c(50.0),
-            loop_gain_bound: T::c(1.0),
-            torque_limit: None,
-            torque_ripple: T::c(1.0),
-            velocity_bound: T::c(100.0),
-            observer_bound: T::c(60.0),
-            inertia_uncertainty: T::c(0.75),
-        }
-    }
-}
-
-impl<T: Real> OfastsmcParams<T> {
-    /// Checks every field; the error names the first invalid one and its range.
+params! {
+    /// OFASTSMC parameters. [`Default`] gives the paper's values (SPEC section 4).
     ///
     /// ```
     /// use controller_core::{OfastsmcParams, ParamError};
@@ -220,74 +101,94 @@ impl<T: Real> OfastsmcParams<T> {
     /// assert_eq!(p.validate().unwrap_err().field(), "rho");
     /// assert!(OfastsmcParams::<f32>::default().validate().is_ok());
     /// ```
-    pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("ts", self.ts)?;
-        check::positive("lambda", self.lambda)?;
-        check::positive("alpha1", self.alpha1)?;
-        check::positive("alpha2", self.alpha2)?;
-        check::open("rho", self.rho, 0.0, 1.0, "(0, 1)")?;
-        check::non_negative("gamma1", self.gamma1)?;
-        check::non_negative("gamma2", self.gamma2)?;
-        check::positive("kappa1", self.kappa1)?;
-        check::positive("kappa2", self.kappa2)?;
-        check::positive("phi", self.phi)?;
-        check::positive("k_max", self.k_max)?;
-        let k_max = self.k_max.to_f64();
-        check::open_closed("k1_0", self.k1_0, 0.0, k_max, "(0, k_max]")?;
-        check::open_closed("k2_0", self.k2_0, 0.0, k_max, "(0, k_max]")?;
-        check::positive("lambda0", self.lambda0)?;
-        check::non_negative("dead_zone", self.dead_zone)?;
-        check::positive("eps", self.eps)?;
-        check::positive("psi_max", self.psi_max)?;
-        self.eso().validate()?;
-        check::open_closed("loop_gain_bound", self.loop_gain_bound, 0.0, 1.0, "(0, 1]")?;
-        check::positive_if_set("torque_limit", self.torque_limit)?;
-        check::positive("observer_bound", self.observer_bound)?;
-        check::positive("torque_ripple", self.torque_ripple)?;
-        check::positive("velocity_bound", self.velocity_bound)?;
-        check::non_negative("inertia_uncertainty", self.inertia_uncertainty)?;
-        Ok(())
+    pub struct OfastsmcParams<T> {
+        /// Sample time `Ts` (s), > 0.
+        ts: T = T::c(1e-3); positive,
+        /// Equivalent control of (9).
+        law: ControlLaw = ControlLaw::Paper; unchecked,
+        /// Disturbance observer.
+        observer: ObserverKind = ObserverKind::Paper; unchecked,
+        /// Linear reaching gain `lambda` of (9), > 0.
+        lambda: T = T::c(10.0); positive,
+        /// Surface gain `alpha1` of (5), > 0.
+        alpha1: T = T::c(5.0); positive,
+        /// Surface gain `alpha2` of (5), > 0.
+        alpha2: T = T::c(3.0); positive,
+        /// Super-twisting exponent `rho` of (8) and (9), in (0, 1).
+        rho: T = T::c(0.5); open(0.0, 1.0, "(0, 1)"),
+        /// Adaptation rate `gamma1` of `K1` (8), >= 0.
+        gamma1: T = T::c(10.0); non_negative,
+        /// Adaptation rate `gamma2` of `K2` (8), >= 0.
+        gamma2: T = T::c(3.0); non_negative,
+        /// Exponent shaping `kappa1` of `p1` (6), > 0.
+        kappa1: T = T::c(2.0); positive,
+        /// Exponent shaping `kappa2` of `p2` (6), > 0.
+        kappa2: T = T::c(2.0); positive,
+        /// Boundary-layer width `phi` of `sat(s/phi)`, > 0.
+        phi: T = T::c(0.05); positive,
+        /// Upper limit `K_max` of both adaptive gains (not in the paper), finite.
+        k_max: T = T::c(100.0); positive,
+        /// Initial gain `K1(0)`, in (0, k_max].
+        k1_0: T = T::c(5.0); open_closed(0.0, k_max.to_f64(), "(0, k_max]"),
+        /// Initial gain `K2(0)`, in (0, k_max].
+        k2_0: T = T::c(5.0); open_closed(0.0, k_max.to_f64(), "(0, k_max]"),
+        /// Observer gain `lambda0` of (7), > 0 (not in the paper). The sampled
+        /// loop needs it below the smallest eigenvalue of `H(q)`.
+        lambda0: T = T::c(0.05); positive,
+        /// Adaptation dead-zone: no adaptation while `|s_i| <= dead_zone`, >= 0.
+        dead_zone: T = T::zero(); non_negative,
+        /// Floor `eps` of `|e1|` in the negative powers of `Psi`, > 0.
+        eps: T = T::c(1e-3); positive,
+        /// Clamp `psi_max` of each `Psi_i`, > 0.
+        psi_max: T = T::c(50.0); positive,
+        /// Bandwidth `omega` of the ESO (rad/s), > 0 ([`ObserverKind::Eso`]).
+        eso_omega: T = T::c(500.0); positive,
+        /// Disturbance-rate bound `L` the ESO's super-twisting gains assume
+        /// (N m/s), > 0 ([`ObserverKind::Eso`]).
+        eso_rate_bound: T = T::c(50.0); positive,
+        /// Bound `b` on the sampled loop gain, `gain x Ts / mu <= b`, in (0, 1]
+        /// ([`ControlLaw::Digital`]; 1 is the non-oscillatory limit of an
+        /// explicit first-order loop).
+        loop_gain_bound: T = T::c(1.0); open_closed(0.0, 1.0, "(0, 1]"),
+        /// Optional symmetric torque limit per joint (N m), > 0 when set.
+        torque_limit: Option<T> = None; positive_if_set,
+        /// Bound on the disturbance estimate the digital law compensates (N m),
+        /// positive ([`ControlLaw::Digital`]): each joint's estimate is clamped to
+        /// `[-observer_bound, observer_bound]`, so that a torque the actuator
+        /// does not deliver (a saturation the controller is not told about)
+        /// cannot wind the estimate up.
+        observer_bound: T = T::c(60.0); positive,
+        /// Torque ripple one encoder count may cause (N m), > 0
+        /// ([`ControlLaw::Digital`] on a board with quantised positions): the
+        /// loop's bandwidth is limited to `sqrt(2 torque_ripple / (H_max r))`
+        /// (see [`Ofastsmc::with_board`]).
+        torque_ripple: T = T::c(1.0); positive,
+        /// Largest joint speed the state estimator may report (rad/s), > 0
+        /// ([`ControlLaw::Digital`] with estimation): a bound of the arm, which
+        /// also keeps the model's quadratic Coriolis term in the estimator's
+        /// prediction from running away on garbage positions.
+        velocity_bound: T = T::c(100.0); positive,
+        /// Stated relative uncertainty `u` of the nominal inertia, >= 0
+        /// ([`ControlLaw::Digital`]): the true `H` may be as small as
+        /// `H_nom / (1 + u)`, so the sampled loop's gain may be `1 + u` times
+        /// the nominal one. The surface's slope bound is `b / ((1 + u) Ts)`
+        /// (the core widens by `(1 + u)^(1/(1 - p_min))`), and the disturbance
+        /// compensation is the estimate filtered with weight `1 / (1 + u)`
+        /// (docs/math.md 4d). Default 0.75: masses and lengths 20 % off make
+        /// `H` 1.2^3 = 1.73 times off.
+        inertia_uncertainty: T = T::c(0.75); non_negative,
     }
+}
 
+cast_as_copy!(ControlLaw, ObserverKind);
+
+impl<T: Real> OfastsmcParams<T> {
     /// The observer parameters of [`ObserverKind::Eso`].
     pub fn eso(&self) -> EsoParams<T> {
         EsoParams {
             ts: self.ts,
             omega: self.eso_omega,
             rate_bound: self.eso_rate_bound,
-        }
-    }
-
-    /// The same parameters in another scalar type (rounded to nearest).
-    pub fn cast<U: Real>(&self) -> OfastsmcParams<U> {
-        OfastsmcParams {
-            law: self.law,
-            observer: self.observer,
-            ts: U::c(self.ts.to_f64()),
-            lambda: U::c(self.lambda.to_f64()),
-            alpha1: U::c(self.alpha1.to_f64()),
-            alpha2: U::c(self.alpha2.to_f64()),
-            rho: U::c(self.rho.to_f64()),
-            gamma1: U::c(self.gamma1.to_f64()),
-            gamma2: U::c(self.gamma2.to_f64()),
-            kappa1: U::c(self.kappa1.to_f64()),
-            kappa2: U::c(self.kappa2.to_f64()),
-            phi: U::c(self.phi.to_f64()),
-            k1_0: U::c(self.k1_0.to_f64()),
-            k2_0: U::c(self.k2_0.to_f64()),
-            k_max: U::c(self.k_max.to_f64()),
-            lambda0: U::c(self.lambda0.to_f64()),
-            dead_zone: U::c(self.dead_zone.to_f64()),
-            eps: U::c(self.eps.to_f64()),
-            psi_max: U::c(self.psi_max.to_f64()),
-            eso_omega: U::c(self.eso_omega.to_f64()),
-            eso_rate_bound: U::c(self.eso_rate_bound.to_f64()),
-            loop_gain_bound: U::c(self.loop_gain_bound.to_f64()),
-            torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
-            observer_bound: U::c(self.observer_bound.to_f64()),
-            torque_ripple: U::c(self.torque_ripple.to_f64()),
-            velocity_bound: U::c(self.velocity_bound.to_f64()),
-            inertia_uncertainty: U::c(self.inertia_uncertainty.to_f64()),
         }
     }
 }

@@ -30,81 +30,39 @@
 use nalgebra::SVector;
 
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
-use crate::error::{check, ParamError};
+use crate::error::ParamError;
 use crate::model::Manipulator;
+use crate::params::params;
 use crate::Real;
 
-/// PID parameters. [`Default`]: a triple closed-loop pole at `-10 rad/s`
-/// (`kp = 300`, `ki = 1000`, `kd = 30`), `integral_limit = 0.1 rad s`,
-/// `Ts = 1 ms`, no torque limit.
-///
-/// `integral_limit` is 30 times the integral the paper scenario's largest
-/// steady torque needs (about 12 N m on joint 1 after the fault, over
-/// `m_1 ki` of about 4500 N m/(rad s)): it bounds wind-up without limiting
-/// the integral action.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields, default)
-)]
-pub struct PidParams<T> {
-    /// Sample time `Ts` (s), > 0.
-    pub ts: T,
-    /// Proportional gain `kp` (1/s^2), > 0.
-    pub kp: T,
-    /// Integral gain `ki` (1/s^3), >= 0.
-    pub ki: T,
-    /// Derivative gain `kd` (1/s), > 0.
-    pub kd: T,
-    /// Bound on `|I|` per joint (rad s), > 0.
-    pub integral_limit: T,
-    /// Optional symmetric torque limit per joint (N m), > 0 when set.
-    pub torque_limit: Option<T>,
-}
-
-impl<T: Real> Default for PidParams<T> {
-    fn default() -> Self {
-        Self {
-            ts: T::c(1e-3),
-            kp: T::c(300.0),
-            ki: T::c(1000.0),
-            kd: T::c(30.0),
-            integral_limit: T::c(0.1),
-            torque_limit: None,
-        }
-    }
-}
-
-impl<T: Real> PidParams<T> {
-    /// Checks every field; the error names the first invalid one and its range.
+params! {
+    /// PID parameters. [`Default`]: a triple closed-loop pole at `-10 rad/s`
+    /// (`kp = 300`, `ki = 1000`, `kd = 30`), `integral_limit = 0.1 rad s`,
+    /// `Ts = 1 ms`, no torque limit.
+    ///
+    /// `integral_limit` is 30 times the integral the paper scenario's largest
+    /// steady torque needs (about 12 N m on joint 1 after the fault, over
+    /// `m_1 ki` of about 4500 N m/(rad s)): it bounds wind-up without limiting
+    /// the integral action.
     ///
     /// ```
     /// use controller_core::PidParams;
     /// let p = PidParams::<f32> { ki: -1.0, ..Default::default() };
     /// assert_eq!(p.validate().unwrap_err().field(), "ki");
     /// ```
-    pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("ts", self.ts)?;
-        check::positive("kp", self.kp)?;
-        check::non_negative("ki", self.ki)?;
-        check::positive("kd", self.kd)?;
-        check::positive("integral_limit", self.integral_limit)?;
-        check::positive_if_set("torque_limit", self.torque_limit)?;
-        Ok(())
-    }
-
-    /// The same parameters in another scalar type (rounded to nearest).
-    pub fn cast<U: Real>(&self) -> PidParams<U> {
-        PidParams {
-            ts: U::c(self.ts.to_f64()),
-            kp: U::c(self.kp.to_f64()),
-            ki: U::c(self.ki.to_f64()),
-            kd: U::c(self.kd.to_f64()),
-            integral_limit: U::c(self.integral_limit.to_f64()),
-            torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
-        }
+    pub struct PidParams<T> {
+        /// Sample time `Ts` (s), > 0.
+        ts: T = T::c(1e-3); positive,
+        /// Proportional gain `kp` (1/s^2), > 0.
+        kp: T = T::c(300.0); positive,
+        /// Integral gain `ki` (1/s^3), >= 0.
+        ki: T = T::c(1000.0); non_negative,
+        /// Derivative gain `kd` (1/s), > 0.
+        kd: T = T::c(30.0); positive,
+        /// Bound on `|I|` per joint (rad s), > 0.
+        integral_limit: T = T::c(0.1); positive,
+        /// Optional symmetric torque limit per joint (N m), > 0 when set.
+        torque_limit: Option<T> = None; positive_if_set,
     }
 }
 

@@ -30,72 +30,32 @@
 use nalgebra::SVector;
 
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
-use crate::error::{check, ParamError};
+use crate::error::ParamError;
 use crate::model::Manipulator;
+use crate::params::params;
 use crate::real::sign;
 use crate::Real;
 
-/// Super-twisting parameters; [`Default`] as in the [module docs](self).
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields, default)
-)]
-pub struct SuperTwistingParams<T> {
-    /// Sample time `Ts` (s), > 0.
-    pub ts: T,
-    /// Surface slope `lambda` (1/s), > 0.
-    pub lambda: T,
-    /// Gain `k1` of the square-root term (rad^(1/2)/s^(3/2)), > 0.
-    pub k1: T,
-    /// Gain `k2` of the integral term (rad/s^3), > 0.
-    pub k2: T,
-    /// Optional symmetric torque limit per joint (N m), > 0 when set.
-    pub torque_limit: Option<T>,
-}
-
-impl<T: Real> Default for SuperTwistingParams<T> {
-    fn default() -> Self {
-        // Levant's gains for L = 250 rad/s^3.
-        let l = T::c(250.0);
-        Self {
-            ts: T::c(1e-3),
-            lambda: T::c(10.0),
-            k1: T::c(1.5) * l.sqrt_r(),
-            k2: T::c(1.1) * l,
-            torque_limit: None,
-        }
-    }
-}
-
-impl<T: Real> SuperTwistingParams<T> {
-    /// Checks every field; the error names the first invalid one and its range.
+params! {
+    /// Super-twisting parameters; [`Default`] as in the [module docs](self).
     ///
     /// ```
     /// use controller_core::SuperTwistingParams;
     /// let p = SuperTwistingParams::<f64> { k2: f64::NAN, ..Default::default() };
     /// assert_eq!(p.validate().unwrap_err().field(), "k2");
     /// ```
-    pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("ts", self.ts)?;
-        check::positive("lambda", self.lambda)?;
-        check::positive("k1", self.k1)?;
-        check::positive("k2", self.k2)?;
-        check::positive_if_set("torque_limit", self.torque_limit)?;
-        Ok(())
-    }
-
-    /// The same parameters in another scalar type (rounded to nearest).
-    pub fn cast<U: Real>(&self) -> SuperTwistingParams<U> {
-        SuperTwistingParams {
-            ts: U::c(self.ts.to_f64()),
-            lambda: U::c(self.lambda.to_f64()),
-            k1: U::c(self.k1.to_f64()),
-            k2: U::c(self.k2.to_f64()),
-            torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
-        }
+    pub struct SuperTwistingParams<T> {
+        /// Sample time `Ts` (s), > 0.
+        ts: T = T::c(1e-3); positive,
+        /// Surface slope `lambda` (1/s), > 0.
+        lambda: T = T::c(10.0); positive,
+        /// Gain `k1` of the square-root term (rad^(1/2)/s^(3/2)), > 0
+        /// (default: Levant's `1.5 sqrt(L)` for `L = 250 rad/s^3`).
+        k1: T = T::c(1.5) * T::c(250.0).sqrt_r(); positive,
+        /// Gain `k2` of the integral term (rad/s^3), > 0 (default: `1.1 L`).
+        k2: T = T::c(1.1) * T::c(250.0); positive,
+        /// Optional symmetric torque limit per joint (N m), > 0 when set.
+        torque_limit: Option<T> = None; positive_if_set,
     }
 }
 
