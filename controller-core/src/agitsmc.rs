@@ -26,7 +26,7 @@ use nalgebra::SVector;
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::ParamError;
 use crate::model::Manipulator;
-use crate::params::params;
+use crate::params::{accessors, params};
 use crate::real::{exp_neg_abs, log2_abs, pow_from_log2, sat, sig, sign};
 use crate::Real;
 
@@ -114,22 +114,9 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Agitsmc<T, M, N> {
             started: false,
         }
     }
-
-    /// The parameters.
-    pub fn params(&self) -> &AgitsmcParams<T> {
-        &self.params
-    }
-
-    /// The nominal model.
-    pub fn model(&self) -> &M {
-        &self.model
-    }
-
-    /// The current state.
-    pub fn state(&self) -> &AgitsmcState<T, N> {
-        &self.state
-    }
 }
+
+accessors!(Agitsmc, AgitsmcParams, AgitsmcState);
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {

@@ -29,7 +29,7 @@ use nalgebra::SVector;
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::ParamError;
 use crate::model::Manipulator;
-use crate::params::params;
+use crate::params::{accessors, params};
 use crate::real::sat;
 use crate::Real;
 
@@ -85,17 +85,9 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> BoundarySmc<T, M, N> {
             _joints: core::marker::PhantomData,
         })
     }
-
-    /// The parameters.
-    pub fn params(&self) -> &BoundarySmcParams<T> {
-        &self.params
-    }
-
-    /// The nominal model.
-    pub fn model(&self) -> &M {
-        &self.model
-    }
 }
+
+accessors!(BoundarySmc, BoundarySmcParams);
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for BoundarySmc<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {

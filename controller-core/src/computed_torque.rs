@@ -25,7 +25,7 @@ use nalgebra::SVector;
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::ParamError;
 use crate::model::Manipulator;
-use crate::params::params;
+use crate::params::{accessors, params};
 use crate::Real;
 
 params! {
@@ -82,17 +82,9 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> ComputedTorque<T, M, N> {
             _joints: core::marker::PhantomData,
         })
     }
-
-    /// The parameters.
-    pub fn params(&self) -> &ComputedTorqueParams<T> {
-        &self.params
-    }
-
-    /// The nominal model.
-    pub fn model(&self) -> &M {
-        &self.model
-    }
 }
+
+accessors!(ComputedTorque, ComputedTorqueParams);
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for ComputedTorque<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {

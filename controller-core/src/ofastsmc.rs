@@ -44,7 +44,7 @@ use crate::differentiator::{self, bandwidth, DifferentiatorGains};
 use crate::error::ParamError;
 use crate::eso::{self, EsoGains, EsoParams, EsoState};
 use crate::model::Manipulator;
-use crate::params::{cast_as_copy, params};
+use crate::params::{accessors, cast_as_copy, params};
 use crate::predictor::{self, TorqueHistory};
 use crate::real::{abs_pow, abs_pow_rho, exp_neg_abs, log2_abs, pow_from_log2, sat, sign};
 use crate::Real;
@@ -514,21 +514,6 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     pub fn design(&self) -> &Design<T> {
         &self.design
     }
-
-    /// The parameters.
-    pub fn params(&self) -> &OfastsmcParams<T> {
-        &self.params
-    }
-
-    /// The nominal model.
-    pub fn model(&self) -> &M {
-        &self.model
-    }
-
-    /// The current state (gains and observer memory).
-    pub fn state(&self) -> &OfastsmcState<T, N> {
-        &self.state
-    }
 }
 
 /// One sample of the digital law's state estimation (see
@@ -592,6 +577,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         })
     }
 }
+
+accessors!(Ofastsmc, OfastsmcParams, OfastsmcState);
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsmc<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {

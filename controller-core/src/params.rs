@@ -95,3 +95,29 @@ macro_rules! params {
     };
 }
 pub(crate) use params;
+
+/// The accessors every controller `Name<T, M, N>` has: `params()`, `model()`
+/// and, for a controller with a state struct, `state()`.
+macro_rules! accessors {
+    ($name:ident, $params:ident $(, $state:ident)?) => {
+        impl<T: $crate::Real, M: $crate::Manipulator<T, N>, const N: usize> $name<T, M, N> {
+            /// The parameters.
+            pub fn params(&self) -> &$params<T> {
+                &self.params
+            }
+
+            /// The nominal model.
+            pub fn model(&self) -> &M {
+                &self.model
+            }
+
+            $(
+                /// The current state.
+                pub fn state(&self) -> &$state<T, N> {
+                    &self.state
+                }
+            )?
+        }
+    };
+}
+pub(crate) use accessors;

@@ -32,7 +32,7 @@ use nalgebra::SVector;
 use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
 use crate::error::ParamError;
 use crate::model::Manipulator;
-use crate::params::params;
+use crate::params::{accessors, params};
 use crate::Real;
 
 params! {
@@ -106,22 +106,9 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Pid<T, M, N> {
             },
         })
     }
-
-    /// The parameters.
-    pub fn params(&self) -> &PidParams<T> {
-        &self.params
-    }
-
-    /// The nominal model.
-    pub fn model(&self) -> &M {
-        &self.model
-    }
-
-    /// The current state.
-    pub fn state(&self) -> &PidState<T, N> {
-        &self.state
-    }
 }
+
+accessors!(Pid, PidParams, PidState);
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Pid<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {
