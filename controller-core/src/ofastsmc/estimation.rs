@@ -1,0 +1,75 @@
+//! The digital law's state estimation on a board whose measurements are not
+//! the exact present state: correct with the measured position, predict over
+//! the delay ([`crate::differentiator`], [`crate::predictor`]).
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::controller::StepInput;
+use crate::differentiator::{self, DifferentiatorGains};
+use crate::model::{Dynamics, Manipulator};
+use crate::predictor;
+use crate::Real;
+
+use super::instance::Ofastsmc;
+
+/// One sample of the digital law's state estimation (see
+/// [`Ofastsmc::with_board`]).
+pub(super) struct Estimated<T: Real, const N: usize> {
+    /// Estimate at the measurement's time.
+    pub(super) q_m: SVector<T, N>,
+    pub(super) v_m: SVector<T, N>,
+    pub(super) d_hat: SVector<T, N>,
+    /// Model terms there, and the inverse inertia.
+    pub(super) dm: Dynamics<T, N>,
+    pub(super) h_inv: SMatrix<T, N, N>,
+    /// The present state predicted over the delay.
+    pub(super) q_now: SVector<T, N>,
+    pub(super) v_now: SVector<T, N>,
+}
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
+    /// Corrects the estimate with the measured position and predicts the
+    /// present state; `None` if the nominal inertia is not invertible at the
+    /// estimate (an absurd state).
+    pub(super) fn estimate(
+        &self,
+        g: &DifferentiatorGains<T>,
+        inp: &StepInput<T, N>,
+    ) -> Option<Estimated<T, N>> {
+        let st = &self.state;
+        let (q_m, v_m, dw, d_prev) = if st.started {
+            let e = &st.estimate;
+            let (qp, vp) = differentiator::predict(g.ts, &e.q, &e.v, &e.a_next);
+            let (q, v, dw) = differentiator::correct(g, &qp, &vp, &inp.q);
+            let vb = self.params.velocity_bound;
+            (q, v.map(|x| x.clamp(-vb, vb)), dw, e.d_hat)
+        } else {
+            // First sample: the position as measured, the board's velocity.
+            (inp.q, inp.dq, SVector::zeros(), SVector::zeros())
+        };
+        let dm = self.model.dynamics(&q_m, &v_m);
+        let b = self.params.observer_bound;
+        let d_hat = (d_prev + dm.h * dw).map(|x| x.clamp(-b, b));
+        let h_inv = dm.h.try_inverse()?;
+        let (q_now, v_now) = predictor::present(
+            g.ts,
+            &dm,
+            &h_inv,
+            &q_m,
+            &v_m,
+            &d_hat,
+            &st.history,
+            self.board.delay,
+        );
+        let finite = |v: &SVector<T, N>| v.iter().all(|x| x.is_finite());
+        (finite(&q_now) && finite(&v_now) && finite(&d_hat)).then_some(Estimated {
+            q_m,
+            v_m,
+            d_hat,
+            dm,
+            h_inv,
+            q_now,
+            v_now,
+        })
+    }
+}

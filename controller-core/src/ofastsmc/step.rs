@@ -1,0 +1,252 @@
+//! One step of OFASTSMC: the surface (5), the observers (7) or the ESO, the
+//! law (9) and the adaptation (8), as stated in the [module docs](super).
+
+use nalgebra::SVector;
+
+use crate::controller::{
+    commanded_torque_within, Controller, Status, StepInput, StepOutput, Terms,
+};
+use crate::eso;
+use crate::model::Manipulator;
+use crate::predictor;
+use crate::real::{abs_pow_rho, exp_neg_abs, log2_abs, pow_from_log2, sat, sign};
+use crate::Real;
+
+use super::instance::Ofastsmc;
+use super::params::{ControlLaw, ObserverKind};
+use super::state::{OfastsmcState, StateEstimate};
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsmc<T, M, N> {
+    fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {
+        if !inp.is_finite() {
+            return StepOutput::safe(Status::NONFINITE_INPUT);
+        }
+        // The state the law acts on: as measured, or (digital law on a board
+        // that needs it) estimated from the positions and predicted over the
+        // delay.
+        let est = match self.estimator.as_ref().map(|g| self.estimate(g, inp)) {
+            None => None,
+            Some(Some(e)) => Some(e),
+            Some(None) => return StepOutput::safe(Status::NONFINITE_OUTPUT),
+        };
+        let (q, dq) = est.as_ref().map_or((inp.q, inp.dq), |e| (e.q_now, e.v_now));
+        let p = &self.params;
+        let st = &self.state;
+        let one = T::one();
+
+        // (4) errors and (6) exponents.
+        let e1 = q - inp.qd;
+        let e2 = dq - inp.dqd;
+        let p1 = dq.map(|v| one / (one + p.kappa1 * exp_neg_abs(v)));
+        let p2 = inp.ddqd.map(|a| one / (one + p.kappa2 * exp_neg_abs(a)));
+
+        // (5) reinforced surface; both powers of |e1| share one logarithm.
+        let log2_e = e1.map(log2_abs);
+        let sign_e = e1.map(sign);
+        let d = match &est {
+            Some(e) if self.board.delay == 0 => e.dm,
+            _ => self.model.dynamics(&q, &dq),
+        };
+        let (s, accel) = if p.law == ControlLaw::Digital {
+            // Smoothed surface and its slope, and Psi on it.
+            let delta = self.design.delta;
+            let log2_delta = self.design.log2_delta;
+            let g1 = e1.zip_zip_map(&log2_e, &p1, |e, l, p| {
+                smoothed_sig(e, l, p, delta, log2_delta)
+            });
+            let g2 = e1.zip_zip_map(&log2_e, &p2, |e, l, p| {
+                smoothed_sig(e, l, p, delta, log2_delta)
+            });
+            let s = e2 + g1.map(|g| g.0) * p.alpha1 + g2.map(|g| g.0) * p.alpha2;
+            let slope = g1.map(|g| g.1) * p.alpha1 + g2.map(|g| g.1) * p.alpha2;
+            (s, inp.ddqd - clamped_psi(&slope, &e2, p.psi_max))
+        } else {
+            let e_p1 = log2_e.zip_map(&p1, pow_from_log2);
+            let e_p2 = log2_e.zip_map(&p2, pow_from_log2);
+            let s = e2 + (e_p1 * p.alpha1 + e_p2 * p.alpha2).component_mul(&sign_e);
+            let accel = match p.law {
+                ControlLaw::Corrected | ControlLaw::Digital => {
+                    // alpha p a^(p-1) = alpha p a^p / a with a = max(|e1|, eps):
+                    // for |e1| >= eps, a^p is the |e1|^p of the surface
+                    // already computed; only below eps are eps^p evaluated.
+                    let log2_eps = self.design.log2_eps;
+                    let below = e1.zip_zip_map(&p1, &p2, |e, p1, p2| {
+                        if e.abs() < p.eps {
+                            (p.alpha1 * p1 * pow_from_log2(log2_eps, p1)
+                                + p.alpha2 * p2 * pow_from_log2(log2_eps, p2))
+                                / p.eps
+                        } else {
+                            T::zero()
+                        }
+                    });
+                    let pe1 = p1.component_mul(&e_p1);
+                    let pe2 = p2.component_mul(&e_p2);
+                    let above = e1.zip_zip_map(&pe1, &pe2, |e, a1, a2| {
+                        if e.abs() < p.eps {
+                            T::zero()
+                        } else {
+                            (p.alpha1 * a1 + p.alpha2 * a2) / e.abs()
+                        }
+                    });
+                    inp.ddqd - clamped_psi(&(below + above), &e2, p.psi_max)
+                }
+                ControlLaw::Paper => -inp.ddqd,
+            };
+            (s, accel)
+        };
+
+        // Observers: (7), or the ESO from the previous (applied: after the
+        // limit) command, or the estimator's. The digital law bounds its
+        // estimate (no wind-up on an actuator that delivers less).
+        let mut eso = match p.observer {
+            ObserverKind::Eso if est.is_none() => {
+                let (mom, beta) = eso::momentum_terms(&d, &dq);
+                eso::update_with(&self.design.eso, &st.eso, &mom, &beta, &st.u_prev)
+            }
+            _ => st.eso,
+        };
+        if p.law == ControlLaw::Digital {
+            let b = p.observer_bound;
+            eso.d_hat = eso.d_hat.map(|x| x.clamp(-b, b));
+        }
+        let tau_hat = match (p.observer, &est) {
+            (ObserverKind::Paper, _) if st.started => (s - st.s_prev) * (p.lambda0 / p.ts),
+            (ObserverKind::Eso, Some(e)) => e.d_hat,
+            (ObserverKind::Eso, None) => eso.d_hat,
+            (ObserverKind::Paper | ObserverKind::None, _) => SVector::zeros(),
+        };
+        let mut compensation = tau_hat;
+        if p.law == ControlLaw::Digital && st.started {
+            // c_k = c_{k-1} + beta (d_hat_k - c_{k-1}), beta = 1 / (1 + u):
+            // an inertia error makes the estimate a lagged multiple of the
+            // torque, d_hat_k ~ u u_{k-1}; compensating it whole closes a loop
+            // with factor -u per sample (chatter), the filter makes that loop's
+            // factor 1 - beta (1 + u), zero at the stated uncertainty.
+            compensation = st.compensation + (tau_hat - st.compensation) * self.design.beta;
+        }
+
+        // (9) with boundary-layer smoothing.
+        let s_rho = s.map(|x| abs_pow_rho(x, p.rho));
+        let terms = Terms {
+            equivalent: d.bias(&dq) + d.h * accel,
+            linear: -st.k1.add_scalar(p.lambda).component_mul(&s),
+            switching: st
+                .k2
+                .zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(x / p.phi)),
+            observer: -compensation,
+        };
+        let (torque, clipped, status) = match commanded_torque_within(&terms, &self.limits) {
+            Ok(t) => t,
+            Err(safe) => return safe,
+        };
+        let out = StepOutput {
+            torque,
+            terms,
+            e1,
+            e2,
+            s,
+            gain1: st.k1,
+            gain2: st.k2,
+            tau_hat,
+            p1,
+            p2,
+            status,
+        };
+
+        // (8) adaptation, explicit Euler, after computing u_k.
+        let dz = &self.design;
+        let mut k1 = st.k1;
+        let mut k2 = st.k2;
+        let joints = k1.iter_mut().zip(k2.iter_mut());
+        let signals = s.iter().zip(s_rho.iter()).zip(clipped.iter());
+        for ((k1, k2), ((&si, &ri), &clip)) in joints.zip(signals) {
+            let a = si.abs();
+            if a > dz.dead_zone && !clip {
+                *k1 = (*k1 + p.ts * p.gamma1 * a).clamp(dz.k1_range.0, dz.k1_range.1);
+                *k2 = (*k2 + p.ts * p.gamma2 * ri).clamp(dz.k2_range.0, dz.k2_range.1);
+            }
+        }
+        let (estimate, history) = match &est {
+            Some(e) => {
+                let mut history = st.history;
+                history.push(torque);
+                // The acceleration over the sample after the estimate's time,
+                // under the torque applied then (u_k when there is no delay).
+                let u = history.get(self.board.delay);
+                let a_next = predictor::acceleration(&e.dm, &e.h_inv, &e.v_m, &u, &e.d_hat);
+                let estimate = StateEstimate {
+                    q: e.q_m,
+                    v: e.v_m,
+                    d_hat: e.d_hat,
+                    a_next,
+                };
+                (estimate, history)
+            }
+            None => (st.estimate, st.history),
+        };
+        self.state = OfastsmcState {
+            k1,
+            k2,
+            s_prev: s,
+            u_prev: torque,
+            compensation,
+            eso,
+            estimate,
+            history,
+            started: true,
+        };
+        let mut out = out;
+        let at_cap =
+            k1.iter().any(|&k| k >= dz.k1_range.1) || k2.iter().any(|&k| k >= dz.k2_range.1);
+        if at_cap {
+            out.status.insert(Status::GAIN_LIMIT);
+        }
+        out
+    }
+
+    fn reset(&mut self) {
+        self.state = Self::initial_state(&self.design);
+    }
+
+    fn sample_time(&self) -> T {
+        self.params.ts
+    }
+}
+
+/// `Psi = slope * e2`, each joint clamped to `[-psi_max, psi_max]`.
+fn clamped_psi<T: Real, const N: usize>(
+    slope: &SVector<T, N>,
+    e2: &SVector<T, N>,
+    psi_max: T,
+) -> SVector<T, N> {
+    slope.component_mul(e2).map(|x| x.clamp(-psi_max, psi_max))
+}
+
+/// The smoothed signed power of [`ControlLaw::Digital`] and its slope,
+/// `(g(e), g'(e))`, from `log2|e|`:
+///
+/// ```text
+/// g(e) = sig^p(e)                                          |e| >= delta
+/// g(e) = delta^(p-1) e ((3 - p) - (1 - p) (e/delta)^2) / 2  |e| <  delta
+/// ```
+///
+/// continuous in value and slope at `|e| = delta`, odd, with the finite slope
+/// `g'(0) = (3 - p) delta^(p-1) / 2`. One `exp2` per call:
+/// `max(|e|, delta)^p` serves both branches.
+fn smoothed_sig<T: Real>(e: T, log2_e: T, p: T, delta: T, log2_delta: T) -> (T, T) {
+    let m = pow_from_log2(log2_e.max(log2_delta), p);
+    let a = e.abs();
+    if a >= delta {
+        (sign(e) * m, p * m / a)
+    } else {
+        let half = T::c(0.5);
+        let k = m / delta;
+        let r2 = (e / delta) * (e / delta);
+        let one = T::one();
+        let three = T::c(3.0);
+        (
+            k * e * ((three - p) - (one - p) * r2) * half,
+            k * ((three - p) - three * (one - p) * r2) * half,
+        )
+    }
+}
