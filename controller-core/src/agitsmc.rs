@@ -23,7 +23,9 @@
 
 use nalgebra::SVector;
 
-use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
+use crate::controller::{
+    commanded_torque, Controller, Status, StepInput, StepOutput, Telemetry, Terms,
+};
 use crate::error::ParamError;
 use crate::model::Manipulator;
 use crate::params::{accessors, params};
@@ -204,6 +206,14 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
     fn sample_time(&self) -> T {
         self.params.ts
     }
+
+    fn telemetry(&self) -> Telemetry {
+        Telemetry {
+            surface: true,
+            gain1: true,
+            ..Telemetry::BASIC
+        }
+    }
 }
 
 #[cfg(test)]
@@ -230,7 +240,7 @@ mod tests {
             dqd: Vector2::zeros(),
             ddqd: Vector2::zeros(),
         };
-        c.step(&inp(100.0));
+        let _ = c.step(&inp(100.0));
         let mut at_t0 = c.clone();
         let back = c.step(&inp(50.0));
         let same = at_t0.step(&inp(100.0));

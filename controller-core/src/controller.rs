@@ -115,8 +115,40 @@ impl<T: Real, const N: usize> Terms<T, N> {
     }
 }
 
+/// Which optional diagnostics of [`StepOutput`] a controller fills
+/// ([`Controller::telemetry`]); a field it does not fill is zero, which this
+/// tells apart from a real zero. `torque`, `terms`, `e1`, `e2` and `status`
+/// are always filled; a fault step ([`Status::is_fault`]) fills none of the
+/// diagnostics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Telemetry {
+    /// `s` is the controller's sliding variable (or filtered error).
+    pub surface: bool,
+    /// `gain1` is an adaptive gain.
+    pub gain1: bool,
+    /// `gain2` is a second adaptive gain.
+    pub gain2: bool,
+    /// `tau_hat` is an observer's disturbance estimate.
+    pub tau_hat: bool,
+    /// `p1`, `p2` are surface exponents.
+    pub exponents: bool,
+}
+
+impl Telemetry {
+    /// Only the fields every controller fills.
+    pub const BASIC: Telemetry = Telemetry {
+        surface: false,
+        gain1: false,
+        gain2: false,
+        tau_hat: false,
+        exponents: false,
+    };
+}
+
 /// The result of one step: the torque to hold until the next sample, and
-/// diagnostics. Fields that a controller does not have are zero.
+/// diagnostics. Fields that a controller does not have are zero; which ones
+/// it has is [`Controller::telemetry`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct StepOutput<T: Real, const N: usize> {
@@ -172,6 +204,7 @@ pub trait Controller<T: Real, const N: usize> {
     /// Never panics and never returns a non-finite torque: a non-finite input,
     /// or a torque that would not be finite, gives [`StepOutput::safe`] with a
     /// fault flag and leaves the state exactly as it was.
+    #[must_use = "the torque must be applied (or the step not taken)"]
     fn step(&mut self, input: &StepInput<T, N>) -> StepOutput<T, N>;
 
     /// Returns the controller to its initial state (as constructed).
@@ -179,6 +212,13 @@ pub trait Controller<T: Real, const N: usize> {
 
     /// The sample time `Ts` (s) the controller was designed for.
     fn sample_time(&self) -> T;
+
+    /// Which optional fields of [`StepOutput`] this controller fills (the
+    /// others are zero). Constant per controller, outside the step: the step
+    /// and its output cost nothing for it. Default: [`Telemetry::BASIC`].
+    fn telemetry(&self) -> Telemetry {
+        Telemetry::BASIC
+    }
 }
 
 /// The torque of a step: the sum of `terms`, refused when not finite (the

@@ -10,6 +10,7 @@ use core::fmt;
 /// An invalid parameter, naming the field and the allowed range.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum ParamError {
     /// The value is NaN or infinite.
     NonFinite {
@@ -41,6 +42,11 @@ pub enum ParamError {
         /// The allowed range in interval notation, e.g. `"(0, 1)"`.
         range: &'static str,
     },
+    /// The field cannot change on a running controller (`set_params`).
+    NotAdjustable {
+        /// Field name.
+        field: &'static str,
+    },
 }
 
 impl ParamError {
@@ -50,7 +56,8 @@ impl ParamError {
             ParamError::NonFinite { field, .. }
             | ParamError::NonPositive { field, .. }
             | ParamError::Negative { field, .. }
-            | ParamError::OutOfRange { field, .. } => field,
+            | ParamError::OutOfRange { field, .. }
+            | ParamError::NotAdjustable { field } => field,
         }
     }
 }
@@ -72,6 +79,10 @@ impl fmt::Display for ParamError {
                 value,
                 range,
             } => write!(f, "`{field}` = {value} is not allowed: must be in {range}"),
+            ParamError::NotAdjustable { field } => write!(
+                f,
+                "`{field}` cannot change on a running controller: build a new one"
+            ),
         }
     }
 }

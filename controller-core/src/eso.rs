@@ -216,9 +216,11 @@ pub fn update_with<T: Real, const N: usize>(
     u_prev: &SVector<T, N>,
 ) -> EsoState<T, N> {
     if !st.started {
+        // The first sample starts the momentum estimate; the disturbance
+        // estimate is kept (zero from `EsoState::new`, or a preloaded one).
         return EsoState {
             p_hat: *p,
-            d_hat: SVector::zeros(),
+            d_hat: st.d_hat,
             beta_prev: *beta,
             started: true,
         };

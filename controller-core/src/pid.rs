@@ -29,7 +29,9 @@
 
 use nalgebra::SVector;
 
-use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
+use crate::controller::{
+    commanded_torque, Controller, Status, StepInput, StepOutput, Telemetry, Terms,
+};
 use crate::error::ParamError;
 use crate::model::Manipulator;
 use crate::params::{accessors, params};
@@ -155,5 +157,12 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Pid<T, 
 
     fn sample_time(&self) -> T {
         self.params.ts
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        Telemetry {
+            surface: true,
+            ..Telemetry::BASIC
+        }
     }
 }

@@ -29,7 +29,9 @@
 
 use nalgebra::SVector;
 
-use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
+use crate::controller::{
+    commanded_torque, Controller, Status, StepInput, StepOutput, Telemetry, Terms,
+};
 use crate::error::ParamError;
 use crate::model::Manipulator;
 use crate::params::{accessors, params};
@@ -76,7 +78,7 @@ pub struct SuperTwistingState<T: Real, const N: usize> {
 /// let mut c = SuperTwisting::new(p, Planar2Dof::default()).unwrap();
 /// let z = Vector2::zeros();
 /// let inp = StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, -1.0), dqd: z, ddqd: z };
-/// c.step(&inp);
+/// let _ = c.step(&inp);
 /// // s = lambda e1 = [-5, 10]: z moved by -Ts k2 sign(s).
 /// assert_eq!(c.state().z, Vector2::new(1e-3 * p.k2, -1e-3 * p.k2));
 /// ```
@@ -153,5 +155,13 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for SuperTw
 
     fn sample_time(&self) -> T {
         self.params.ts
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        Telemetry {
+            surface: true,
+            tau_hat: true,
+            ..Telemetry::BASIC
+        }
     }
 }

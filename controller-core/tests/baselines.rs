@@ -110,7 +110,7 @@ proptest! {
     fn super_twisting_gives_its_law_and_integrates_sign_s(a in state(), b in state()) {
         let p = SuperTwistingParams::<f64>::default();
         let mut c = SuperTwisting::new(p, arm()).unwrap();
-        c.step(&a);
+        let _ = c.step(&a);
         let s_a = a.dq - a.dqd + (a.q - a.qd) * p.lambda;
         let z = c.state().z;
         prop_assert_eq!(z, -s_a.map(sign) * (p.ts * p.k2));
@@ -131,7 +131,7 @@ proptest! {
     fn pid_is_gravity_minus_scaled_pid(a in state(), b in state()) {
         let p = PidParams::<f64> { integral_limit: 1e3, ..Default::default() };
         let mut c = Pid::new(p, arm()).unwrap();
-        c.step(&a);
+        let _ = c.step(&a);
         let i = c.state().integral;
         prop_assert_eq!(i, (a.q - a.qd) * p.ts);
         let out = c.step(&b);
@@ -149,7 +149,7 @@ fn pid_integral_is_clamped_and_reset() {
     // e1 = [1, -1] rad: 0.1 rad s is reached after 100 steps of 1 ms.
     let inp = input([1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     for _ in 0..150 {
-        c.step(&inp);
+        let _ = c.step(&inp);
     }
     assert_eq!(
         c.state().integral,
@@ -173,7 +173,7 @@ fn non_finite_input_is_refused_by_every_baseline() {
         good: &StepInput<f64, 2>,
         bads: &[StepInput<f64, 2>],
     ) {
-        c.step(good);
+        let _ = c.step(good);
         let mut twin = c.clone();
         for bad in bads {
             let out = c.step(bad);
@@ -225,7 +225,7 @@ fn torque_limit_clips_and_freezes_the_integrals() {
     // Joint 1 frozen, joint 2 integrates its (zero) error.
     assert_eq!(pid.state().integral, Vector2::zeros());
     let near = input([0.0, 0.01, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-    pid.step(&near);
+    let _ = pid.step(&near);
     assert_eq!(pid.state().integral, Vector2::new(0.0, 0.01 * 1e-3));
 
     let mut sta = SuperTwisting::new(

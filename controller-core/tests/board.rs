@@ -81,7 +81,7 @@ proptest! {
     ) {
         let mut c = digital(b);
         for k in 0..warm {
-            c.step(&input(k as f64 * 1e-3, [0.1, 0.2], [0.0, 0.0]));
+            let _ = c.step(&input(k as f64 * 1e-3, [0.1, 0.2], [0.0, 0.0]));
         }
         let before = *c.state();
         let mut x = [0.1, 0.2, 0.0, 0.0];

@@ -344,17 +344,19 @@ fn ofastsmc_params() -> impl Strategy<Value = OfastsmcParams<f64>> {
     )
 }
 
-/// `true` when `err` is the Digital law's sampled-loop bound on `lambda`
-/// (`loop_gain_bound mu / ts - lambda <= 0`), the one constraint that couples
-/// the parameters with the model.
+/// `true` when `err` is one of the constraints that couple the parameters
+/// with the model: the Digital law's sampled-loop bound on `lambda`
+/// (`loop_gain_bound mu / ts - lambda <= 0`) and on `ts`, and the printed
+/// observer's `lambda0 < mu`.
 fn is_lambda_bound(err: &ParamError) -> bool {
     // The Digital design's two sampled-loop bounds: `lambda` (reaching-law
-    // budget) and `ts` (a surface too stiff for the sample time). A valid
-    // `ts` otherwise never fails with `OutOfRange`.
+    // budget) and `ts` (a surface too stiff for the sample time), and
+    // `lambda0` against the smallest inertia. A valid `ts` or `lambda0`
+    // otherwise never fails with `OutOfRange`.
     matches!(
         err,
         ParamError::OutOfRange {
-            field: "lambda" | "ts",
+            field: "lambda" | "ts" | "lambda0",
             ..
         }
     )

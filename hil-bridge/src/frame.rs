@@ -102,6 +102,7 @@ fn cobs_decode(encoded: &[u8], out: &mut [u8]) -> Option<usize> {
 
 /// Why a received frame was dropped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum FrameError {
     /// Not a valid COBS encoding (a code byte points past the frame end, a
     /// 0x00 inside, or empty).

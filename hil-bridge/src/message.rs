@@ -15,6 +15,7 @@ use crate::frame::FrameError;
 /// types have the high bit clear, device-to-host types have it set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[repr(u8)]
+#[non_exhaustive]
 pub enum MessageType {
     /// Host to device: select the controller, parameter set and sample time.
     Configure = 0x01,
@@ -186,6 +187,7 @@ impl ErrorCode {
 /// The device's state (the watchdog state machine of `docs/protocol.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[repr(u8)]
+#[non_exhaustive]
 pub enum DeviceState {
     /// No accepted `Configure` yet: safe output, `Arm` refused.
     Unconfigured = 0,

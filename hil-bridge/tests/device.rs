@@ -514,7 +514,7 @@ fn a_duplicated_sample_is_answered_again_without_stepping_or_feeding_the_watchdo
     // a controller stepped with samples 1 and 2 only.
     h.at(3 * PERIOD);
     let c2 = h.sample(2);
-    reference.step(&input(1));
+    let _ = reference.step(&input(1));
     let want = reference.step(&input(2));
     assert_eq!(bits(c2.torque), bits(want.torque.into()));
     // The duplicate did not feed the watchdog: 3 periods after sample 2 it

@@ -312,12 +312,12 @@ fn a_device_that_hangs_up_mid_run_fails_the_link() {
     )
     .expect("handshake");
     for k in 0..50 {
-        b.step(&input(k));
+        let _ = b.step(&input(k));
     }
     dev.join().expect("device thread");
     let started = Instant::now();
     for k in 50..200 {
-        b.step(&input(k));
+        let _ = b.step(&input(k));
     }
     let why = b.link_failure(1.0).expect("a failed link");
     assert!(why.contains("closed") || why.contains("reset"), "{why}");

@@ -154,7 +154,7 @@ fn a_stalled_host_trips_the_realtime_watchdog_within_its_bound() {
     };
     use controller_core::Controller;
     for _ in 0..100 {
-        bridge.step(&x);
+        let _ = bridge.step(&x);
     }
     // The host stalls for 1.5 times the watchdog.
     std::thread::sleep(Duration::from_micros(3 * u64::from(TIMEOUT_US) / 2));

@@ -563,7 +563,7 @@ impl Pil {
                     .map_err(|e| format!("{id}: re-arming for the stress pass: {e}"))?;
                 let before = bridge.step_cycles().len();
                 for s in &states {
-                    bridge.step(s);
+                    let _ = bridge.step(s);
                 }
                 stress_counts.push(
                     bridge

@@ -7,7 +7,7 @@ use crate::model::Manipulator;
 use crate::real::abs_pow;
 use crate::Real;
 
-use super::params::{ControlLaw, OfastsmcParams};
+use super::params::{ControlLaw, ObserverKind, OfastsmcParams};
 
 /// Smallest half-width of the smoothed core (rad): far below any encoder's
 /// resolution, and far above `f32`'s smallest normal number.
@@ -33,7 +33,7 @@ pub struct Design<T> {
     pub log2_delta: T,
     /// `log2 eps`.
     pub log2_eps: T,
-    /// The ESO's gains ([`ObserverKind::Eso`](super::ObserverKind::Eso)).
+    /// The ESO's gains ([`ObserverKind::Eso`]).
     pub eso: EsoGains<T>,
     /// Weight `beta = 1 / (1 + inertia_uncertainty)` of the new estimate in
     /// the digital law's compensation (1 for the other laws).
@@ -42,6 +42,10 @@ pub struct Design<T> {
 
 impl<T: Real> Design<T> {
     /// The design of `p` for the nominal model `model`.
+    ///
+    /// With the printed observer (7) ([`ObserverKind::Paper`]), `lambda0`
+    /// must lie below `mu`, the nominal model's smallest inertia
+    /// ([`Manipulator::inertia_lower_bound`]): the error names `lambda0`.
     ///
     /// For [`ControlLaw::Digital`] (math in `docs/math.md`), with
     /// `p_min = 1 / (1 + max(kappa1, kappa2))`, `b = loop_gain_bound`:
@@ -89,6 +93,17 @@ impl<T: Real> Design<T> {
         model: &M,
     ) -> Result<Self, ParamError> {
         let mu = model.inertia_lower_bound();
+        // With (7) the increments of s follow a recursion with factor
+        // -lambda0 / H (docs/math.md 4a): it grows once lambda0 exceeds an
+        // eigenvalue of H, so lambda0 must stay below the smallest, mu.
+        if p.observer == ObserverKind::Paper && p.lambda0 >= mu {
+            return Err(ParamError::OutOfRange {
+                field: "lambda0",
+                value: p.lambda0.to_f64(),
+                range: "(0, mu): below the smallest inertia of the nominal model \
+                        (Manipulator::inertia_lower_bound)",
+            });
+        }
         if p.law != ControlLaw::Digital {
             return Ok(Self {
                 mu,

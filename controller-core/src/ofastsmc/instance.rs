@@ -3,7 +3,7 @@
 
 use nalgebra::SVector;
 
-use crate::board::Board;
+use crate::board::{Board, MAX_DELAY};
 use crate::controller::Controller;
 use crate::differentiator::{bandwidth, DifferentiatorGains};
 use crate::error::ParamError;
@@ -15,7 +15,7 @@ use crate::Real;
 
 use super::design::{core_width, Design};
 use super::params::{ControlLaw, OfastsmcParams};
-use super::state::{OfastsmcState, StateEstimate};
+use super::state::{OfastsmcState, StateEstimate, Takeover};
 
 /// The OFASTSMC controller for an `N`-joint manipulator model `M`.
 ///
@@ -48,18 +48,17 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     /// Validates the parameters and the nominal model and builds the
     /// controller in its initial state.
     pub fn new(params: OfastsmcParams<T>, model: M) -> Result<Self, ParamError> {
-        params.validate()?;
         model.validate()?;
-        let design = Design::new(&params, &model)?;
-        let none = T::max_value().unwrap_or(T::one());
+        let board = Board::ideal();
+        let (design, limits, estimator) = Self::configure(&params, &model, &board)?;
         Ok(Self {
             state: Self::initial_state(&design),
             design,
-            limits: SVector::repeat(params.torque_limit.unwrap_or(none)),
+            limits,
             params,
             model,
-            board: Board::ideal(),
-            estimator: None,
+            board,
+            estimator,
         })
     }
 
@@ -73,9 +72,69 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     /// delay ([`crate::predictor`]). Resets the state.
     pub fn with_board(mut self, board: Board<T, N>) -> Result<Self, ParamError> {
         board.validate()?;
-        let own = self.limits;
-        self.limits = own.zip_map(&board.limits(), |a, b| a.min(b));
-        let p = self.params;
+        (self.design, self.limits, self.estimator) =
+            Self::configure(&self.params, &self.model, &board)?;
+        self.board = board;
+        self.reset();
+        Ok(self)
+    }
+
+    /// Changes the parameters of the running controller: they are validated
+    /// (with the design, as [`Ofastsmc::new`] does) and, when valid, take
+    /// effect at the next step; on an error nothing changes.
+    ///
+    /// What carries over: the adaptive gains `K1`, `K2`, each clamped to its
+    /// new range (`[K(0), K_max]`, or the digital law's caps); the observer's
+    /// memory (the ESO's momentum and disturbance estimates, `s_prev` of (7),
+    /// the digital law's compensation and state estimate, which the next step
+    /// bounds by the new `observer_bound`); the torque history. The board is
+    /// kept. The law and the observer are not adjustable at run time (their
+    /// states differ): changing `law` or `observer` is refused with
+    /// [`ParamError::NotAdjustable`]; build a new controller (and hand over
+    /// with [`Ofastsmc::reset_with`]) instead.
+    ///
+    /// ```
+    /// use controller_core::{Ofastsmc, OfastsmcParams, Planar2Dof};
+    /// let mut c = Ofastsmc::new(OfastsmcParams::<f64>::sampled(), Planar2Dof::default()).unwrap();
+    /// let p = OfastsmcParams { lambda: 12.0, ..*c.params() };
+    /// c.set_params(p).unwrap();
+    /// assert_eq!(c.params().lambda, 12.0);
+    /// let bad = OfastsmcParams { rho: 2.0, ..p };
+    /// assert_eq!(c.set_params(bad).unwrap_err().field(), "rho");
+    /// assert_eq!(c.params().rho, p.rho); // unchanged
+    /// ```
+    pub fn set_params(&mut self, params: OfastsmcParams<T>) -> Result<(), ParamError> {
+        for (field, same) in [
+            ("law", params.law == self.params.law),
+            ("observer", params.observer == self.params.observer),
+        ] {
+            if !same {
+                return Err(ParamError::NotAdjustable { field });
+            }
+        }
+        let (design, limits, estimator) = Self::configure(&params, &self.model, &self.board)?;
+        let clamp = |k: &SVector<T, N>, (lo, hi): (T, T)| k.map(|x| x.clamp(lo, hi));
+        self.state.k1 = clamp(&self.state.k1, design.k1_range);
+        self.state.k2 = clamp(&self.state.k2, design.k2_range);
+        (self.params, self.design, self.limits, self.estimator) =
+            (params, design, limits, estimator);
+        Ok(())
+    }
+
+    /// The design, the per-joint torque limits and the state estimator of
+    /// `params` on `board` (validating `params`).
+    #[allow(clippy::type_complexity)]
+    fn configure(
+        params: &OfastsmcParams<T>,
+        model: &M,
+        board: &Board<T, N>,
+    ) -> Result<(Design<T>, SVector<T, N>, Option<DifferentiatorGains<T>>), ParamError> {
+        params.validate()?;
+        let mut design = Design::new(params, model)?;
+        let none = T::max_value().unwrap_or(T::one());
+        let own = SVector::<T, N>::repeat(params.torque_limit.unwrap_or(none));
+        let limits = own.zip_map(&board.limits(), |a, b| a.min(b));
+        let p = params;
         let digital = p.law == ControlLaw::Digital;
         let r = board.q_resolution.max();
         if digital && r > T::zero() {
@@ -83,7 +142,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             // Omega turns one count r into H_max Omega^2 r / 2 of torque
             // (through Psi and the velocity estimate); at most torque_ripple.
             let zero = SVector::zeros();
-            let h_max = self.model.dynamics(&zero, &zero).h.trace();
+            let h_max = model.dynamics(&zero, &zero).h.trace();
             let omega_r = (T::c(2.0) * p.torque_ripple / (h_max * r)).sqrt_r();
             let omega =
                 omega_r.min(p.loop_gain_bound / ((T::one() + p.inertia_uncertainty) * p.ts));
@@ -92,17 +151,55 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             // A core wider than 0.9^1.5 = 0.85 rad would leave no finite-time
             // part of the surface within the reference's range: the width is
             // held there (a coarser encoder then gives more ripple).
-            self.design.delta = core_width(base.min(T::c(0.9)), p_min);
-            self.design.log2_delta = self.design.delta.log2();
+            design.delta = core_width(base.min(T::c(0.9)), p_min);
+            design.log2_delta = design.delta.log2();
         }
-        self.estimator = (digital && board.needs_estimation()).then(|| {
-            let jerk = p.eso_rate_bound / self.design.mu;
+        let estimator = (digital && board.needs_estimation()).then(|| {
+            let jerk = p.eso_rate_bound / design.mu;
             let omega = bandwidth(r, jerk, p.eso_omega);
             DifferentiatorGains::new(omega, p.ts)
         });
-        self.board = board;
-        self.reset();
-        Ok(self)
+        Ok((design, limits, estimator))
+    }
+
+    /// Resets the controller for a bumpless takeover of a running arm (from
+    /// another controller, a brake or a manual mode): the state is the
+    /// initial one, with the gains of `takeover` (clamped to their ranges),
+    /// the torque history filled with `takeover.torque`, and the disturbance
+    /// estimate preloaded so that the first step at `takeover.input` commands
+    /// `takeover.torque`: `d_hat = equivalent + linear + switching - torque`
+    /// at that input.
+    ///
+    /// Bumpless with [`ObserverKind::Eso`](super::ObserverKind::Eso) (the
+    /// recommended [`OfastsmcParams::sampled`]): the estimate then carries the
+    /// difference and the observer corrects it from the second step on, at
+    /// its own bandwidth. The digital law bounds the estimate by
+    /// `observer_bound`, so a difference beyond it is not absorbed whole.
+    /// With the printed observer (7) or none there is no estimate to preload:
+    /// the first torque is the law's own. A non-finite input leaves the plain
+    /// reset state.
+    pub fn reset_with(&mut self, takeover: &Takeover<T, N>) {
+        let mut state = Self::initial_state(&self.design);
+        if let Some((k1, k2)) = &takeover.gains {
+            let (lo1, hi1) = self.design.k1_range;
+            let (lo2, hi2) = self.design.k2_range;
+            state.k1 = k1.map(|x| x.clamp(lo1, hi1));
+            state.k2 = k2.map(|x| x.clamp(lo2, hi2));
+        }
+        state.u_prev = takeover.torque;
+        for _ in 0..=MAX_DELAY {
+            state.history.push(takeover.torque);
+        }
+        // The law's torque without compensation at the takeover's input: one
+        // step from this state (whose estimate is zero), then undone.
+        self.state = state;
+        let probe = self.step(&takeover.input);
+        self.state = state;
+        if !probe.status.is_fault() {
+            let d_hat = probe.terms.sum() - takeover.torque;
+            self.state.eso.d_hat = d_hat;
+            self.state.estimate.d_hat = d_hat;
+        }
     }
 
     /// The board the controller was told about.

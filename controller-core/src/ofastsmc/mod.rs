@@ -44,4 +44,4 @@ mod step;
 pub use design::{Design, DELTA_FLOOR};
 pub use instance::Ofastsmc;
 pub use params::{ControlLaw, ObserverKind, OfastsmcParams};
-pub use state::{OfastsmcState, StateEstimate};
+pub use state::{OfastsmcState, StateEstimate, Takeover};

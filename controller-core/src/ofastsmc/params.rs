@@ -139,6 +139,26 @@ params! {
 cast_as_copy!(ControlLaw, ObserverKind);
 
 impl<T: Real> OfastsmcParams<T> {
+    /// The recommended configuration for a sampled loop (what
+    /// `ofastsmc-digital` runs): the paper's values with the law designed
+    /// for the sampled loop ([`ControlLaw::Digital`]) and the finite-time
+    /// ESO ([`ObserverKind::Eso`]). [`Default`] is the paper's printed law
+    /// and observer, kept for the reproduction (it chatters at `Ts = 1 ms`).
+    ///
+    /// ```
+    /// use controller_core::{ControlLaw, ObserverKind, OfastsmcParams};
+    /// let p = OfastsmcParams::<f32>::sampled();
+    /// assert_eq!((p.law, p.observer), (ControlLaw::Digital, ObserverKind::Eso));
+    /// assert!(p.validate().is_ok());
+    /// ```
+    pub fn sampled() -> Self {
+        Self {
+            law: ControlLaw::Digital,
+            observer: ObserverKind::Eso,
+            ..Self::default()
+        }
+    }
+
     /// The observer parameters of [`ObserverKind::Eso`].
     pub fn eso(&self) -> EsoParams<T> {
         EsoParams {

@@ -3,6 +3,7 @@
 
 use nalgebra::SVector;
 
+use crate::controller::StepInput;
 use crate::eso::EsoState;
 use crate::predictor::TorqueHistory;
 use crate::Real;
@@ -58,4 +59,19 @@ impl<T: Real, const N: usize> StateEstimate<T, N> {
             a_next: z,
         }
     }
+}
+
+/// What a controller taking over a running arm starts from (see
+/// [`Ofastsmc::reset_with`](super::Ofastsmc::reset_with)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Takeover<T: Real, const N: usize> {
+    /// The sample of the takeover: the input of the first step.
+    pub input: StepInput<T, N>,
+    /// The torque applied until now (N m): the previous controller's last
+    /// command, or the torque holding the arm.
+    pub torque: SVector<T, N>,
+    /// Adaptive gains `(K1, K2)` to start from (clamped to their ranges);
+    /// `None`: the initial gains `K(0)`.
+    pub gains: Option<(SVector<T, N>, SVector<T, N>)>,
 }

@@ -4,7 +4,7 @@
 use nalgebra::SVector;
 
 use crate::controller::{
-    commanded_torque_within, Controller, Status, StepInput, StepOutput, Terms,
+    commanded_torque_within, Controller, Status, StepInput, StepOutput, Telemetry, Terms,
 };
 use crate::eso;
 use crate::model::Manipulator;
@@ -210,6 +210,16 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
 
     fn sample_time(&self) -> T {
         self.params.ts
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        Telemetry {
+            surface: true,
+            gain1: true,
+            gain2: true,
+            tau_hat: self.params.observer != ObserverKind::None,
+            exponents: true,
+        }
     }
 }
 
