@@ -19,7 +19,7 @@
 
 use controller_core::{
     Agitsmc, AgitsmcParams, ControlLaw, Controller, ObserverKind, Ofastsmc, OfastsmcParams,
-    ParamError, Planar2Dof, StepInput, StepOutput,
+    ParamError, Planar2Dof, StepInput, StepOutput, Telemetry,
 };
 use hil_bridge::ControllerId;
 
@@ -133,6 +133,13 @@ impl Controller<f32, 2> for FirmwareController {
         match self {
             Self::Ofastsmc(c) => c.sample_time(),
             Self::Agitsmc(c) => c.sample_time(),
+        }
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        match self {
+            Self::Ofastsmc(c) => c.telemetry(),
+            Self::Agitsmc(c) => c.telemetry(),
         }
     }
 }

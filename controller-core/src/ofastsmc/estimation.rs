@@ -44,10 +44,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             let vb = self.params.velocity_bound;
             (q, v.map(|x| x.clamp(-vb, vb)), dw, e.d_hat)
         } else {
-            // First sample: the position as measured, the board's velocity,
-            // the disturbance estimate as preloaded (zero after a reset; see
-            // `Ofastsmc::reset_with`).
-            (inp.q, inp.dq, SVector::zeros(), st.estimate.d_hat)
+            // First sample: the position as measured, the board's velocity.
+            (inp.q, inp.dq, SVector::zeros(), SVector::zeros())
         };
         let dm = self.model.dynamics(&q_m, &v_m);
         let b = self.params.observer_bound;

@@ -175,9 +175,13 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     /// difference and the observer corrects it from the second step on, at
     /// its own bandwidth. The digital law bounds the estimate by
     /// `observer_bound`, so a difference beyond it is not absorbed whole.
-    /// With the printed observer (7) or none there is no estimate to preload:
-    /// the first torque is the law's own. A non-finite input leaves the plain
-    /// reset state.
+    /// Not bumpless: with the printed observer (7) or none (no estimate to
+    /// preload), and with the digital law's state estimator (a board that
+    /// needs estimation: its disturbance estimate also drives the prediction
+    /// over the delay, so it cannot carry a torque difference; the preloaded
+    /// torque history still makes that prediction right). There the first
+    /// torque is the law's own. A non-finite input leaves the plain reset
+    /// state.
     pub fn reset_with(&mut self, takeover: &Takeover<T, N>) {
         let mut state = Self::initial_state(&self.design);
         if let Some((k1, k2)) = &takeover.gains {
@@ -195,10 +199,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         self.state = state;
         let probe = self.step(&takeover.input);
         self.state = state;
-        if !probe.status.is_fault() {
-            let d_hat = probe.terms.sum() - takeover.torque;
-            self.state.eso.d_hat = d_hat;
-            self.state.estimate.d_hat = d_hat;
+        if !probe.status.is_fault() && self.estimator.is_none() {
+            self.state.eso.d_hat = probe.terms.sum() - takeover.torque;
         }
     }
 

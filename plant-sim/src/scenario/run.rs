@@ -7,7 +7,7 @@ use std::fmt;
 use controller_core::{
     Agitsmc, BoundarySmc, BoundarySmcParams, ComputedTorque, ComputedTorqueParams, ControlLaw,
     Controller, ObserverKind, Ofastsmc, ParamError, Pid, PidParams, Planar2Dof, Real, StepInput,
-    StepOutput, SuperTwisting, SuperTwistingParams,
+    StepOutput, SuperTwisting, SuperTwistingParams, Telemetry,
 };
 
 use super::{Scenario, ScenarioError};
@@ -187,6 +187,9 @@ impl<T: Real> Controller<T, 2> for RunController<T> {
     }
     fn sample_time(&self) -> T {
         dispatch!(self, c => c.sample_time())
+    }
+    fn telemetry(&self) -> Telemetry {
+        dispatch!(self, c => c.telemetry())
     }
 }
 
