@@ -2195,6 +2195,9 @@ fn check_lambda_bound<T: Ulps>(
         ..p.cast::<T>()
     };
     let mt = m.cast::<T>();
+    // The printed observer's bound lambda0 < mu (checked before the law's
+    // bounds) is not the subject here: keep lambda0 within it.
+    pt.lambda0 = pt.lambda0.min(T::c(0.5) * mt.inertia_lower_bound());
     // The design's other bound, checked first: a surface too stiff for the
     // sample time is rejected naming `ts` (tested on its own elsewhere).
     let p_min = T::one() / (T::one() + pt.kappa1.max(pt.kappa2));
