@@ -100,7 +100,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Agitsmc<T, M, N> {
         params.validate()?;
         model.validate()?;
         Ok(Self {
-            gv: T::c(2.0) * params.gamma4 / (T::one() + params.gamma4),
+            gv: velocity_exponent(params.gamma4),
             params,
             model,
             state: Self::initial_state(),
@@ -118,7 +118,24 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Agitsmc<T, M, N> {
     }
 }
 
-accessors!(Agitsmc, AgitsmcParams, AgitsmcState);
+/// `gv = 2 gamma4 / (1 + gamma4)`, the exponent of `sig^gv(e2)`.
+fn velocity_exponent<T: Real>(gamma4: T) -> T {
+    T::c(2.0) * gamma4 / (T::one() + gamma4)
+}
+
+accessors!(Agitsmc, AgitsmcParams, AgitsmcState; set_params);
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> Agitsmc<T, M, N> {
+    /// After `set_params`: `gv` is derived again; the integral `I`,
+    /// `sigma(0)` and the time origin of the global term are kept, and
+    /// `K_hat` is clamped to the new `[0, k_max]`.
+    fn carry_over(&mut self) {
+        let p = &self.params;
+        self.gv = velocity_exponent(p.gamma4);
+        let k_max = p.k_max;
+        self.state.k_hat = self.state.k_hat.map(|k| k.clamp(T::zero(), k_max));
+    }
+}
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {

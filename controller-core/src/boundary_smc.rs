@@ -89,7 +89,12 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> BoundarySmc<T, M, N> {
     }
 }
 
-accessors!(BoundarySmc, BoundarySmcParams);
+accessors!(BoundarySmc, BoundarySmcParams; set_params);
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> BoundarySmc<T, M, N> {
+    /// After `set_params`: nothing to carry over (no state).
+    fn carry_over(&mut self) {}
+}
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for BoundarySmc<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {

@@ -86,7 +86,12 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> ComputedTorque<T, M, N> {
     }
 }
 
-accessors!(ComputedTorque, ComputedTorqueParams);
+accessors!(ComputedTorque, ComputedTorqueParams; set_params);
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> ComputedTorque<T, M, N> {
+    /// After `set_params`: nothing to carry over (no state).
+    fn carry_over(&mut self) {}
+}
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for ComputedTorque<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {

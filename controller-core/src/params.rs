@@ -98,7 +98,28 @@ pub(crate) use params;
 
 /// The accessors every controller `Name<T, M, N>` has: `params()`, `model()`
 /// and, for a controller with a state struct, `state()`.
+///
+/// With `; set_params` it adds `set_params`, which validates the new
+/// parameters, makes them the controller's and calls the controller's own
+/// `fn carry_over(&mut self)`, which brings the state within the new
+/// parameters (and documents what carries over).
 macro_rules! accessors {
+    ($name:ident, $params:ident $(, $state:ident)?; set_params) => {
+        $crate::params::accessors!($name, $params $(, $state)?);
+
+        impl<T: $crate::Real, M: $crate::Manipulator<T, N>, const N: usize> $name<T, M, N> {
+            /// Changes the parameters of the running controller: validated,
+            /// they take effect at the next step with the state carried over
+            /// (see the controller's `carry_over`); on an error nothing
+            /// changes.
+            pub fn set_params(&mut self, params: $params<T>) -> Result<(), $crate::ParamError> {
+                params.validate()?;
+                self.params = params;
+                self.carry_over();
+                Ok(())
+            }
+        }
+    };
     ($name:ident, $params:ident $(, $state:ident)?) => {
         impl<T: $crate::Real, M: $crate::Manipulator<T, N>, const N: usize> $name<T, M, N> {
             /// The parameters.

@@ -110,7 +110,16 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Pid<T, M, N> {
     }
 }
 
-accessors!(Pid, PidParams, PidState);
+accessors!(Pid, PidParams, PidState; set_params);
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> Pid<T, M, N> {
+    /// After `set_params`: the integral is kept, clamped to the new
+    /// `integral_limit`.
+    fn carry_over(&mut self) {
+        let l = self.params.integral_limit;
+        self.state.integral = self.state.integral.map(|i| i.clamp(-l, l));
+    }
+}
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Pid<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {

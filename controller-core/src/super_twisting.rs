@@ -105,7 +105,12 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> SuperTwisting<T, M, N> {
     }
 }
 
-accessors!(SuperTwisting, SuperTwistingParams, SuperTwistingState);
+accessors!(SuperTwisting, SuperTwistingParams, SuperTwistingState; set_params);
+
+impl<T: Real, M: Manipulator<T, N>, const N: usize> SuperTwisting<T, M, N> {
+    /// After `set_params`: the integral term `z` is kept.
+    fn carry_over(&mut self) {}
+}
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for SuperTwisting<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {

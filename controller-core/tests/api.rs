@@ -273,3 +273,49 @@ fn telemetry_says_which_outputs_are_filled_and_the_others_are_zero() {
     check(agi);
     check(none);
 }
+
+#[test]
+fn baselines_set_params_keep_their_state_within_the_new_limits() {
+    let arm = Planar2Dof::<f64>::default();
+    let mut pid = Pid::new(PidParams::default(), arm).unwrap();
+    let mut agi = Agitsmc::new(AgitsmcParams::default(), arm).unwrap();
+    for k in 0..200 {
+        let inp = input(k as f64 * 1e-3, [0.0, 0.0], [0.0, 0.0], [0.5, -0.5]);
+        let _ = (pid.step(&inp), agi.step(&inp));
+    }
+    let (integral, k_hat) = (pid.state().integral, agi.state().k_hat);
+    assert!(
+        integral.amax() > 0.05 && k_hat.min() > 0.0,
+        "{integral} {k_hat}"
+    );
+    let integral_limit = 0.05;
+    pid.set_params(PidParams {
+        integral_limit,
+        ..*pid.params()
+    })
+    .unwrap();
+    assert_eq!(
+        pid.state().integral,
+        integral.map(|i| i.clamp(-integral_limit, integral_limit))
+    );
+    let before = *agi.state();
+    let k_max = 0.5 * k_hat.min();
+    agi.set_params(AgitsmcParams {
+        k_max,
+        ..*agi.params()
+    })
+    .unwrap();
+    assert_eq!(agi.state().k_hat, Vector2::repeat(k_max));
+    assert_eq!(
+        (agi.state().integral, agi.state().sigma0, agi.state().t0),
+        (before.integral, before.sigma0, before.t0)
+    );
+    let err = pid
+        .set_params(PidParams {
+            kd: 0.0,
+            ..*pid.params()
+        })
+        .unwrap_err();
+    assert_eq!(err.field(), "kd");
+    assert_eq!(pid.params().integral_limit, integral_limit);
+}
