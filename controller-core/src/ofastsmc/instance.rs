@@ -122,10 +122,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     }
 
     /// The design, the per-joint torque limits and the state estimator of
-    /// `params` on `board` (validating `params`). Not inlined: `new`,
-    /// `with_board` and `set_params` share one copy in flash.
+    /// `params` on `board` (validating `params`).
     #[allow(clippy::type_complexity)]
-    #[inline(never)]
     fn configure(
         params: &OfastsmcParams<T>,
         model: &M,
