@@ -29,73 +29,35 @@
 
 use nalgebra::SVector;
 
-use crate::controller::{commanded_torque, Controller, Status, StepInput, StepOutput, Terms};
-use crate::error::{check, ParamError};
+use crate::controller::{
+    commanded_torque, Controller, Status, StepInput, StepOutput, Telemetry, Terms,
+};
+use crate::error::ParamError;
 use crate::model::Manipulator;
+use crate::params::{accessors, params};
 use crate::real::sign;
 use crate::Real;
 
-/// Super-twisting parameters; [`Default`] as in the [module docs](self).
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields, default)
-)]
-pub struct SuperTwistingParams<T> {
-    /// Sample time `Ts` (s), > 0.
-    pub ts: T,
-    /// Surface slope `lambda` (1/s), > 0.
-    pub lambda: T,
-    /// Gain `k1` of the square-root term (rad^(1/2)/s^(3/2)), > 0.
-    pub k1: T,
-    /// Gain `k2` of the integral term (rad/s^3), > 0.
-    pub k2: T,
-    /// Optional symmetric torque limit per joint (N m), > 0 when set.
-    pub torque_limit: Option<T>,
-}
-
-impl<T: Real> Default for SuperTwistingParams<T> {
-    fn default() -> Self {
-        // Levant's gains for L = 250 rad/s^3.
-        let l = T::c(250.0);
-        Self {
-            ts: T::c(1e-3),
-            lambda: T::c(10.0),
-            k1: T::c(1.5) * l.sqrt_r(),
-            k2: T::c(1.1) * l,
-            torque_limit: None,
-        }
-    }
-}
-
-impl<T: Real> SuperTwistingParams<T> {
-    /// Checks every field; the error names the first invalid one and its range.
+params! {
+    /// Super-twisting parameters; [`Default`] as in the [module docs](self).
     ///
     /// ```
     /// use controller_core::SuperTwistingParams;
     /// let p = SuperTwistingParams::<f64> { k2: f64::NAN, ..Default::default() };
     /// assert_eq!(p.validate().unwrap_err().field(), "k2");
     /// ```
-    pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("ts", self.ts)?;
-        check::positive("lambda", self.lambda)?;
-        check::positive("k1", self.k1)?;
-        check::positive("k2", self.k2)?;
-        check::positive_if_set("torque_limit", self.torque_limit)?;
-        Ok(())
-    }
-
-    /// The same parameters in another scalar type (rounded to nearest).
-    pub fn cast<U: Real>(&self) -> SuperTwistingParams<U> {
-        SuperTwistingParams {
-            ts: U::c(self.ts.to_f64()),
-            lambda: U::c(self.lambda.to_f64()),
-            k1: U::c(self.k1.to_f64()),
-            k2: U::c(self.k2.to_f64()),
-            torque_limit: self.torque_limit.map(|x| U::c(x.to_f64())),
-        }
+    pub struct SuperTwistingParams<T> {
+        /// Sample time `Ts` (s), > 0.
+        ts: T = T::c(1e-3); positive,
+        /// Surface slope `lambda` (1/s), > 0.
+        lambda: T = T::c(10.0); positive,
+        /// Gain `k1` of the square-root term (rad^(1/2)/s^(3/2)), > 0
+        /// (default: Levant's `1.5 sqrt(L)` for `L = 250 rad/s^3`).
+        k1: T = T::c(1.5) * T::c(250.0).sqrt_r(); positive,
+        /// Gain `k2` of the integral term (rad/s^3), > 0 (default: `1.1 L`).
+        k2: T = T::c(1.1) * T::c(250.0); positive,
+        /// Optional symmetric torque limit per joint (N m), > 0 when set.
+        torque_limit: Option<T> = None; positive_if_set,
     }
 }
 
@@ -116,7 +78,7 @@ pub struct SuperTwistingState<T: Real, const N: usize> {
 /// let mut c = SuperTwisting::new(p, Planar2Dof::default()).unwrap();
 /// let z = Vector2::zeros();
 /// let inp = StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, -1.0), dqd: z, ddqd: z };
-/// c.step(&inp);
+/// let _ = c.step(&inp);
 /// // s = lambda e1 = [-5, 10]: z moved by -Ts k2 sign(s).
 /// assert_eq!(c.state().z, Vector2::new(1e-3 * p.k2, -1e-3 * p.k2));
 /// ```
@@ -141,21 +103,13 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> SuperTwisting<T, M, N> {
             },
         })
     }
+}
 
-    /// The parameters.
-    pub fn params(&self) -> &SuperTwistingParams<T> {
-        &self.params
-    }
+accessors!(SuperTwisting, SuperTwistingParams, SuperTwistingState; set_params);
 
-    /// The nominal model.
-    pub fn model(&self) -> &M {
-        &self.model
-    }
-
-    /// The current state.
-    pub fn state(&self) -> &SuperTwistingState<T, N> {
-        &self.state
-    }
+impl<T: Real, M: Manipulator<T, N>, const N: usize> SuperTwisting<T, M, N> {
+    /// After `set_params`: the integral term `z` is kept.
+    fn carry_over(&mut self) {}
 }
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for SuperTwisting<T, M, N> {
@@ -206,5 +160,13 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for SuperTw
 
     fn sample_time(&self) -> T {
         self.params.ts
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        Telemetry {
+            surface: true,
+            tau_hat: true,
+            ..Telemetry::BASIC
+        }
     }
 }

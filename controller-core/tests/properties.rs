@@ -344,17 +344,19 @@ fn ofastsmc_params() -> impl Strategy<Value = OfastsmcParams<f64>> {
     )
 }
 
-/// `true` when `err` is the Digital law's sampled-loop bound on `lambda`
-/// (`loop_gain_bound mu / ts - lambda <= 0`), the one constraint that couples
-/// the parameters with the model.
+/// `true` when `err` is one of the constraints that couple the parameters
+/// with the model: the Digital law's sampled-loop bound on `lambda`
+/// (`loop_gain_bound mu / ts - lambda <= 0`) and on `ts`, and the printed
+/// observer's `lambda0 < mu`.
 fn is_lambda_bound(err: &ParamError) -> bool {
     // The Digital design's two sampled-loop bounds: `lambda` (reaching-law
-    // budget) and `ts` (a surface too stiff for the sample time). A valid
-    // `ts` otherwise never fails with `OutOfRange`.
+    // budget) and `ts` (a surface too stiff for the sample time), and
+    // `lambda0` against the smallest inertia. A valid `ts` or `lambda0`
+    // otherwise never fails with `OutOfRange`.
     matches!(
         err,
         ParamError::OutOfRange {
-            field: "lambda" | "ts",
+            field: "lambda" | "ts" | "lambda0",
             ..
         }
     )
@@ -2193,6 +2195,9 @@ fn check_lambda_bound<T: Ulps>(
         ..p.cast::<T>()
     };
     let mt = m.cast::<T>();
+    // The printed observer's bound lambda0 < mu (checked before the law's
+    // bounds) is not the subject here: keep lambda0 within it.
+    pt.lambda0 = pt.lambda0.min(T::c(0.5) * mt.inertia_lower_bound());
     // The design's other bound, checked first: a surface too stiff for the
     // sample time is rejected naming `ts` (tested on its own elsewhere).
     let p_min = T::one() / (T::one() + pt.kappa1.max(pt.kappa2));
