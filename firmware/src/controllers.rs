@@ -19,9 +19,28 @@
 
 use controller_core::{
     Agitsmc, AgitsmcParams, ControlLaw, Controller, ObserverKind, Ofastsmc, OfastsmcParams,
-    ParamError, Planar2Dof, StepInput, StepOutput,
+    ParamError, Planar2Dof, Real, StepInput, StepOutput,
 };
 use hil_bridge::ControllerId;
+
+/// The scalar the controllers compute in; the one place that selects it.
+///
+/// `f32`: on the Cortex-M4F boards in the FPU, on the Cortex-M3
+/// (`board-mps2-an385`, `thumbv7m-none-eabi`) in software (the compiler's
+/// IEEE single-precision routines), in both cases the operations `cargo
+/// xtask sil --scalar f32` performs on the host. The feature
+/// `scalar-fixed` is reserved for the fixed-point scalar of issue 15 and
+/// stops the build until `controller-core` has one: then it is this alias,
+/// plus the conversion of the wire's `f32` (`StepInput` in, `StepOutput`
+/// out) in [`FirmwareController`]'s `Controller<f32, 2>`, which forwards
+/// unchanged while `Scalar` is `f32`.
+#[cfg(not(feature = "scalar-fixed"))]
+pub type Scalar = f32;
+#[cfg(feature = "scalar-fixed")]
+compile_error!(
+    "scalar-fixed: controller-core has no fixed-point scalar yet (issue 15); \
+     set `Scalar` in src/controllers.rs to it once it exists"
+);
 
 /// Run ids and their protocol ids (`docs/protocol.md` section 7.3).
 pub const RUN_IDS: [(&str, ControllerId); 5] = [
@@ -47,13 +66,13 @@ pub fn param_set(ts_us: u32) -> Option<u16> {
     }
 }
 
-/// `ts_us` in seconds, rounded once to `f32` from the correctly rounded
-/// `f64` quotient, as the host rounds its `f64` sample time.
-fn seconds(ts_us: u32) -> f32 {
-    (f64::from(ts_us) / 1e6) as f32
+/// `ts_us` in seconds, rounded once to [`Scalar`] from the correctly
+/// rounded `f64` quotient, as the host rounds its `f64` sample time.
+fn seconds(ts_us: u32) -> Scalar {
+    Scalar::c(f64::from(ts_us) / 1e6)
 }
 
-/// Any of the firmware's controllers, in `f32` for the 2-DOF arm.
+/// Any of the firmware's controllers, in [`Scalar`] for the 2-DOF arm.
 // One instance lives for the whole run and there is no heap to box the
 // larger variant into: the enum is as large as OFASTSMC (with the board
 // estimator's state) whatever its layout.
@@ -61,9 +80,9 @@ fn seconds(ts_us: u32) -> f32 {
 #[derive(Debug, Clone)]
 pub enum FirmwareController {
     /// OFASTSMC (any law and observer).
-    Ofastsmc(Ofastsmc<f32, Planar2Dof<f32>, 2>),
+    Ofastsmc(Ofastsmc<Scalar, Planar2Dof<Scalar>, 2>),
     /// AGITSMC (reconstruction).
-    Agitsmc(Agitsmc<f32, Planar2Dof<f32>, 2>),
+    Agitsmc(Agitsmc<Scalar, Planar2Dof<Scalar>, 2>),
 }
 
 /// The protocol id of run id `name`, `None` for an unknown name.
@@ -86,7 +105,7 @@ impl FirmwareController {
     pub fn build(id: ControllerId, ts_us: u32) -> Option<Result<Self, ParamError>> {
         let ts = seconds(ts_us);
         let ofastsmc = |law, observer| {
-            let params = OfastsmcParams::<f32> {
+            let params = OfastsmcParams::<Scalar> {
                 ts,
                 law,
                 observer,
@@ -102,7 +121,7 @@ impl FirmwareController {
             ControllerId::OFASTSMC_ESO => ofastsmc(ControlLaw::Paper, ObserverKind::Eso),
             ControllerId::OFASTSMC_DIGITAL => ofastsmc(ControlLaw::Digital, ObserverKind::Eso),
             ControllerId::AGITSMC => {
-                let params = AgitsmcParams::<f32> {
+                let params = AgitsmcParams::<Scalar> {
                     ts,
                     ..Default::default()
                 };

@@ -199,13 +199,15 @@ enum Task {
     /// controller-core (each feature alone and all together) and hil-bridge.
     Test,
     /// Processor in the loop: build the firmware, boot it on QEMU
-    /// (mps2-an386, or netduinoplus2: an STM32F405), run the scenario over its UART, and write
+    /// (mps2-an386; netduinoplus2: an STM32F405; mps2-an385: a Cortex-M3
+    /// without FPU), run the scenario over its UART, and write
     /// the outputs of `sil` plus the step cost counted on the target, the
     /// firmware's size and stack, and the agreement with `sil --scalar f32`.
     /// Needs qemu-system-arm and binutils-arm-none-eabi.
     Pil {
-        /// The emulated board: mps2-an386 (QEMU's Cortex-M4 demo board) or
-        /// netduinoplus2 (an STM32F405RG).
+        /// The emulated board: mps2-an386 (QEMU's Cortex-M4 demo board),
+        /// netduinoplus2 (an STM32F405RG) or mps2-an385 (the Cortex-M3
+        /// image, soft-float `f32`).
         #[arg(long, value_enum, default_value = "mps2-an386")]
         board: qemu::Board,
         /// Scenario file (TOML) [default: <workspace>/scenarios/paper.toml].

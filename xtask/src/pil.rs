@@ -1,6 +1,7 @@
 //! `cargo xtask pil`: processor in the loop. The firmware (`firmware/`)
-//! runs on an emulated board (`crate::qemu`: QEMU's `mps2-an386` or
-//! `netduinoplus2`, an STM32F405); the host simulates the arm and
+//! runs on an emulated board (`crate::qemu`: QEMU's `mps2-an386`,
+//! `netduinoplus2` (an STM32F405) or the Cortex-M3 `mps2-an385`, `f32` in
+//! software there); the host simulates the arm and
 //! steps the controller over the emulated UART through the `hil-bridge`
 //! protocol; the outputs are those of `cargo xtask sil`, plus the
 //! controller's step cost counted on the target, the firmware's size and
@@ -30,12 +31,17 @@ use crate::qemu::{self, Board, Launch, Qemu, Serial, ICOUNT_SHIFT, WATCHDOG_OFF}
 use crate::sil::{self, Runner};
 use crate::Scalar;
 
-/// The clock of the real target the counts are scaled to (STM32F407, Hz).
-const TARGET_HZ: f64 = 168e6;
-/// The firmware's target triple.
-const TARGET: &str = "thumbv7em-none-eabihf";
-/// The worst-case step budget of the issue, instructions.
-const STEP_BUDGET: f64 = 2500.0;
+/// The worst-case step budget on `board`, instructions: the Cortex-M4F's
+/// 2 500 of issue 3; on the Cortex-M3 the 5 000 that issue 15 sets for
+/// the fixed-point `ofastsmc-digital` (soft-float `f32` is not expected to
+/// meet it, and the report says so).
+fn step_budget(board: Board) -> f64 {
+    if board.has_fpu() {
+        2500.0
+    } else {
+        5000.0
+    }
+}
 /// Random states per controller in the stress pass.
 const STRESS_STATES: usize = 2000;
 /// Seed of the stress states.
@@ -59,8 +65,14 @@ pub struct Options {
 
 use qemu::{firmware_dir, qemu_available, QEMU_MISSING};
 
-/// [`firmware_cargo`] with the target directory `firmware/<target_dir>`.
-fn firmware_cargo_in(what: &str, args: &[&str], target_dir: &str) -> Result<(), String> {
+/// Runs cargo in `firmware/` for `board`'s target triple and CPU, warnings
+/// denied, with the target directory `firmware/<target_dir>`.
+fn firmware_cargo_in(
+    board: Board,
+    what: &str,
+    args: &[&str],
+    target_dir: &str,
+) -> Result<(), String> {
     let dir = firmware_dir();
     println!("==> {what}");
     // `--target` goes before a `--`: after it, it would reach rustc for
@@ -70,13 +82,16 @@ fn firmware_cargo_in(what: &str, args: &[&str], target_dir: &str) -> Result<(), 
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .current_dir(&dir)
         .args(cargo_args)
-        .args(["--target", TARGET])
+        .args(["--target", board.target()])
         .args(tool_args)
         .env("CARGO_TARGET_DIR", dir.join(target_dir))
         .env_remove("RUSTFLAGS")
         .env(
             "CARGO_ENCODED_RUSTFLAGS",
-            "-Dwarnings\x1f-Clink-arg=-Tlink.x\x1f-Clink-arg=-Tdefmt.x\x1f-Ctarget-cpu=cortex-m4",
+            format!(
+                "-Dwarnings\x1f-Clink-arg=-Tlink.x\x1f-Clink-arg=-Tdefmt.x\x1f-Ctarget-cpu={}",
+                board.target_cpu()
+            ),
         )
         .status()
         .map_err(|e| format!("{what}: cannot start: {e}"))?;
@@ -91,9 +106,11 @@ fn firmware_cargo_in(what: &str, args: &[&str], target_dir: &str) -> Result<(), 
 /// denied; returns the ELF path.
 pub fn build_firmware(board: Board) -> Result<PathBuf, String> {
     firmware_cargo_in(
+        board,
         &format!(
-            "cargo build --release (firmware for {}, {TARGET})",
-            board.machine()
+            "cargo build --release (firmware for {}, {})",
+            board.machine(),
+            board.target()
         ),
         &[
             "build",
@@ -127,6 +144,7 @@ pub fn check_firmware() -> Result<(), String> {
     for board in Board::ALL {
         let features = format!("{},no-panic-proof", board.feature());
         firmware_cargo_in(
+            board,
             &format!(
                 "cargo clippy (firmware for {}, warnings denied)",
                 board.machine()
@@ -155,6 +173,7 @@ pub fn check_firmware() -> Result<(), String> {
             ),
         ] {
             firmware_cargo_in(
+                board,
                 &format!(
                     "no-panic proof on {} ({what}): links only if no panic path remains",
                     board.machine()
@@ -694,10 +713,11 @@ fn print_record(r: &RunRecord) {
     );
 }
 
-/// Share of a 1 ms period that `insns` instructions take at 168 MHz, for
-/// 1 and 3 cycles per instruction.
-fn period_share(insns: f64) -> (f64, f64) {
-    let one = insns / TARGET_HZ / 1e-3 * 100.0;
+/// Share of a 1 ms period that `insns` instructions take at `board`'s real
+/// core clock ([`Board::target_clock`]), for 1 and 3 cycles per
+/// instruction.
+fn period_share(board: Board, insns: f64) -> (f64, f64) {
+    let one = insns / board.target_clock().0 / 1e-3 * 100.0;
     (one, 3.0 * one)
 }
 
@@ -728,25 +748,41 @@ impl Runner for Pil {
 
     fn report_sections(&self) -> String {
         let mut md = String::from("\n## Target timing (PIL)\n\n");
+        let (clock_hz, clock) = self.board.target_clock();
+        let budget = step_budget(self.board);
+        let (scalar, slow) = if self.board.has_fpu() {
+            (
+                "f32 in the FPU",
+                "A Cortex-M4F needs at least one cycle per instruction, more for loads, taken \
+                 branches, `vdiv.f32`/`vsqrt.f32` (14 cycles) and flash wait states",
+            )
+        } else {
+            (
+                "f32 in software: no FPU, the compiler's IEEE single-precision routines",
+                "A Cortex-M3 needs at least one cycle per instruction, more for loads, taken \
+                 branches, the long multiplies and divides of the soft-float routines and \
+                 flash wait states",
+            )
+        };
         md.push_str(&format!(
-            "The firmware on QEMU `{}` ({}, f32), `-icount shift={ICOUNT_SHIFT}`: \
+            "The firmware on QEMU `{}` ({}, {scalar}; QEMU's model of the chip, not silicon), \
+             `-icount shift={ICOUNT_SHIFT}`: \
              the counts are **instructions executed** by one `Controller::step` (SysTick ticks \
              at {} MHz x 1e3 / ({} x 2^{ICOUNT_SHIFT}), rounded, less the {} ticks of reading the counter), not CPU cycles. \
-             A Cortex-M4F needs at least one cycle per instruction, more for loads, taken \
-             branches, `vdiv.f32`/`vsqrt.f32` (14 cycles) and flash wait states; the share of \
-             the 1 ms period at 168 MHz is given for 1 and for 3 cycles per instruction. \
+             {slow}; the share of \
+             the 1 ms period at {clock} is given for 1 and for 3 cycles per instruction. \
              Stress: {STRESS_STATES} seeded random states (|q| < 4, |q'| < 16, |qd''| < 64), \
-             run twice. Budget: {STEP_BUDGET:.0} instructions.\n\n",
+             run twice. Budget: {budget:.0} instructions.\n\n",
             self.board.machine(),
             self.board.chip(),
             self.board.systick_hz() / 1e6,
             self.board.systick_hz() / 1e6,
             self.records.first().map_or(0, |r| r.facts.cycles_read_overhead)
         ));
-        md.push_str("| run id | Ts (ms) | steps | min | median | max | stress min | stress median | stress max | stress repeatable | 1 ms at 168 MHz (1-3 CPI) | within budget |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        md.push_str(&format!("| run id | Ts (ms) | steps | min | median | max | stress min | stress median | stress max | stress repeatable | 1 ms at {:.0} MHz (1-3 CPI) | within budget |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n", clock_hz / 1e6));
         for r in &self.records {
             let worst = r.stress.map_or(r.steps.max, |s| s.max.max(r.steps.max));
-            let (lo, hi) = period_share(worst);
+            let (lo, hi) = period_share(self.board, worst);
             let (smin, smed, smax) = r.stress.map_or(("-".into(), "-".into(), "-".into()), |s| {
                 (
                     format!("{:.0}", s.min),
@@ -763,7 +799,7 @@ impl Runner for Pil {
                 r.steps.median,
                 r.steps.max,
                 r.deterministic.map_or("-", |d| if d { "yes" } else { "**no**" }),
-                if worst <= STEP_BUDGET { "yes" } else { "**no**" },
+                if worst <= budget { "yes" } else { "**no**" },
             ));
         }
         md.push_str("\n## PIL against the host f32 run\n\nPer sample, the PIL log against `cargo xtask sil --scalar f32` (same scenario, same controller, stepped directly on the host).\n\n| run id | Ts (ms) | samples | q bit-identical | max abs q difference (rad) | max abs torque difference (N m) | replies missing | round trip median / p99 / max (ms) | wall time (s) |\n|---|---|---|---|---|---|---|---|---|\n");

@@ -9,26 +9,37 @@
 //!
 //! One board is built, chosen by a cargo feature: `board-mps2-an386`
 //! (the default: QEMU's `mps2-an386`, a Cortex-M4 with the CMSDK
-//! peripherals, [`mps2_an386`]) or `board-stm32f405` (the STM32F405RG, on
-//! a motor board or QEMU's `netduinoplus2`). [`ActiveBoard`] is the chosen
-//! one. Both share the receive ring buffer ([`rx_ring`]) and the SysTick
-//! time base ([`systick`]).
+//! peripherals, [`mps2_an386`]), `board-mps2-an385` (QEMU's `mps2-an385`:
+//! the same MPS2 board and peripherals with a Cortex-M3, so the same
+//! module) or `board-stm32f405` (the STM32F405RG, on a motor board or
+//! QEMU's `netduinoplus2`). [`ActiveBoard`] is the chosen one. All share
+//! the receive ring buffer ([`rx_ring`]) and the SysTick time base
+//! ([`systick`]).
 
 use hil_bridge::TickSource;
 
-#[cfg(all(feature = "board-mps2-an386", feature = "board-stm32f405"))]
-compile_error!("choose one board feature: board-mps2-an386 or board-stm32f405");
-#[cfg(not(any(feature = "board-mps2-an386", feature = "board-stm32f405")))]
-compile_error!("choose a board feature: board-mps2-an386 or board-stm32f405");
+#[cfg(any(
+    all(feature = "board-mps2-an386", feature = "board-mps2-an385"),
+    all(feature = "board-mps2-an386", feature = "board-stm32f405"),
+    all(feature = "board-mps2-an385", feature = "board-stm32f405"),
+))]
+compile_error!("choose one board feature: board-mps2-an386, board-mps2-an385 or board-stm32f405");
+#[cfg(not(any(
+    feature = "board-mps2-an386",
+    feature = "board-mps2-an385",
+    feature = "board-stm32f405"
+)))]
+compile_error!("choose a board feature: board-mps2-an386, board-mps2-an385 or board-stm32f405");
 
-#[cfg(feature = "board-mps2-an386")]
+// The MPS2 board with either image (AN386 or AN385): one module for both.
+#[cfg(any(feature = "board-mps2-an386", feature = "board-mps2-an385"))]
 pub mod mps2_an386;
 pub mod rx_ring;
 #[cfg(feature = "board-stm32f405")]
 pub mod stm32f405;
 pub mod systick;
 
-#[cfg(feature = "board-mps2-an386")]
+#[cfg(any(feature = "board-mps2-an386", feature = "board-mps2-an385"))]
 pub use mps2_an386::Mps2An386 as ActiveBoard;
 #[cfg(feature = "board-stm32f405")]
 pub use stm32f405::Stm32f405 as ActiveBoard;
@@ -40,7 +51,10 @@ pub enum StepCounter {
     /// times `2^shift` ns over the tick, under `-icount`).
     SysTickTicks,
     /// CPU cycles of the DWT cycle counter (silicon).
-    #[cfg_attr(feature = "board-mps2-an386", allow(dead_code))]
+    #[cfg_attr(
+        any(feature = "board-mps2-an386", feature = "board-mps2-an385"),
+        allow(dead_code)
+    )]
     DwtCycles,
 }
 

@@ -1,5 +1,11 @@
 //! QEMU's `mps2-an386` machine: an ARM MPS2 FPGA board with the AN386
-//! image (Cortex-M4, 25 MHz system clock, CMSDK APB peripherals).
+//! image (Cortex-M4, 25 MHz system clock, CMSDK APB peripherals), and
+//! `mps2-an385`, the same board with the AN385 image (Cortex-M3, no FPU).
+//! QEMU models both images with one memory map (code memory at 0, data at
+//! `0x2000_0000`), the same UARTs at the same addresses and IRQs, the same
+//! 25 MHz clock and SysTick (`hw/arm/mps2.c`): only the CPU differs, so
+//! this one module is both boards (features `board-mps2-an386` and
+//! `board-mps2-an385`), and the CMSDK UART code exists once.
 //!
 //! - Link: CMSDK APB UART0 at `0x4000_4000`; its receive interrupt (IRQ 0)
 //!   moves each byte into the shared ring buffer ([`super::rx_ring`]),
@@ -24,7 +30,7 @@ use hil_bridge::TickSource;
 use super::{rx_ring, systick, Board, StepCounter};
 use crate::semihost;
 
-/// The system (and SysTick) clock of the AN386 image, Hz.
+/// The system (and SysTick) clock of the AN386 and AN385 images, Hz.
 pub const SYSCLK_HZ: u32 = 25_000_000;
 
 /// CMSDK APB UART0 base address.
@@ -48,11 +54,11 @@ const INT_RX: u32 = 1 << 1;
 /// bit rate).
 const BAUDDIV_MIN: u32 = 16;
 
-/// UART0's receive interrupt, IRQ 0 of the AN386 image.
+/// UART0's receive interrupt, IRQ 0 of the AN386 and AN385 images.
 #[derive(Clone, Copy)]
 struct Uart0Rx;
 
-// SAFETY: 0 is the AN386's UART0 RX interrupt line, a valid NVIC number.
+// SAFETY: 0 is UART0's RX interrupt line (AN386, AN385), a valid NVIC number.
 unsafe impl InterruptNumber for Uart0Rx {
     fn number(self) -> u16 {
         0

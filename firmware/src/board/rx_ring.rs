@@ -30,7 +30,10 @@ pub fn push(cs: &CriticalSection, byte: u8) {
 
 /// Counts a byte the UART lost before the interrupt could take it (a
 /// hardware overrun).
-#[cfg_attr(feature = "board-mps2-an386", allow(dead_code))]
+#[cfg_attr(
+    any(feature = "board-mps2-an386", feature = "board-mps2-an385"),
+    allow(dead_code)
+)]
 pub fn count_lost() {
     RX_OVERRUNS.fetch_add(1, Ordering::Relaxed);
 }
