@@ -3,9 +3,10 @@
 //! tests, the examples, rustdoc, the `thumbv7em-none-eabihf` builds of
 //! `controller-core` and `hil-bridge`,
 //! the Python package's checks and pytest suite (when python3 is present),
-//! the firmware's checks and no-panic proofs for each board, and a short
-//! processor-in-the-loop run on QEMU on each board (skipped, saying so,
-//! when `qemu-system-arm` is missing).
+//! the firmware's checks and no-panic proofs for each board (the Cortex-M4F
+//! boards and the Cortex-M3 `mps2-an385`, `thumbv7m-none-eabi`), and a
+//! short processor-in-the-loop run on QEMU on each board (skipped, saying
+//! so, when `qemu-system-arm` is missing).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -30,21 +31,21 @@ pub(crate) fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
     }
 }
 
-/// Adds the embedded target with rustup when it is missing.
-fn ensure_target() -> Result<(), String> {
+/// Adds the embedded `target` with rustup when it is missing.
+fn ensure_target(target: &str) -> Result<(), String> {
     let installed = Command::new("rustup")
         .args(["target", "list", "--installed"])
         .output()
-        .map_err(|e| format!("rustup not found ({e}); install {TARGET} by hand"))?;
+        .map_err(|e| format!("rustup not found ({e}); install {target} by hand"))?;
     if String::from_utf8_lossy(&installed.stdout)
         .lines()
-        .any(|l| l.trim() == TARGET)
+        .any(|l| l.trim() == target)
     {
         return Ok(());
     }
     run(
-        &format!("rustup target add {TARGET}"),
-        Command::new("rustup").args(["target", "add", TARGET]),
+        &format!("rustup target add {target}"),
+        Command::new("rustup").args(["target", "add", target]),
     )
 }
 
@@ -179,7 +180,7 @@ pub fn main() -> Result<(), String> {
             ])
             .env("RUSTDOCFLAGS", "-D warnings"),
     )?;
-    ensure_target()?;
+    ensure_target(TARGET)?;
     // Each feature alone and all together, built and linted for the target.
     for features in ["", "defmt", "serde", "defmt,serde"] {
         let label = if features.is_empty() {
@@ -221,7 +222,11 @@ pub fn main() -> Result<(), String> {
     }
     // The Python package (outside the workspace), when python3 is present.
     crate::python::check()?;
-    // The firmware (outside the workspace) and processor in the loop.
+    // The firmware (outside the workspace) and processor in the loop, for
+    // every board's target (the Cortex-M3's too).
+    for board in crate::qemu::Board::ALL {
+        ensure_target(board.target())?;
+    }
     crate::pil::check_firmware()?;
     if crate::qemu::qemu_available() {
         let out = crate::sil::workspace_root().join("target/xtask-test-pil");
