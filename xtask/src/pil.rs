@@ -896,6 +896,15 @@ pub fn main(opts: &Options) -> Result<(), String> {
         return Err(QEMU_MISSING.into());
     }
     let elf = build_firmware(opts.board)?;
+    // `f32_math::sqrt`'s `vsqrt.f32` is for hard-float targets only; on a
+    // core without an FPU it would fault.
+    let vsqrt = vsqrt_count(&elf);
+    if let (false, Some(n @ 1..)) = (opts.board.has_fpu(), vsqrt) {
+        return Err(format!(
+            "the {} firmware has {n} vsqrt.f32 instructions, but its core has no FPU",
+            opts.board.machine()
+        ));
+    }
     let mut pil = Pil {
         board: opts.board,
         elf: elf.clone(),
@@ -918,7 +927,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
         opts.board.machine(),
         s.flash(),
         s.ram(),
-        vsqrt_count(&elf).map_or("not checked".into(), |n| n.to_string())
+        vsqrt.map_or("not checked".into(), |n| n.to_string())
     );
     for r in &pil.records {
         println!(
