@@ -145,10 +145,14 @@ fn main() -> ! {
     let input = probe_input();
     let (_, step_stack_bytes) = stack::measure(|| controller.step(&input));
     controller.reset();
-    let cycles_read_overhead = match (clock.cycles(), clock.cycles()) {
+    // With interrupts masked, as around a step: an interrupt between the
+    // two reads (the UART's first bytes, a SysTick wrap) once made this
+    // 416 ticks instead of 90 on mps2-an385, and every count 51
+    // instructions low.
+    let cycles_read_overhead = interrupt::free(|_| match (clock.cycles(), clock.cycles()) {
         (Some(a), Some(b)) => b.wrapping_sub(a),
         _ => 0,
-    };
+    });
     // From here on the high-water mark covers the whole firmware.
     stack::paint();
     defmt::info!(
