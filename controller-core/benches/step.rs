@@ -83,6 +83,7 @@ fn inputs<T: Real>() -> Vec<StepInput<T, 2>> {
                 qd: to_t(qd),
                 dqd: to_t(dqd),
                 ddqd: to_t(ddqd),
+                tau_applied: None,
             }
         })
         .collect()

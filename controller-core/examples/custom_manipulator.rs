@@ -77,6 +77,7 @@ fn main() -> Result<(), ParamError> {
             qd: Vector1::new(qd),
             dqd: Vector1::new(dqd),
             ddqd: Vector1::new(ddqd),
+            tau_applied: None,
         });
         e_end = q.x - qd;
         // RK4 over one sample, the torque held.

@@ -299,6 +299,7 @@ mod tests {
             qd: Vector2::new(0.1, 0.1),
             dqd: Vector2::zeros(),
             ddqd: Vector2::zeros(),
+            tau_applied: None,
         };
         c.step(&inp(100.0));
         let mut at_t0 = c.clone();

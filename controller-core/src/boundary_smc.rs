@@ -101,7 +101,7 @@ impl<T: Real> BoundarySmcParams<T> {
 /// use nalgebra::Vector2;
 /// let mut c = BoundarySmc::new(BoundarySmcParams::<f64>::default(), Planar2Dof::default()).unwrap();
 /// let z = Vector2::zeros();
-/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, 1.0), dqd: z, ddqd: z });
+/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, 1.0), dqd: z, ddqd: z, tau_applied: None });
 /// // s = lambda e1 = -[5, 10]: far outside the layer, sat = -1.
 /// assert_eq!(out.s, Vector2::new(-5.0, -10.0));
 /// ```

@@ -93,7 +93,7 @@ impl<T: Real> ComputedTorqueParams<T> {
 /// let arm = Planar2Dof::<f64>::default();
 /// let mut c = ComputedTorque::new(ComputedTorqueParams::default(), arm).unwrap();
 /// let (q, dq) = (Vector2::new(0.1, 0.2), Vector2::new(0.3, -0.1));
-/// let inp = StepInput { t: 0.0, q, dq, qd: Vector2::zeros(), dqd: Vector2::zeros(), ddqd: Vector2::zeros() };
+/// let inp = StepInput { t: 0.0, q, dq, qd: Vector2::zeros(), dqd: Vector2::zeros(), ddqd: Vector2::zeros(), tau_applied: None };
 /// let u = c.step(&inp).torque;
 /// // On the exact model, the resulting acceleration is -kd e2 - kp e1.
 /// let ddq = arm.acceleration(&q, &dq, &u).unwrap();

@@ -6,7 +6,8 @@ use nalgebra::SVector;
 use crate::Real;
 
 /// What the controller sees at one sample `t_k`: the measured joint state and
-/// the reference at the same instant.
+/// the reference at the same instant, and optionally the torque the
+/// actuators applied.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct StepInput<T: Real, const N: usize> {
@@ -22,6 +23,14 @@ pub struct StepInput<T: Real, const N: usize> {
     pub dqd: SVector<T, N>,
     /// Reference accelerations `qd''` (rad/s^2).
     pub ddqd: SVector<T, N>,
+    /// Measured applied torque (N m): what the actuators delivered over the
+    /// sample interval that ended at the measurement of `q` (as old as `q`),
+    /// from a board's current sensing times the motors' torque constants.
+    /// An observer uses it instead of the torque it commanded, so that a
+    /// fault or a saturation it was not told of is not taken for a
+    /// disturbance. `None`: no current sensing (the commanded torque,
+    /// after the controller's own limit, is used).
+    pub tau_applied: Option<SVector<T, N>>,
 }
 
 impl<T: Real, const N: usize> StepInput<T, N> {
@@ -34,6 +43,7 @@ impl<T: Real, const N: usize> StepInput<T, N> {
             && all(&self.qd)
             && all(&self.dqd)
             && all(&self.ddqd)
+            && self.tau_applied.as_ref().is_none_or(all)
     }
 }
 

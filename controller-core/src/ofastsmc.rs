@@ -331,6 +331,11 @@ pub struct StateEstimate<T: Real, const N: usize> {
     /// Acceleration over the next sample from the model, the torque applied
     /// then and `d_hat` (rad/s^2).
     pub a_next: SVector<T, N>,
+    /// The torque `a_next` assumes (the one commanded for that sample).
+    pub u_next: SVector<T, N>,
+    /// The inverse nominal inertia at the estimate, with which a measured
+    /// applied torque corrects `a_next`.
+    pub h_inv: SMatrix<T, N, N>,
 }
 
 impl<T: Real, const N: usize> StateEstimate<T, N> {
@@ -341,6 +346,8 @@ impl<T: Real, const N: usize> StateEstimate<T, N> {
             v: z,
             d_hat: z,
             a_next: z,
+            u_next: z,
+            h_inv: SMatrix::zeros(),
         }
     }
 }
@@ -504,10 +511,10 @@ fn core_width<T: Real>(base: T, p_min: T) -> T {
 /// use nalgebra::Vector2;
 /// let mut c = Ofastsmc::new(OfastsmcParams::<f32>::default(), Planar2Dof::default()).unwrap();
 /// let z = Vector2::zeros();
-/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, 1.0), dqd: z, ddqd: z });
+/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, 1.0), dqd: z, ddqd: z, tau_applied: None });
 /// assert!(out.torque.iter().all(|u| u.is_finite()));
 /// // Bad measurements give zero torque and a fault flag:
-/// let bad = StepInput { q: Vector2::new(f32::NAN, 0.0), ..StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z } };
+/// let bad = StepInput { q: Vector2::new(f32::NAN, 0.0), ..StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z, tau_applied: None } };
 /// let out = c.step(&bad);
 /// assert!(out.status.is_fault() && out.torque == z);
 /// ```
@@ -657,7 +664,12 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         let st = &self.state;
         let (q_m, v_m, dw, d_prev) = if st.started {
             let e = &st.estimate;
-            let (qp, vp) = differentiator::predict(g.ts, &e.q, &e.v, &e.a_next);
+            // A measured applied torque replaces the commanded one the
+            // acceleration assumed: a = H^-1 (u + d_hat - bias) is affine in u.
+            let a = inp
+                .tau_applied
+                .map_or(e.a_next, |u| e.a_next + e.h_inv * (u - e.u_next));
+            let (qp, vp) = differentiator::predict(g.ts, &e.q, &e.v, &a);
             let (q, v, dw) = differentiator::correct(g, &qp, &vp, &inp.q);
             let vb = self.params.velocity_bound;
             (q, v.map(|x| x.clamp(-vb, vb)), dw, e.d_hat)
@@ -771,13 +783,15 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             (s, accel)
         };
 
-        // Observers: (7), or the ESO from the previous (applied: after the
-        // limit) command, or the estimator's. The digital law bounds its
+        // Observers: (7), or the ESO from the torque applied over the last
+        // interval (measured when the input has it, else the previous command
+        // after the limit), or the estimator's. The digital law bounds its
         // estimate (no wind-up on an actuator that delivers less).
         let mut eso = match p.observer {
             ObserverKind::Eso if est.is_none() => {
                 let (mom, beta) = eso::momentum_terms(&d, &dq);
-                eso::update_with(&self.design.eso, &st.eso, &mom, &beta, &st.u_prev)
+                let applied = inp.tau_applied.unwrap_or(st.u_prev);
+                eso::update_with(&self.design.eso, &st.eso, &mom, &beta, &applied)
             }
             _ => st.eso,
         };
@@ -790,6 +804,18 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             (ObserverKind::Eso, Some(e)) => e.d_hat,
             (ObserverKind::Eso, None) => eso.d_hat,
             (ObserverKind::Paper | ObserverKind::None, _) => SVector::zeros(),
+        };
+        // With a measured applied torque the observer estimates the
+        // disturbance alone; the actuator's deficit, applied minus sent (a
+        // fault, or a saturation the law was not told of), is measured, and
+        // the digital law compensates the sum within the same bound.
+        let tau_hat = match inp.tau_applied {
+            Some(applied) if p.law == ControlLaw::Digital && st.started => {
+                let sent = est.as_ref().map_or(st.u_prev, |_| st.estimate.u_next);
+                let b = p.observer_bound;
+                (tau_hat + (applied - sent)).map(|x| x.clamp(-b, b))
+            }
+            _ => tau_hat,
         };
         let mut compensation = tau_hat;
         if p.law == ControlLaw::Digital && st.started {
@@ -855,6 +881,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
                     v: e.v_m,
                     d_hat: e.d_hat,
                     a_next,
+                    u_next: u,
+                    h_inv: e.h_inv,
                 };
                 (estimate, history)
             }

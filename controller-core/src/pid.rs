@@ -124,7 +124,7 @@ pub struct PidState<T: Real, const N: usize> {
 /// let mut c = Pid::new(PidParams::<f32>::default(), Planar2Dof::default()).unwrap();
 /// let z = Vector2::zeros();
 /// // At rest on the reference, hanging down: no torque.
-/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z });
+/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z, tau_applied: None });
 /// assert_eq!(out.torque, z);
 /// ```
 #[derive(Debug, Clone)]

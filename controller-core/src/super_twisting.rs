@@ -115,7 +115,7 @@ pub struct SuperTwistingState<T: Real, const N: usize> {
 /// let p = SuperTwistingParams::<f64>::default();
 /// let mut c = SuperTwisting::new(p, Planar2Dof::default()).unwrap();
 /// let z = Vector2::zeros();
-/// let inp = StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, -1.0), dqd: z, ddqd: z };
+/// let inp = StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, -1.0), dqd: z, ddqd: z, tau_applied: None };
 /// c.step(&inp);
 /// // s = lambda e1 = [-5, 10]: z moved by -Ts k2 sign(s).
 /// assert_eq!(c.state().z, Vector2::new(1e-3 * p.k2, -1e-3 * p.k2));

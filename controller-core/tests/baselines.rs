@@ -45,6 +45,7 @@ fn input(v: [f64; 10]) -> StepInput<f64, 2> {
         qd: Vector2::new(v[4], v[5]),
         dqd: Vector2::new(v[6], v[7]),
         ddqd: Vector2::new(v[8], v[9]),
+        tau_applied: None,
     }
 }
 
@@ -340,6 +341,7 @@ fn f32_and_f64_agree() {
         qd: inp64.qd.map(|x| x as f32),
         dqd: inp64.dqd.map(|x| x as f32),
         ddqd: inp64.ddqd.map(|x| x as f32),
+        tau_applied: None,
     };
     let a32 = Planar2Dof::<f32>::default();
     let pairs: [(Vector2<f64>, Vector2<f32>); 4] = [

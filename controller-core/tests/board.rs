@@ -50,6 +50,7 @@ fn input(t: f64, q: [f64; 2], dq: [f64; 2]) -> StepInput<f64, 2> {
         qd: Vector2::new(0.5, 1.0),
         dqd: Vector2::zeros(),
         ddqd: Vector2::zeros(),
+        tau_applied: None,
     }
 }
 
@@ -118,4 +119,45 @@ fn bounded_observer_does_not_wind_up_under_a_clipped_actuator() {
     // estimate plus the capped gains at |s| of the stuck arm (finite, far
     // below the unbounded ESO's growth of Ts * rate per sample).
     assert!(max_u.is_finite() && max_u < 1e3, "{max_u}");
+}
+
+/// A measured applied torque equal to the torque that was sent (as old as
+/// the positions: `delay + 1` samples before) changes nothing, bit for bit,
+/// on the ideal board (the ESO path) and on a board the law estimates its
+/// state on (the estimator path, with a delay): the measured torque only
+/// replaces the command where they differ.
+#[test]
+fn a_measured_torque_equal_to_the_sent_one_changes_nothing() {
+    let estimating = Board {
+        q_resolution: Vector2::repeat(1e-4),
+        delay: 2,
+        velocity: VelocitySource::Differenced,
+        ..Board::ideal()
+    };
+    for b in [Board::ideal(), estimating] {
+        let (mut plain, mut sensed) = (digital(b), digital(b));
+        let mut sent = Vec::new();
+        for k in 0..300 {
+            let t = k as f64 * 1e-3;
+            let x = input(t, [0.3 * t.sin(), -0.2 * t], [0.3 * t.cos(), -0.2]);
+            let a = plain.step(&x);
+            let age = b.delay + 1;
+            let tau_applied = (sent.len() >= age).then(|| sent[sent.len() - age]);
+            let s = sensed.step(&StepInput { tau_applied, ..x });
+            assert_eq!(a, s, "delay {} at k = {k}", b.delay);
+            sent.push(a.torque);
+        }
+    }
+}
+
+/// A measured torque that is not finite is bad input: the safe output.
+#[test]
+fn a_non_finite_measured_torque_gives_the_safe_output() {
+    let mut c = digital(Board::ideal());
+    let x = input(0.0, [0.1, 0.2], [0.0, 0.0]);
+    let out = c.step(&StepInput {
+        tau_applied: Some(Vector2::new(f64::NAN, 0.0)),
+        ..x
+    });
+    assert!(out.status.is_fault() && out.torque == Vector2::zeros());
 }

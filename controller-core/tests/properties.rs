@@ -206,6 +206,7 @@ fn sample() -> impl Strategy<Value = StepInput<f64, 2>> {
                 qd,
                 dqd,
                 ddqd,
+                tau_applied: None,
             }
         })
 }
@@ -451,6 +452,7 @@ fn cast_input<U: Real>(i: &StepInput<f64, 2>) -> StepInput<U, 2> {
         qd: c(&i.qd),
         dqd: c(&i.dqd),
         ddqd: c(&i.ddqd),
+        tau_applied: i.tau_applied.as_ref().map(c),
     }
 }
 
@@ -464,6 +466,7 @@ fn widen<T: Real>(i: &StepInput<T, 2>) -> StepInput<f64, 2> {
         qd: w(&i.qd),
         dqd: w(&i.dqd),
         ddqd: w(&i.ddqd),
+        tau_applied: i.tau_applied.as_ref().map(w),
     }
 }
 
@@ -2634,6 +2637,7 @@ fn exponent_rounds_to_one_at_the_box_edge() {
         qd: Vector2::new(0.1, 0.1),
         dqd: z,
         ddqd: Vector2::new(100.0, 0.0),
+        tau_applied: None,
     };
     let mut c = Ofa::<f64>::new(OfastsmcParams::default(), Planar2Dof::default()).unwrap();
     let out = c.step(&inp);
@@ -2695,6 +2699,7 @@ fn input_at<T: Real>(q: [f64; 2], dq: [f64; 2]) -> StepInput<T, 2> {
         qd: z,
         dqd: Vector2::new(T::c(dq[0]), T::c(dq[1])),
         ddqd: z,
+        tau_applied: None,
     }
 }
 

@@ -110,6 +110,7 @@ fn probe_input() -> StepInput<f32, 2> {
         qd: Vector2::new(0.3, -0.4),
         dqd: Vector2::new(0.45, -0.3),
         ddqd: Vector2::new(-1.0, 2.0),
+        tau_applied: None,
     }
 }
 

@@ -49,6 +49,7 @@ fn input(k: u64) -> StepInput<f64, 2> {
         qd: r.q,
         dqd: r.dq,
         ddqd: r.ddq,
+        tau_applied: None,
     }
 }
 

@@ -398,6 +398,8 @@ impl From<&Sample> for StepInput<f32, 2> {
             qd: Vector2::from(s.qd),
             dqd: Vector2::from(s.dqd),
             ddqd: Vector2::from(s.ddqd),
+            // The frame has no measured torque (the protocol predates it).
+            tau_applied: None,
         }
     }
 }

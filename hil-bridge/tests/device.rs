@@ -153,6 +153,7 @@ fn input(k: u32) -> StepInput<f32, 2> {
         qd: Vector2::new(c(0.5 * (2.0 * t).sin()), c(0.3 * t.cos())),
         dqd: Vector2::new(c((2.0 * t).cos()), c(-0.3 * t.sin())),
         ddqd: Vector2::new(c(-2.0 * (2.0 * t).sin()), c(-0.3 * t.cos())),
+        tau_applied: None,
     }
 }
 

@@ -183,6 +183,7 @@ fn link_loss_trips_the_watchdog_within_its_timeout_until_arm() {
         qd: z,
         dqd: z,
         ddqd: z,
+        tau_applied: None,
     };
     let mut k = 0;
     let mut last = b.step(&input(k));

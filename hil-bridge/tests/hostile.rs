@@ -84,6 +84,7 @@ fn input(k: u32) -> StepInput<f64, 2> {
         qd: Vector2::new(0.5 * t.sin(), 0.2),
         dqd: Vector2::new(0.5 * t.cos(), 0.0),
         ddqd: Vector2::new(-0.5 * t.sin(), 0.0),
+        tau_applied: None,
     }
 }
 

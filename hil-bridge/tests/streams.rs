@@ -151,6 +151,7 @@ fn a_stalled_host_trips_the_realtime_watchdog_within_its_bound() {
         qd: nalgebra::Vector2::zeros(),
         dqd: nalgebra::Vector2::zeros(),
         ddqd: nalgebra::Vector2::zeros(),
+        tau_applied: None,
     };
     use controller_core::Controller;
     for _ in 0..100 {

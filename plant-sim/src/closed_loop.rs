@@ -8,7 +8,8 @@
 //! The plant-only effects of [`crate::effects`] enter here: the payload
 //! swaps the plant's model from the first sample after its onset, the
 //! actuator saturates `u_k + tau_f,k`, and the sensor chain (after the
-//! measurement noise) quantises and delays what the controller sees. The log
+//! measurement noise) quantises and delays what the controller sees (and,
+//! with current sensing, the torque delivered). The log
 //! keeps the true state, the command `u_k` and the fault torque `tau_f,k`.
 //!
 //! The controller may run in `f32` or `f64` (`T`): the plant always runs in
@@ -196,11 +197,18 @@ where
             qd: to_t(&r.q),
             dqd: to_t(&r.dq),
             ddqd: to_t(&r.ddq),
+            tau_applied: sensor
+                .as_ref()
+                .and_then(SensorChain::applied_torque)
+                .map(|u| to_t(&u)),
         });
         let u = to_f64(&out.torque);
         let tau_f = faults.torque(t, &u);
         let tau_d = plant.disturbance(t);
         let delivered = setup.actuator.map_or(u + tau_f, |a| a.apply(&(u + tau_f)));
+        if let Some(s) = sensor.as_mut() {
+            s.record_delivered(&delivered);
+        }
         let true_model = if loaded {
             setup.payload.as_ref().map_or(&setup.model, |(_, m)| m)
         } else {

@@ -21,7 +21,11 @@
 //!   quantisation for `r = 0`); before `delay` samples exist it sees `y_0`.
 //!   With `velocity = "differenced"` the board has no velocity signal: the
 //!   velocity it reports is `(q_k - q_{k-1}) / Ts` of those quantised,
-//!   delayed positions (0 at the first sample).
+//!   delayed positions (0 at the first sample). With `applied_torque =
+//!   true` the board also measures the torque its actuators delivered (its
+//!   current sensing): at `t_k` the controller gets the torque delivered over
+//!   `[t_{k-1-delay}, t_{k-delay}]` (command, fault and saturation, as old as
+//!   the positions; none before it exists).
 
 use std::collections::VecDeque;
 
@@ -153,6 +157,10 @@ pub struct SensorModel {
     /// `dq_resolution` and delayed); `"differenced"`: it is the difference
     /// of the reported positions over `Ts`.
     pub velocity: VelocitySource,
+    /// `true`: the board measures the torque the actuators delivered (with
+    /// the actuators' faults and saturation) and the controller gets it in
+    /// `StepInput::tau_applied`; `false` (default): it does not.
+    pub applied_torque: bool,
 }
 
 impl SensorModel {
@@ -194,6 +202,8 @@ pub struct SensorChain {
     ts: f64,
     /// The position reported at the previous sample.
     q_prev: Option<Vector2<f64>>,
+    /// The delivered torques (newest last), `delay + 1` once full.
+    delivered: VecDeque<Vector2<f64>>,
 }
 
 impl SensorChain {
@@ -204,7 +214,28 @@ impl SensorChain {
             line: VecDeque::with_capacity(model.delay as usize + 1),
             ts,
             q_prev: None,
+            delivered: VecDeque::with_capacity(model.delay as usize + 1),
         }
+    }
+
+    /// Records the torque the actuators deliver over the interval that starts
+    /// now (kept only when the board measures it).
+    pub fn record_delivered(&mut self, tau: &Vector2<f64>) {
+        if self.model.applied_torque {
+            if self.delivered.len() > self.model.delay as usize {
+                self.delivered.pop_front();
+            }
+            self.delivered.push_back(*tau);
+        }
+    }
+
+    /// The measured applied torque the controller gets now: the torque
+    /// delivered `delay + 1` intervals ago (`None` before it exists, or when
+    /// the board does not measure it).
+    pub fn applied_torque(&self) -> Option<Vector2<f64>> {
+        (self.delivered.len() == self.model.delay as usize + 1)
+            .then(|| self.delivered.front().copied())
+            .flatten()
     }
 
     /// Feeds the (noisy) measurement of this sample and returns what the
@@ -304,6 +335,32 @@ mod tests {
         let y = c.measure(&state(0.33));
         assert_eq!(y.q, Vector2::new(317.0 * r, -317.0 * r));
         assert_eq!(y.dq, Vector2::new(10.0 * r / ts, -10.0 * r / ts));
+    }
+
+    #[test]
+    fn applied_torque_is_as_old_as_the_positions() {
+        let mut c = SensorChain::new(
+            SensorModel {
+                delay: 1,
+                applied_torque: true,
+                ..Default::default()
+            },
+            1e-3,
+        );
+        let u = |x: f64| Vector2::new(x, -x);
+        // k = 0 and k = 1: nothing delivered before the measured state yet.
+        assert_eq!(c.applied_torque(), None);
+        c.record_delivered(&u(1.0));
+        assert_eq!(c.applied_torque(), None);
+        c.record_delivered(&u(2.0));
+        // k = 2 sees x_1, reached under the torque delivered over [t_0, t_1].
+        assert_eq!(c.applied_torque(), Some(u(1.0)));
+        c.record_delivered(&u(3.0));
+        assert_eq!(c.applied_torque(), Some(u(2.0)));
+        // Without current sensing there is none.
+        let mut off = SensorChain::new(SensorModel::default(), 1e-3);
+        off.record_delivered(&u(1.0));
+        assert_eq!(off.applied_torque(), None);
     }
 
     #[test]

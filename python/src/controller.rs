@@ -193,6 +193,7 @@ impl Controller {
             qd: vec2("qd", qd)?,
             dqd: vec2("dqd", dqd)?,
             ddqd: vec2("ddqd", ddqd)?,
+            tau_applied: None,
         };
         Ok(StepOutput(match &mut self.inner {
             Inner::F64(c) => c.step(&input),
@@ -205,6 +206,7 @@ impl Controller {
                     qd: f(input.qd),
                     dqd: f(input.dqd),
                     ddqd: f(input.ddqd),
+                    tau_applied: None,
                 });
                 widen(&out)
             }

@@ -422,6 +422,7 @@ fn stress_states(n: usize) -> Vec<StepInput<f64, 2>> {
             qd: g.vec(4.0),
             dqd: g.vec(16.0),
             ddqd: g.vec(64.0),
+            tau_applied: None,
         })
         .collect()
 }

@@ -46,6 +46,7 @@ fn input() -> StepInput<f32, 2> {
         qd: Vector2::new(v[5], v[6]),
         dqd: Vector2::new(v[7], v[8]),
         ddqd: Vector2::new(v[9], v[10]),
+        tau_applied: None,
     }
 }
 
