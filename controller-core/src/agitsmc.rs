@@ -145,6 +145,8 @@ pub struct Agitsmc<T: Real, M, const N: usize> {
     /// `gv = 2 gamma4 / (1 + gamma4)`, derived once from the parameters.
     gv: T,
     model: M,
+    /// The board's per-joint torque limits ([`crate::Board::limits`]).
+    board_limit: SVector<T, N>,
     state: AgitsmcState<T, N>,
 }
 
@@ -158,6 +160,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Agitsmc<T, M, N> {
             gv: T::c(2.0) * params.gamma4 / (T::one() + params.gamma4),
             params,
             model,
+            board_limit: crate::Board::ideal().limits(),
             state: Self::initial_state(),
         })
     }
@@ -225,10 +228,11 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
             switching: st.k_hat.zip_map(&s, |k, x| -k * sat(x / p.phi)),
             observer: SVector::zeros(),
         };
-        let (torque, clipped, status) = match commanded_torque(&terms, p.torque_limit) {
-            Ok(t) => t,
-            Err(safe) => return safe,
-        };
+        let (torque, clipped, status) =
+            match commanded_torque(&terms, p.torque_limit, &self.board_limit) {
+                Ok(t) => t,
+                Err(safe) => return safe,
+            };
         let zero = SVector::zeros();
         let mut out = StepOutput {
             torque,
@@ -275,6 +279,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
         self.params.ts
     }
 }
+
+crate::board::board_limits_only!(Agitsmc);
 
 #[cfg(test)]
 mod tests {

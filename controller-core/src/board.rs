@@ -118,3 +118,29 @@ impl<T: Real, const N: usize> Board<T, N> {
         }
     }
 }
+
+/// `with_board` for a controller that uses a board's torque limits only
+/// (the baselines: they take the measurements as given). The type has a
+/// field `board_limit: SVector<T, N>` ([`Board::limits`] of the board it was
+/// told about, `Board::ideal()`'s at construction) that its step passes to
+/// `commanded_torque`.
+macro_rules! board_limits_only {
+    ($ty:ident) => {
+        impl<T: $crate::Real, M: $crate::Manipulator<T, N>, const N: usize> $ty<T, M, N> {
+            /// Tells the controller its hardware ([`crate::Board`]): it clips
+            /// each joint to the smaller of its own `torque_limit` and the
+            /// board's (with its anti-windup); the rest of the board is not
+            /// used (the measurements are taken as given). Resets the state.
+            pub fn with_board(
+                mut self,
+                board: $crate::Board<T, N>,
+            ) -> Result<Self, $crate::ParamError> {
+                board.validate()?;
+                self.board_limit = board.limits();
+                $crate::Controller::reset(&mut self);
+                Ok(self)
+            }
+        }
+    };
+}
+pub(crate) use board_limits_only;

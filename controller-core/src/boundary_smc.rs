@@ -109,7 +109,8 @@ impl<T: Real> BoundarySmcParams<T> {
 pub struct BoundarySmc<T: Real, M, const N: usize> {
     params: BoundarySmcParams<T>,
     model: M,
-    _joints: core::marker::PhantomData<[T; N]>,
+    /// The board's per-joint torque limits ([`crate::Board::limits`]).
+    board_limit: SVector<T, N>,
 }
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> BoundarySmc<T, M, N> {
@@ -121,7 +122,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> BoundarySmc<T, M, N> {
         Ok(Self {
             params,
             model,
-            _joints: core::marker::PhantomData,
+            board_limit: crate::Board::ideal().limits(),
         })
     }
 
@@ -152,7 +153,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Boundar
             switching: -(d.h * s.map(|x| sat(x / p.phi) * p.k)),
             observer: SVector::zeros(),
         };
-        let (torque, _, status) = match commanded_torque(&terms, p.torque_limit) {
+        let (torque, _, status) = match commanded_torque(&terms, p.torque_limit, &self.board_limit)
+        {
             Ok(t) => t,
             Err(safe) => return safe,
         };
@@ -173,3 +175,5 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Boundar
         self.params.ts
     }
 }
+
+crate::board::board_limits_only!(BoundarySmc);

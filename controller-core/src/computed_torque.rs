@@ -103,7 +103,8 @@ impl<T: Real> ComputedTorqueParams<T> {
 pub struct ComputedTorque<T: Real, M, const N: usize> {
     params: ComputedTorqueParams<T>,
     model: M,
-    _joints: core::marker::PhantomData<[T; N]>,
+    /// The board's per-joint torque limits ([`crate::Board::limits`]).
+    board_limit: SVector<T, N>,
 }
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> ComputedTorque<T, M, N> {
@@ -115,7 +116,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> ComputedTorque<T, M, N> {
         Ok(Self {
             params,
             model,
-            _joints: core::marker::PhantomData,
+            board_limit: crate::Board::ideal().limits(),
         })
     }
 
@@ -145,7 +146,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Compute
             switching: SVector::zeros(),
             observer: SVector::zeros(),
         };
-        let (torque, _, status) = match commanded_torque(&terms, p.torque_limit) {
+        let (torque, _, status) = match commanded_torque(&terms, p.torque_limit, &self.board_limit)
+        {
             Ok(t) => t,
             Err(safe) => return safe,
         };
@@ -166,3 +168,5 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Compute
         self.params.ts
     }
 }
+
+crate::board::board_limits_only!(ComputedTorque);

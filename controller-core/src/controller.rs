@@ -193,14 +193,20 @@ pub trait Controller<T: Real, const N: usize> {
 
 /// The torque of a step: the sum of `terms`, refused when not finite (the
 /// caller then returns the `Err` safe output with its state untouched), and
-/// clipped per joint to `[-limit, limit]` when a limit is set. Returns the
-/// torque, which joints were clipped, and the status (`SATURATED` if any).
+/// clipped per joint to `[-l, l]`, `l` the smaller of the controller's own
+/// `limit` (when set) and the board's per-joint `board_limit`
+/// ([`crate::Board::limits`]). Returns the torque, which joints were
+/// clipped, and the status (`SATURATED` if any).
 pub(crate) fn commanded_torque<T: Real, const N: usize>(
     terms: &Terms<T, N>,
     limit: Option<T>,
+    board_limit: &SVector<T, N>,
 ) -> Result<(SVector<T, N>, [bool; N], Status), StepOutput<T, N>> {
-    let none = T::max_value().unwrap_or(T::one());
-    commanded_torque_within(terms, &SVector::repeat(limit.unwrap_or(none)))
+    let limits = match limit {
+        Some(l) => board_limit.map(|b| b.min(l)),
+        None => *board_limit,
+    };
+    commanded_torque_within(terms, &limits)
 }
 
 /// [`commanded_torque`] with one limit per joint (the largest finite value

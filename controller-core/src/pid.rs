@@ -131,6 +131,8 @@ pub struct PidState<T: Real, const N: usize> {
 pub struct Pid<T: Real, M, const N: usize> {
     params: PidParams<T>,
     model: M,
+    /// The board's per-joint torque limits ([`crate::Board::limits`]).
+    board_limit: SVector<T, N>,
     state: PidState<T, N>,
 }
 
@@ -143,6 +145,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Pid<T, M, N> {
         Ok(Self {
             params,
             model,
+            board_limit: crate::Board::ideal().limits(),
             state: PidState {
                 integral: SVector::zeros(),
             },
@@ -182,10 +185,11 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Pid<T, 
             switching: SVector::zeros(),
             observer: -m.component_mul(&integral) * p.ki,
         };
-        let (torque, clipped, status) = match commanded_torque(&terms, p.torque_limit) {
-            Ok(t) => t,
-            Err(safe) => return safe,
-        };
+        let (torque, clipped, status) =
+            match commanded_torque(&terms, p.torque_limit, &self.board_limit) {
+                Ok(t) => t,
+                Err(safe) => return safe,
+            };
         let mut next = integral;
         for ((i, &e), &clip) in next.iter_mut().zip(e1.iter()).zip(clipped.iter()) {
             if !clip {
@@ -212,3 +216,5 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Pid<T, 
         self.params.ts
     }
 }
+
+crate::board::board_limits_only!(Pid);

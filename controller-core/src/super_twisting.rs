@@ -124,6 +124,8 @@ pub struct SuperTwistingState<T: Real, const N: usize> {
 pub struct SuperTwisting<T: Real, M, const N: usize> {
     params: SuperTwistingParams<T>,
     model: M,
+    /// The board's per-joint torque limits ([`crate::Board::limits`]).
+    board_limit: SVector<T, N>,
     state: SuperTwistingState<T, N>,
 }
 
@@ -136,6 +138,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> SuperTwisting<T, M, N> {
         Ok(Self {
             params,
             model,
+            board_limit: crate::Board::ideal().limits(),
             state: SuperTwistingState {
                 z: SVector::zeros(),
             },
@@ -177,10 +180,11 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for SuperTw
             switching: -(d.h * root),
             observer,
         };
-        let (torque, clipped, status) = match commanded_torque(&terms, p.torque_limit) {
-            Ok(t) => t,
-            Err(safe) => return safe,
-        };
+        let (torque, clipped, status) =
+            match commanded_torque(&terms, p.torque_limit, &self.board_limit) {
+                Ok(t) => t,
+                Err(safe) => return safe,
+            };
         let mut next = z;
         for ((zi, &si), &clip) in next.iter_mut().zip(s.iter()).zip(clipped.iter()) {
             if !clip {
@@ -208,3 +212,5 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for SuperTw
         self.params.ts
     }
 }
+
+crate::board::board_limits_only!(SuperTwisting);

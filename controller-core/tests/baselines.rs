@@ -24,8 +24,9 @@
 //! (ten roundings) `= 2.2e-8`; the tests allow `1e-7`.
 
 use controller_core::{
-    BoundarySmc, BoundarySmcParams, ComputedTorque, ComputedTorqueParams, Controller, Manipulator,
-    ParamError, Pid, PidParams, Planar2Dof, Status, StepInput, SuperTwisting, SuperTwistingParams,
+    Agitsmc, AgitsmcParams, Board, BoundarySmc, BoundarySmcParams, ComputedTorque,
+    ComputedTorqueParams, Controller, Manipulator, ParamError, Pid, PidParams, Planar2Dof, Status,
+    StepInput, SuperTwisting, SuperTwistingParams,
 };
 use nalgebra::Vector2;
 use proptest::prelude::*;
@@ -270,6 +271,91 @@ fn torque_limit_clips_and_freezes_the_integrals() {
         assert!(out.status.contains(Status::SATURATED));
         assert!(out.torque.iter().all(|u| u.abs() <= lim));
     }
+}
+
+/// A board's per-joint limits ([`Board::torque_limit`]) clip every
+/// baseline and AGITSMC per joint, the smaller of the controller's own limit
+/// and the board's winning: with the board at `[50, 2]` N m and an own
+/// limit of 400 N m, joint 1 (asking for more than 100 N m in every law,
+/// see above) is clipped at 50 and joint 2 at 2 N m (PID's 11 N m of
+/// gravity; the others' joint-2 torques of the state `far` are larger than
+/// 2 N m too); with an own limit of 30 N m joint 1 is clipped at 30.
+#[test]
+fn board_limits_clip_every_baseline_per_joint() {
+    let far = input([2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let board = Board {
+        torque_limit: Some(Vector2::new(50.0, 2.0)),
+        ..Board::ideal()
+    };
+    for (own, want1) in [(400.0, 50.0), (30.0, 30.0)] {
+        let lim = Some(own);
+        let outs = [
+            Pid::new(
+                PidParams {
+                    torque_limit: lim,
+                    ..Default::default()
+                },
+                arm(),
+            )
+            .and_then(|c| c.with_board(board))
+            .unwrap()
+            .step(&far),
+            ComputedTorque::new(
+                ComputedTorqueParams {
+                    torque_limit: lim,
+                    ..Default::default()
+                },
+                arm(),
+            )
+            .and_then(|c| c.with_board(board))
+            .unwrap()
+            .step(&far),
+            BoundarySmc::new(
+                BoundarySmcParams {
+                    torque_limit: lim,
+                    ..Default::default()
+                },
+                arm(),
+            )
+            .and_then(|c| c.with_board(board))
+            .unwrap()
+            .step(&far),
+            SuperTwisting::new(
+                SuperTwistingParams {
+                    torque_limit: lim,
+                    ..Default::default()
+                },
+                arm(),
+            )
+            .and_then(|c| c.with_board(board))
+            .unwrap()
+            .step(&far),
+            Agitsmc::new(
+                AgitsmcParams {
+                    torque_limit: lim,
+                    ..Default::default()
+                },
+                arm(),
+            )
+            .and_then(|c| c.with_board(board))
+            .unwrap()
+            .step(&far),
+        ];
+        for (i, out) in outs.iter().enumerate() {
+            assert!(out.status.contains(Status::SATURATED), "controller {i}");
+            assert_eq!(out.torque.x.abs(), want1, "controller {i}: {}", out.torque);
+            assert_eq!(out.torque.y.abs(), 2.0, "controller {i}: {}", out.torque);
+        }
+    }
+    // An invalid board is refused, naming the field.
+    let bad = Board {
+        torque_limit: Some(Vector2::new(1.0, -1.0)),
+        ..Board::ideal()
+    };
+    let e = Pid::new(PidParams::default(), arm())
+        .unwrap()
+        .with_board(bad);
+    assert_eq!(e.unwrap_err().field(), "board.torque_limit");
 }
 
 #[test]

@@ -378,25 +378,33 @@ impl Scenario {
                     .with_board(self.board.board())?,
             ));
         }
+        let board = self.board.board();
         Ok(match id {
-            RunId::Pid => RunController::Pid(Pid::new(PidParams { ts, ..self.pid }.cast(), model)?),
-            RunId::ComputedTorque => RunController::ComputedTorque(ComputedTorque::new(
-                ComputedTorqueParams {
-                    ts,
-                    ..self.computed_torque
-                }
-                .cast(),
-                model,
-            )?),
-            RunId::Smc => RunController::Smc(BoundarySmc::new(
-                BoundarySmcParams { ts, ..self.smc }.cast(),
-                model,
-            )?),
-            RunId::Sta => RunController::Sta(SuperTwisting::new(
-                SuperTwistingParams { ts, ..self.sta }.cast(),
-                model,
-            )?),
-            _ => RunController::Agitsmc(Agitsmc::new(self.agitsmc_params().cast(), model)?),
+            RunId::Pid => RunController::Pid(
+                Pid::new(PidParams { ts, ..self.pid }.cast(), model)?.with_board(board)?,
+            ),
+            RunId::ComputedTorque => RunController::ComputedTorque(
+                ComputedTorque::new(
+                    ComputedTorqueParams {
+                        ts,
+                        ..self.computed_torque
+                    }
+                    .cast(),
+                    model,
+                )?
+                .with_board(board)?,
+            ),
+            RunId::Smc => RunController::Smc(
+                BoundarySmc::new(BoundarySmcParams { ts, ..self.smc }.cast(), model)?
+                    .with_board(board)?,
+            ),
+            RunId::Sta => RunController::Sta(
+                SuperTwisting::new(SuperTwistingParams { ts, ..self.sta }.cast(), model)?
+                    .with_board(board)?,
+            ),
+            _ => RunController::Agitsmc(
+                Agitsmc::new(self.agitsmc_params().cast(), model)?.with_board(board)?,
+            ),
         })
     }
 }
