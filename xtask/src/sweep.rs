@@ -12,7 +12,12 @@
 //! disturbance term's amplitude and frequency times `U(lo, hi)` (one factor
 //! each per draw); one loss-of-effectiveness fault with onset `U(lo, hi)` and
 //! per-joint severity `U(lo, hi)`. The controllers keep the base scenario's
-//! nominal model.
+//! nominal model. With a `[board]` section, also the board (after the draws
+//! above, so that they do not change): encoder bits `b` from the integers
+//! `{lo, ..., hi}` (resolution `2 pi / 2^b` on both joints), the measurement
+//! delay from `{lo, ..., hi}` samples, and a differenced velocity with
+//! probability `differenced`; the plant's `[sensor]` gets them and the
+//! controllers are told them in `[board]`.
 //!
 //! A run counts as diverged when the plant diverged (non-finite state), any
 //! metric is not finite, or `max |e1|` over `[1 s, T]` exceeds
@@ -26,10 +31,13 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
+use plant_sim::effects::VelocitySource;
 use plant_sim::limits::{self, shown};
 use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
 use plant_sim::scenario::{Document, Origin};
-use plant_sim::{ActuatorFault, DisturbanceTerm, RunId, Scenario, ScenarioError};
+use plant_sim::{
+    ActuatorFault, BoardSection, DisturbanceTerm, RunId, Scenario, ScenarioError, SensorModel,
+};
 use plotters::prelude::*;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -86,6 +94,18 @@ struct FaultRanges {
     severity: Range2,
 }
 
+/// `[board]`: the board's effects (integer ranges `{lo, ..., hi}`).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BoardRanges {
+    /// Encoder bits (resolution `2 pi / 2^bits`), in `[1, 52]`.
+    encoder_bits: [u32; 2],
+    /// Measurement delay (samples), within `controller_core::board::MAX_DELAY`.
+    delay: [u32; 2],
+    /// Probability of a differenced velocity, in `[0, 1]`.
+    differenced: f64,
+}
+
 /// The ranges file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -96,6 +116,9 @@ struct Ranges {
     plant: PlantRanges,
     disturbance: DisturbanceRanges,
     fault: FaultRanges,
+    /// Absent: the base scenario's board and sensor, not drawn.
+    #[serde(default)]
+    board: Option<BoardRanges>,
 }
 
 impl Ranges {
@@ -152,6 +175,31 @@ impl Ranges {
         if r.fault.severity[1] > 1.0 {
             return bad("fault.severity", "must lie in [0, 1]".into());
         }
+        if let Some(b) = &r.board {
+            let max_delay = controller_core::board::MAX_DELAY as u32;
+            for (key, [lo, hi], min, max) in [
+                ("board.encoder_bits", b.encoder_bits, 1, 52),
+                ("board.delay", b.delay, 0, max_delay),
+            ] {
+                if !(min <= lo && lo <= hi && hi <= max) {
+                    return bad(
+                        key,
+                        format!(
+                            "= [{lo}, {hi}] is not allowed: must be [lo, hi] with {min} <= lo <= hi <= {max}"
+                        ),
+                    );
+                }
+            }
+            if !(0.0..=1.0).contains(&b.differenced) {
+                return bad(
+                    "board.differenced",
+                    format!(
+                        "= {} is not allowed: must be in [0, 1]",
+                        shown(b.differenced)
+                    ),
+                );
+            }
+        }
         if !(r.divergence_bound.is_finite() && r.divergence_bound > 0.0) {
             return bad(
                 "divergence_bound",
@@ -190,6 +238,23 @@ struct Draw {
     omega: f64,
     onset: f64,
     severity: [f64; 2],
+    /// The board drawn, if the ranges have one.
+    board: Option<BoardDraw>,
+}
+
+/// The board of one draw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct BoardDraw {
+    encoder_bits: u32,
+    delay: u32,
+    differenced: bool,
+}
+
+impl BoardDraw {
+    /// `2 pi / 2^bits` (rad).
+    fn resolution(&self) -> f64 {
+        std::f64::consts::TAU / 2f64.powi(self.encoder_bits as i32)
+    }
 }
 
 /// A uniform draw in `[0, 1)` from the top 53 bits.
@@ -199,6 +264,12 @@ fn unit(rng: &mut ChaCha8Rng) -> f64 {
 
 fn uniform(rng: &mut ChaCha8Rng, [lo, hi]: Range2) -> f64 {
     lo + (hi - lo) * unit(rng)
+}
+
+/// A uniform draw from the integers `{lo, ..., hi}`.
+fn integer(rng: &mut ChaCha8Rng, [lo, hi]: [u32; 2]) -> u32 {
+    let n = f64::from(hi - lo + 1);
+    lo + ((unit(rng) * n) as u32).min(hi - lo)
 }
 
 impl Draw {
@@ -215,19 +286,29 @@ impl Draw {
             rel(p.l2, r.plant.l2),
         );
         let fv = [rel(p.fv[0], r.plant.fv), rel(p.fv[1], r.plant.fv)];
+        let amplitude = uniform(&mut rng, r.disturbance.amplitude);
+        let omega = uniform(&mut rng, r.disturbance.omega);
+        let onset = uniform(&mut rng, r.fault.onset);
+        let severity = [
+            uniform(&mut rng, r.fault.severity),
+            uniform(&mut rng, r.fault.severity),
+        ];
+        let board = r.board.map(|b| BoardDraw {
+            encoder_bits: integer(&mut rng, b.encoder_bits),
+            delay: integer(&mut rng, b.delay),
+            differenced: unit(&mut rng) < b.differenced,
+        });
         Draw {
             m1,
             m2,
             l1,
             l2,
             fv,
-            amplitude: uniform(&mut rng, r.disturbance.amplitude),
-            omega: uniform(&mut rng, r.disturbance.omega),
-            onset: uniform(&mut rng, r.fault.onset),
-            severity: [
-                uniform(&mut rng, r.fault.severity),
-                uniform(&mut rng, r.fault.severity),
-            ],
+            amplitude,
+            omega,
+            onset,
+            severity,
+            board,
         }
     }
 
@@ -260,15 +341,39 @@ impl Draw {
             end: None,
             factor: self.severity,
         }];
+        if let Some(b) = &self.board {
+            let r = b.resolution();
+            let velocity = if b.differenced {
+                VelocitySource::Differenced
+            } else {
+                VelocitySource::Measured
+            };
+            sc.sensor = Some(SensorModel {
+                q_resolution: [r, r],
+                delay: b.delay,
+                velocity,
+                ..base.sensor.unwrap_or_default()
+            });
+            sc.board = BoardSection {
+                q_resolution: [r, r],
+                delay: b.delay,
+                velocity,
+                ..base.board
+            };
+        }
         sc
     }
 
     const CSV_HEADER: &'static str =
-        "m1,m2,l1,l2,fv_1,fv_2,dist_amplitude,dist_omega,fault_onset,fault_1,fault_2";
+        "m1,m2,l1,l2,fv_1,fv_2,dist_amplitude,dist_omega,fault_onset,fault_1,fault_2,encoder_bits,delay,differenced";
 
+    /// The draw's columns; the board's are empty without one.
     fn csv(&self) -> String {
+        let board = self.board.map_or(",,".into(), |b| {
+            format!("{},{},{}", b.encoder_bits, b.delay, u8::from(b.differenced))
+        });
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{board}",
             self.m1,
             self.m2,
             self.l1,
@@ -483,6 +588,14 @@ fn report(
          diverge, of the larger of the two joints' values; percentiles by nearest rank.\n",
         ranges.divergence_bound
     );
+    if let Some(b) = &ranges.board {
+        let _ = writeln!(
+            md,
+            "Each run's board, in the plant's sensor and told to the controllers: encoders of \
+             {}-{} bits, a delay of {}-{} samples, a differenced velocity with probability {}.\n",
+            b.encoder_bits[0], b.encoder_bits[1], b.delay[0], b.delay[1], b.differenced
+        );
+    }
     md.push_str("| controller | diverged |\n|---|---:|\n");
     for ((id, _), d) in values.iter().zip(diverged) {
         let _ = writeln!(
@@ -708,7 +821,64 @@ mod tests {
                 let [lo, hi] = ranges.fault.severity;
                 assert!((lo..hi).contains(&s), "{d:?}");
             }
+            let (b, rb) = (d.board.unwrap(), ranges.board.unwrap());
+            assert!((rb.encoder_bits[0]..=rb.encoder_bits[1]).contains(&b.encoder_bits));
+            assert!((rb.delay[0]..=rb.delay[1]).contains(&b.delay));
+            let sc = d.scenario(&base);
+            assert_eq!(sc.board.delay, b.delay);
+            assert_eq!(sc.sensor.unwrap().q_resolution, sc.board.q_resolution);
         }
+        // Every value of the integer ranges occurs in 200 draws (for 3 delay
+        // values the chance that one is missing is below 3 (2/3)^200).
+        let delays: std::collections::BTreeSet<u32> = (0..200)
+            .map(|i| Draw::new(&ranges, &base, 1, i).board.unwrap().delay)
+            .collect();
+        let rb = ranges.board.unwrap();
+        assert_eq!(delays, (rb.delay[0]..=rb.delay[1]).collect());
+    }
+
+    /// Without a `[board]` section the draws are those of before it existed
+    /// (the board is drawn after everything else).
+    #[test]
+    fn board_draws_leave_the_other_draws_unchanged() {
+        let opts = options(1);
+        let (ranges, base) = Ranges::load(&opts.ranges).unwrap();
+        let without = Ranges {
+            board: None,
+            ..ranges.clone()
+        };
+        for i in 0..20 {
+            let a = Draw::new(&ranges, &base, 3, i);
+            let b = Draw::new(&without, &base, 3, i);
+            assert_eq!(Draw { board: None, ..a }, b);
+            assert_eq!(b.scenario(&base).board, base.board);
+        }
+    }
+
+    /// Issue 12's target: `ofastsmc-digital` diverges in none of the 1000
+    /// draws of `cargo xtask sweep --runs 1000` (seed 1, the default), board
+    /// draws included (measured: 0 of 1000, worst e_max_1s 0.025 rad against
+    /// the 1 rad bound; AGITSMC diverged in 21, the STA in 92). About 20 s of
+    /// CPU in release mode.
+    #[test]
+    fn digital_never_diverges_in_the_1000_run_board_sweep() {
+        let opts = Options {
+            runs: 1000,
+            seed: 1,
+            ..options(1000)
+        };
+        let (ranges, base) = Ranges::load(&opts.ranges).unwrap();
+        assert!(ranges.board.is_some(), "the sweep draws the board");
+        let out = sweep(&ranges, &base, &[RunId::OfastsmcDigital], &opts).unwrap();
+        let e_max_1s = &out.values[0].1[0];
+        let worst = e_max_1s.iter().copied().fold(0.0, f64::max);
+        assert_eq!(
+            e_max_1s.len(),
+            1000,
+            "diverged: {} of 1000",
+            1000 - e_max_1s.len()
+        );
+        assert!(worst <= ranges.divergence_bound, "{worst}");
     }
 
     #[test]
