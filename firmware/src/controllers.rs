@@ -17,9 +17,12 @@
 //! from the same `Default`s and the file repeats them), so the firmware and
 //! `cargo xtask sil --scalar f32` step identical controllers.
 
+// `ArmBoard`: what a controller is told about its hardware (limits, encoder
+// resolution, delay, velocity source); this crate's `board` is the chip's.
+use controller_core::board::Board as ArmBoard;
 use controller_core::{
     Agitsmc, AgitsmcParams, ControlLaw, Controller, ObserverKind, Ofastsmc, OfastsmcParams,
-    ParamError, Planar2Dof, StepInput, StepOutput,
+    ParamError, Planar2Dof, StepInput, StepOutput, VelocitySource,
 };
 use hil_bridge::ControllerId;
 
@@ -45,6 +48,40 @@ pub fn param_set(ts_us: u32) -> Option<u16> {
     } else {
         u16::try_from(ts_us).ok().filter(|&n| n != 0)
     }
+}
+
+/// Applies one board argument of the boot command line to `board`:
+/// `torque_limit=L1:L2` and `q_resolution=R1:R2` (each the bits of an `f32`
+/// in hexadecimal, so that the value is exactly the host's `f32`; a colon,
+/// since QEMU's `-semihosting-config` takes commas as its own separator),
+/// `delay=N` (samples) and `velocity=differenced|measured`. `Ok(false)`: not
+/// a board argument; `Err(key)`: a board argument whose value does not parse.
+pub fn board_arg(board: &mut ArmBoard<f32, 2>, arg: &str) -> Result<bool, &'static str> {
+    let pair = |v: &str| -> Option<[f32; 2]> {
+        let (a, b) = v.split_once(':')?;
+        let f = |x: &str| u32::from_str_radix(x, 16).ok().map(f32::from_bits);
+        Some([f(a)?, f(b)?])
+    };
+    let Some((key, value)) = arg.split_once('=') else {
+        return Ok(false);
+    };
+    match key {
+        "torque_limit" => {
+            let l = pair(value).ok_or("torque_limit")?;
+            board.torque_limit = Some(l.into());
+        }
+        "q_resolution" => board.q_resolution = pair(value).ok_or("q_resolution")?.into(),
+        "delay" => board.delay = value.parse().map_err(|_| "delay")?,
+        "velocity" => {
+            board.velocity = match value {
+                "differenced" => VelocitySource::Differenced,
+                "measured" => VelocitySource::Measured,
+                _ => return Err("velocity"),
+            }
+        }
+        _ => return Ok(false),
+    }
+    Ok(true)
 }
 
 /// `ts_us` in seconds, rounded once to `f32` from the correctly rounded
@@ -81,9 +118,14 @@ pub fn run_id(id: ControllerId) -> &'static str {
 
 impl FirmwareController {
     /// Builds the controller `id` with the paper's parameters at sample
-    /// time `ts_us` (see [`param_set`]); `None` for an id this firmware
-    /// does not carry.
-    pub fn build(id: ControllerId, ts_us: u32) -> Option<Result<Self, ParamError>> {
+    /// time `ts_us` (see [`param_set`]), told its hardware `board`
+    /// (`with_board`; [`ArmBoard::ideal`] for the paper's simulation);
+    /// `None` for an id this firmware does not carry.
+    pub fn build(
+        id: ControllerId,
+        ts_us: u32,
+        board: ArmBoard<f32, 2>,
+    ) -> Option<Result<Self, ParamError>> {
         let ts = seconds(ts_us);
         let ofastsmc = |law, observer| {
             let params = OfastsmcParams::<f32> {
@@ -92,7 +134,9 @@ impl FirmwareController {
                 observer,
                 ..Default::default()
             };
-            Ofastsmc::new(params, Planar2Dof::default()).map(Self::Ofastsmc)
+            Ofastsmc::new(params, Planar2Dof::default())
+                .and_then(|c| c.with_board(board))
+                .map(Self::Ofastsmc)
         };
         Some(match id {
             ControllerId::OFASTSMC_PAPER => ofastsmc(ControlLaw::Paper, ObserverKind::Paper),
@@ -106,7 +150,9 @@ impl FirmwareController {
                     ts,
                     ..Default::default()
                 };
-                Agitsmc::new(params, Planar2Dof::default()).map(Self::Agitsmc)
+                Agitsmc::new(params, Planar2Dof::default())
+                    .and_then(|c| c.with_board(board))
+                    .map(Self::Agitsmc)
             }
             _ => return None,
         })

@@ -14,7 +14,10 @@
 //! The controller is chosen at boot from the semihosting command line (the
 //! first argument that is a run id, `ofastsmc-digital` when none is;
 //! `ts_us=N` for the sample time, 1000 by default; `watchdog=N` for the
-//! watchdog in sample periods, 3 by default), see [`controllers`]. The panic handler and the HardFault handler set the
+//! watchdog in sample periods, 3 by default; the board the controller is
+//! told, `torque_limit=`, `q_resolution=`, `delay=`, `velocity=`, see
+//! [`controllers::board_arg`]; the paper's ideal board by default), see
+//! [`controllers`]. The panic handler and the HardFault handler set the
 //! torque output to zero and end the emulation with a non-zero exit code
 //! (101 and 102); a boot failure exits with 2 or 3. `defmt` logs go to the
 //! semihosting console ([`log`]).
@@ -72,6 +75,8 @@ struct BootArgs {
     ts_us: u32,
     /// `watchdog=N`: the watchdog timeout in sample periods (default 3).
     watchdog: NonZeroU32,
+    /// The board the controller is told ([`controllers::board_arg`]).
+    board: controller_core::Board<f32, 2>,
 }
 
 /// Parses the semihosting command line.
@@ -79,6 +84,7 @@ fn boot_args() -> BootArgs {
     let mut id = None;
     let mut ts_us = controllers::PAPER_TS_US;
     let mut watchdog = DeviceConfig::DEFAULT_WATCHDOG_PERIODS;
+    let mut board = controller_core::Board::ideal();
     let mut buf = [0u8; 256];
     let line = semihost::cmdline(&mut buf).unwrap_or_default();
     for arg in line
@@ -89,6 +95,10 @@ fn boot_args() -> BootArgs {
             ts_us = v.parse().unwrap_or(0);
         } else if let Some(v) = arg.strip_prefix("watchdog=") {
             watchdog = v.parse().unwrap_or(watchdog);
+        } else if controllers::board_arg(&mut board, arg).unwrap_or_else(|key| {
+            defmt::error!("boot argument {}: the value does not parse", key);
+            fatal(EXIT_BAD_CONTROLLER)
+        }) {
         } else if id.is_none() {
             id = controllers::controller_id(arg);
         }
@@ -98,6 +108,7 @@ fn boot_args() -> BootArgs {
         id: id.or(default).unwrap_or(ControllerId::OFASTSMC_DIGITAL),
         ts_us,
         watchdog,
+        board,
     }
 }
 
@@ -127,13 +138,14 @@ fn main() -> ! {
         id,
         ts_us,
         watchdog,
+        board: arm_board,
     } = boot_args();
     let run_id = controllers::run_id(id);
     let Some(param_set) = controllers::param_set(ts_us) else {
         defmt::error!("no parameter set for ts_us={}", ts_us);
         fatal(EXIT_BAD_CONTROLLER)
     };
-    let mut controller = match FirmwareController::build(id, ts_us) {
+    let mut controller = match FirmwareController::build(id, ts_us, arm_board) {
         Some(Ok(c)) => c,
         Some(Err(e)) => {
             defmt::error!("{}: invalid parameters: {}", run_id, e.field());

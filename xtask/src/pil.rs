@@ -330,6 +330,15 @@ struct RunRecord {
     wall: Duration,
 }
 
+impl RunRecord {
+    /// The most instructions of a step, over the scenario and the stress
+    /// states.
+    fn worst(&self) -> f64 {
+        self.stress
+            .map_or(self.steps.max, |s| s.max.max(self.steps.max))
+    }
+}
+
 /// How the PIL log agrees with the host's direct `f32` run.
 #[derive(Debug, Clone, Copy, Default)]
 struct Agreement {
@@ -480,6 +489,28 @@ fn check_firmware_params(sc: &Scenario, id: RunId) -> Result<(), String> {
     }
 }
 
+/// The boot arguments that tell the firmware's controller the scenario's
+/// `[board]` (`firmware/src/controllers.rs`, `board_arg`): the `f32` values
+/// the host's `sil --scalar f32` controller gets, as their bits; none for
+/// the ideal board.
+fn board_args(b: &controller_core::Board<f32, 2>) -> Vec<String> {
+    let bits = |v: &Vector2<f32>| format!("{:08x}:{:08x}", v.x.to_bits(), v.y.to_bits());
+    let mut args = Vec::new();
+    if let Some(l) = &b.torque_limit {
+        args.push(format!("torque_limit={}", bits(l)));
+    }
+    if b.q_resolution != Vector2::zeros() {
+        args.push(format!("q_resolution={}", bits(&b.q_resolution)));
+    }
+    if b.delay > 0 {
+        args.push(format!("delay={}", b.delay));
+    }
+    if b.velocity == controller_core::VelocitySource::Differenced {
+        args.push("velocity=differenced".into());
+    }
+    args
+}
+
 /// The protocol id of the run id `name`, if the firmware carries it.
 pub fn controller_id_of(name: &str) -> Result<ControllerId, String> {
     let id: RunId = name
@@ -521,11 +552,14 @@ impl Pil {
         let launch = Launch {
             board: self.board,
             elf: self.elf.clone(),
-            args: vec![
+            args: [
                 id.as_str().into(),
                 format!("ts_us={ts_us}"),
                 WATCHDOG_OFF.into(),
-            ],
+            ]
+            .into_iter()
+            .chain(board_args(&sc.board.board::<f32>()))
+            .collect(),
             serial: Serial::Connect(port),
         };
         let mut qemu = launch.spawn(&dir)?;
@@ -746,7 +780,7 @@ impl Runner for Pil {
         ));
         md.push_str("| run id | Ts (ms) | steps | min | median | max | stress min | stress median | stress max | stress repeatable | 1 ms at 168 MHz (1-3 CPI) | within budget |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
         for r in &self.records {
-            let worst = r.stress.map_or(r.steps.max, |s| s.max.max(r.steps.max));
+            let worst = r.worst();
             let (lo, hi) = period_share(worst);
             let (smin, smed, smax) = r.stress.map_or(("-".into(), "-".into(), "-".into()), |s| {
                 (
@@ -903,6 +937,13 @@ pub fn main(opts: &Options) -> Result<(), String> {
             .map(|r| format!("{} (Ts {} ms)", r.id, r.ts * 1e3))
             .collect()
     };
+    let over = names(&|r| r.worst() > STEP_BUDGET);
+    if !over.is_empty() {
+        return Err(format!(
+            "a step took more than the budget of {STEP_BUDGET:.0} instructions: {}",
+            over.join(", ")
+        ));
+    }
     let unrepeatable = names(&|r| r.deterministic == Some(false));
     if !unrepeatable.is_empty() {
         return Err(format!(

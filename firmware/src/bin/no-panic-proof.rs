@@ -5,7 +5,8 @@
 //! if and only if no panic path survives optimisation (release, fat LTO)
 //! in the code below: building each controller with parameter set 0 and
 //! stepping and resetting it on inputs the optimiser cannot know (volatile
-//! reads).
+//! reads), on the ideal board and on a board the optimiser cannot know
+//! either (the digital law's estimator and delay predictor).
 //!
 //! `cargo build --release --features no-panic-proof --bin no-panic-proof`
 //! (run by `cargo xtask test`). The same feature on the firmware itself
@@ -25,7 +26,7 @@ use stm32f4 as _;
 
 use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
 
-use controller_core::{Controller, StepInput};
+use controller_core::{Board, Controller, StepInput, VelocitySource};
 use cortex_m_rt::entry;
 use nalgebra::Vector2;
 
@@ -33,6 +34,9 @@ use controllers::{FirmwareController, PAPER_TS_US, RUN_IDS};
 
 /// Inputs, written by nobody the compiler can see.
 static mut INPUT: [f32; 11] = [0.0; 11];
+/// A board (limits, resolutions, delay, differenced velocity), written by
+/// nobody the compiler can see.
+static mut BOARD: [f32; 6] = [0.0; 6];
 /// Outputs, read by nobody the compiler can see.
 static mut OUTPUT: [f32; 4] = [0.0; 4];
 
@@ -52,10 +56,28 @@ fn input() -> StepInput<f32, 2> {
 
 #[entry]
 fn main() -> ! {
-    let mut all = RUN_IDS.map(|(_, id)| FirmwareController::build(id, PAPER_TS_US));
+    // SAFETY: a plain static, single-threaded.
+    let b = unsafe { read_volatile(addr_of!(BOARD)) };
+    let board = Board {
+        torque_limit: Some(Vector2::new(b[0], b[1])),
+        q_resolution: Vector2::new(b[2], b[3]),
+        delay: b[4] as usize,
+        velocity: if b[5] > 0.0 {
+            VelocitySource::Differenced
+        } else {
+            VelocitySource::Measured
+        },
+    };
+    let mut all = RUN_IDS.map(|(_, id)| FirmwareController::build(id, PAPER_TS_US, Board::ideal()));
+    let mut on_board = RUN_IDS.map(|(_, id)| FirmwareController::build(id, PAPER_TS_US, board));
     loop {
         let x = input();
-        for c in all.iter_mut().flatten().flatten() {
+        for c in all
+            .iter_mut()
+            .chain(on_board.iter_mut())
+            .flatten()
+            .flatten()
+        {
             let out = c.step(&x);
             // SAFETY: a plain static, single-threaded.
             unsafe {
