@@ -92,14 +92,17 @@ impl<T: Real, const N: usize> Board<T, N> {
         Ok(())
     }
 
-    /// `true` when the measurements are not the exact present state: a
-    /// delay, quantised positions, or no velocity signal. A controller that
+    /// `true` when the measurements are not the present state a controller
+    /// can act on: a delay, or no velocity signal. A controller that
     /// estimates its state does so then, and uses the measurements as given
-    /// otherwise.
+    /// otherwise: quantised positions with a measured velocity are used as
+    /// they are (chosen by measurement: on `sensor_noise.toml`, 16-bit
+    /// encoders and a measured velocity with noise, the estimator from the
+    /// positions gave `ofastsmc-digital` e_max_1s 9.8e-4 rad and tv_1s 3 255
+    /// N m/s, the measurements as given 4.5e-4 rad and 1 135 N m/s: a
+    /// measured velocity is better than one differentiated from counts).
     pub fn needs_estimation(&self) -> bool {
-        self.delay > 0
-            || self.velocity == VelocitySource::Differenced
-            || self.q_resolution.iter().any(|&r| r > T::zero())
+        self.delay > 0 || self.velocity == VelocitySource::Differenced
     }
 
     /// The per-joint limit vector, `+inf` where there is none.

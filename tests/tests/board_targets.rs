@@ -26,7 +26,7 @@ const OTHERS: [RunId; 5] = [
     RunId::Sta,
 ];
 /// Scenarios where the e_max_1s target is not met (see docs/baselines.md).
-const E_MAX_NOT_MET: [&str; 3] = ["model_mismatch", "sensor_noise", "ts_5ms"];
+const E_MAX_NOT_MET: [&str; 2] = ["model_mismatch", "ts_5ms"];
 /// Scenarios where the tv_1s target is not met (see docs/baselines.md).
 const TV_NOT_MET: [&str; 2] = ["actuator_failure", "sensor_noise"];
 /// Whether the "best e_max_1s in at least 12 scenarios" target is met: it is
