@@ -289,57 +289,27 @@ fn board_limits_clip_every_baseline_per_joint() {
     };
     for (own, want1) in [(400.0, 50.0), (30.0, 30.0)] {
         let lim = Some(own);
+        // Each controller with its own limit `lim`, told `board`, stepped at `far`.
+        macro_rules! on_board {
+            ($ctrl:ident, $params:ident) => {
+                $ctrl::new(
+                    $params {
+                        torque_limit: lim,
+                        ..Default::default()
+                    },
+                    arm(),
+                )
+                .and_then(|c| c.with_board(board))
+                .unwrap()
+                .step(&far)
+            };
+        }
         let outs = [
-            Pid::new(
-                PidParams {
-                    torque_limit: lim,
-                    ..Default::default()
-                },
-                arm(),
-            )
-            .and_then(|c| c.with_board(board))
-            .unwrap()
-            .step(&far),
-            ComputedTorque::new(
-                ComputedTorqueParams {
-                    torque_limit: lim,
-                    ..Default::default()
-                },
-                arm(),
-            )
-            .and_then(|c| c.with_board(board))
-            .unwrap()
-            .step(&far),
-            BoundarySmc::new(
-                BoundarySmcParams {
-                    torque_limit: lim,
-                    ..Default::default()
-                },
-                arm(),
-            )
-            .and_then(|c| c.with_board(board))
-            .unwrap()
-            .step(&far),
-            SuperTwisting::new(
-                SuperTwistingParams {
-                    torque_limit: lim,
-                    ..Default::default()
-                },
-                arm(),
-            )
-            .and_then(|c| c.with_board(board))
-            .unwrap()
-            .step(&far),
-            Agitsmc::new(
-                AgitsmcParams {
-                    torque_limit: lim,
-                    ..Default::default()
-                },
-                arm(),
-            )
-            .and_then(|c| c.with_board(board))
-            .unwrap()
-            .step(&far),
+            on_board!(Pid, PidParams),
+            on_board!(ComputedTorque, ComputedTorqueParams),
+            on_board!(BoundarySmc, BoundarySmcParams),
+            on_board!(SuperTwisting, SuperTwistingParams),
+            on_board!(Agitsmc, AgitsmcParams),
         ];
         for (i, out) in outs.iter().enumerate() {
             assert!(out.status.contains(Status::SATURATED), "controller {i}");
