@@ -65,6 +65,7 @@ fn inputs<T: Real, const N: usize>() -> Vec<StepInput<T, N>> {
                 qd: v(&|i| 0.5 * phase(i).sin()),
                 dqd: v(&|i| 0.25 * phase(i).cos()),
                 ddqd: v(&|i| -0.125 * phase(i).sin()),
+                tau_applied: None,
             }
         })
         .collect()

@@ -90,6 +90,8 @@ pub struct Agitsmc<T: Real, M, const N: usize> {
     /// `gv = 2 gamma4 / (1 + gamma4)`, derived once from the parameters.
     gv: T,
     model: M,
+    /// The board's per-joint torque limits ([`crate::Board::limits`]).
+    board_limit: SVector<T, N>,
     state: AgitsmcState<T, N>,
 }
 
@@ -103,6 +105,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Agitsmc<T, M, N> {
             gv: velocity_exponent(params.gamma4),
             params,
             model,
+            board_limit: crate::Board::ideal().limits(),
             state: Self::initial_state(),
         })
     }
@@ -174,10 +177,11 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
             switching: st.k_hat.zip_map(&s, |k, x| -k * sat(x / p.phi)),
             observer: SVector::zeros(),
         };
-        let (torque, clipped, status) = match commanded_torque(&terms, p.torque_limit) {
-            Ok(t) => t,
-            Err(safe) => return safe,
-        };
+        let (torque, clipped, status) =
+            match commanded_torque(&terms, p.torque_limit, &self.board_limit) {
+                Ok(t) => t,
+                Err(safe) => return safe,
+            };
         let zero = SVector::zeros();
         let mut out = StepOutput {
             torque,
@@ -233,6 +237,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
     }
 }
 
+crate::board::board_limits_only!(Agitsmc);
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -256,6 +262,7 @@ mod tests {
             qd: Vector2::new(0.1, 0.1),
             dqd: Vector2::zeros(),
             ddqd: Vector2::zeros(),
+            tau_applied: None,
         };
         let _ = c.step(&inp(100.0));
         let mut at_t0 = c.clone();

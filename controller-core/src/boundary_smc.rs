@@ -64,7 +64,7 @@ params! {
 /// use nalgebra::Vector2;
 /// let mut c = BoundarySmc::new(BoundarySmcParams::<f64>::default(), Planar2Dof::default()).unwrap();
 /// let z = Vector2::zeros();
-/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, 1.0), dqd: z, ddqd: z });
+/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, 1.0), dqd: z, ddqd: z, tau_applied: None });
 /// // s = lambda e1 = -[5, 10]: far outside the layer, sat = -1.
 /// assert_eq!(out.s, Vector2::new(-5.0, -10.0));
 /// ```
@@ -72,7 +72,8 @@ params! {
 pub struct BoundarySmc<T: Real, M, const N: usize> {
     params: BoundarySmcParams<T>,
     model: M,
-    _joints: core::marker::PhantomData<[T; N]>,
+    /// The board's per-joint torque limits ([`crate::Board::limits`]).
+    board_limit: SVector<T, N>,
 }
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> BoundarySmc<T, M, N> {
@@ -84,7 +85,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> BoundarySmc<T, M, N> {
         Ok(Self {
             params,
             model,
-            _joints: core::marker::PhantomData,
+            board_limit: crate::Board::ideal().limits(),
         })
     }
 }
@@ -112,7 +113,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Boundar
             switching: -(d.h * s.map(|x| sat(x / p.phi) * p.k)),
             observer: SVector::zeros(),
         };
-        let (torque, _, status) = match commanded_torque(&terms, p.torque_limit) {
+        let (torque, _, status) = match commanded_torque(&terms, p.torque_limit, &self.board_limit)
+        {
             Ok(t) => t,
             Err(safe) => return safe,
         };
@@ -140,3 +142,5 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Boundar
         }
     }
 }
+
+crate::board::board_limits_only!(BoundarySmc);

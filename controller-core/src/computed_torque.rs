@@ -59,7 +59,7 @@ params! {
 /// let arm = Planar2Dof::<f64>::default();
 /// let mut c = ComputedTorque::new(ComputedTorqueParams::default(), arm).unwrap();
 /// let (q, dq) = (Vector2::new(0.1, 0.2), Vector2::new(0.3, -0.1));
-/// let inp = StepInput { t: 0.0, q, dq, qd: Vector2::zeros(), dqd: Vector2::zeros(), ddqd: Vector2::zeros() };
+/// let inp = StepInput { t: 0.0, q, dq, qd: Vector2::zeros(), dqd: Vector2::zeros(), ddqd: Vector2::zeros(), tau_applied: None };
 /// let u = c.step(&inp).torque;
 /// // On the exact model, the resulting acceleration is -kd e2 - kp e1.
 /// let ddq = arm.acceleration(&q, &dq, &u).unwrap();
@@ -69,7 +69,8 @@ params! {
 pub struct ComputedTorque<T: Real, M, const N: usize> {
     params: ComputedTorqueParams<T>,
     model: M,
-    _joints: core::marker::PhantomData<[T; N]>,
+    /// The board's per-joint torque limits ([`crate::Board::limits`]).
+    board_limit: SVector<T, N>,
 }
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> ComputedTorque<T, M, N> {
@@ -81,7 +82,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> ComputedTorque<T, M, N> {
         Ok(Self {
             params,
             model,
-            _joints: core::marker::PhantomData,
+            board_limit: crate::Board::ideal().limits(),
         })
     }
 }
@@ -108,7 +109,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Compute
             switching: SVector::zeros(),
             observer: SVector::zeros(),
         };
-        let (torque, _, status) = match commanded_torque(&terms, p.torque_limit) {
+        let (torque, _, status) = match commanded_torque(&terms, p.torque_limit, &self.board_limit)
+        {
             Ok(t) => t,
             Err(safe) => return safe,
         };
@@ -136,3 +138,5 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Compute
         }
     }
 }
+
+crate::board::board_limits_only!(ComputedTorque);

@@ -6,7 +6,8 @@ use nalgebra::SVector;
 use crate::Real;
 
 /// What the controller sees at one sample `t_k`: the measured joint state and
-/// the reference at the same instant.
+/// the reference at the same instant, and optionally the torque the
+/// actuators applied.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct StepInput<T: Real, const N: usize> {
@@ -22,6 +23,14 @@ pub struct StepInput<T: Real, const N: usize> {
     pub dqd: SVector<T, N>,
     /// Reference accelerations `qd''` (rad/s^2).
     pub ddqd: SVector<T, N>,
+    /// Measured applied torque (N m): what the actuators delivered over the
+    /// sample interval that ended at the measurement of `q` (as old as `q`),
+    /// from a board's current sensing times the motors' torque constants.
+    /// An observer uses it instead of the torque it commanded, so that a
+    /// fault or a saturation it was not told of is not taken for a
+    /// disturbance. `None`: no current sensing (the commanded torque,
+    /// after the controller's own limit, is used).
+    pub tau_applied: Option<SVector<T, N>>,
 }
 
 impl<T: Real, const N: usize> StepInput<T, N> {
@@ -34,6 +43,7 @@ impl<T: Real, const N: usize> StepInput<T, N> {
             && all(&self.qd)
             && all(&self.dqd)
             && all(&self.ddqd)
+            && self.tau_applied.as_ref().is_none_or(all)
     }
 }
 
@@ -223,14 +233,20 @@ pub trait Controller<T: Real, const N: usize> {
 
 /// The torque of a step: the sum of `terms`, refused when not finite (the
 /// caller then returns the `Err` safe output with its state untouched), and
-/// clipped per joint to `[-limit, limit]` when a limit is set. Returns the
-/// torque, which joints were clipped, and the status (`SATURATED` if any).
+/// clipped per joint to `[-l, l]`, `l` the smaller of the controller's own
+/// `limit` (when set) and the board's per-joint `board_limit`
+/// ([`crate::Board::limits`]). Returns the torque, which joints were
+/// clipped, and the status (`SATURATED` if any).
 pub(crate) fn commanded_torque<T: Real, const N: usize>(
     terms: &Terms<T, N>,
     limit: Option<T>,
+    board_limit: &SVector<T, N>,
 ) -> Result<(SVector<T, N>, [bool; N], Status), StepOutput<T, N>> {
-    let none = T::max_value().unwrap_or(T::one());
-    commanded_torque_within(terms, &SVector::repeat(limit.unwrap_or(none)))
+    let limits = match limit {
+        Some(l) => board_limit.map(|b| b.min(l)),
+        None => *board_limit,
+    };
+    commanded_torque_within(terms, &limits)
 }
 
 /// [`commanded_torque`] with one limit per joint (the largest finite value

@@ -58,7 +58,7 @@ pub enum FaultPolicy {
 /// let mut c = WithFallback::new(c, arm, FaultPolicy::Gravity);
 /// let q = Vector2::new(0.5, 0.2);
 /// let z = Vector2::zeros();
-/// let bad = StepInput { t: 0.0, q, dq: Vector2::new(f64::NAN, 0.0), qd: q, dqd: z, ddqd: z };
+/// let bad = StepInput { t: 0.0, q, dq: Vector2::new(f64::NAN, 0.0), qd: q, dqd: z, ddqd: z, tau_applied: None };
 /// let out = c.step(&bad);
 /// assert!(out.status.is_fault());
 /// assert_eq!(out.torque, arm.dynamics(&q, &z).g); // holds the arm up

@@ -84,13 +84,15 @@ pub struct PidState<T: Real, const N: usize> {
 /// let mut c = Pid::new(PidParams::<f32>::default(), Planar2Dof::default()).unwrap();
 /// let z = Vector2::zeros();
 /// // At rest on the reference, hanging down: no torque.
-/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z });
+/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z, tau_applied: None });
 /// assert_eq!(out.torque, z);
 /// ```
 #[derive(Debug, Clone)]
 pub struct Pid<T: Real, M, const N: usize> {
     params: PidParams<T>,
     model: M,
+    /// The board's per-joint torque limits ([`crate::Board::limits`]).
+    board_limit: SVector<T, N>,
     state: PidState<T, N>,
 }
 
@@ -103,6 +105,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Pid<T, M, N> {
         Ok(Self {
             params,
             model,
+            board_limit: crate::Board::ideal().limits(),
             state: PidState {
                 integral: SVector::zeros(),
             },
@@ -138,10 +141,11 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Pid<T, 
             switching: SVector::zeros(),
             observer: -m.component_mul(&integral) * p.ki,
         };
-        let (torque, clipped, status) = match commanded_torque(&terms, p.torque_limit) {
-            Ok(t) => t,
-            Err(safe) => return safe,
-        };
+        let (torque, clipped, status) =
+            match commanded_torque(&terms, p.torque_limit, &self.board_limit) {
+                Ok(t) => t,
+                Err(safe) => return safe,
+            };
         let mut next = integral;
         for ((i, &e), &clip) in next.iter_mut().zip(e1.iter()).zip(clipped.iter()) {
             if !clip {
@@ -175,3 +179,5 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Pid<T, 
         }
     }
 }
+
+crate::board::board_limits_only!(Pid);

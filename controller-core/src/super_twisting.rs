@@ -77,7 +77,7 @@ pub struct SuperTwistingState<T: Real, const N: usize> {
 /// let p = SuperTwistingParams::<f64>::default();
 /// let mut c = SuperTwisting::new(p, Planar2Dof::default()).unwrap();
 /// let z = Vector2::zeros();
-/// let inp = StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, -1.0), dqd: z, ddqd: z };
+/// let inp = StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, -1.0), dqd: z, ddqd: z, tau_applied: None };
 /// let _ = c.step(&inp);
 /// // s = lambda e1 = [-5, 10]: z moved by -Ts k2 sign(s).
 /// assert_eq!(c.state().z, Vector2::new(1e-3 * p.k2, -1e-3 * p.k2));
@@ -86,6 +86,8 @@ pub struct SuperTwistingState<T: Real, const N: usize> {
 pub struct SuperTwisting<T: Real, M, const N: usize> {
     params: SuperTwistingParams<T>,
     model: M,
+    /// The board's per-joint torque limits ([`crate::Board::limits`]).
+    board_limit: SVector<T, N>,
     state: SuperTwistingState<T, N>,
 }
 
@@ -98,6 +100,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> SuperTwisting<T, M, N> {
         Ok(Self {
             params,
             model,
+            board_limit: crate::Board::ideal().limits(),
             state: SuperTwistingState {
                 z: SVector::zeros(),
             },
@@ -131,10 +134,11 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for SuperTw
             switching: -(d.h * root),
             observer,
         };
-        let (torque, clipped, status) = match commanded_torque(&terms, p.torque_limit) {
-            Ok(t) => t,
-            Err(safe) => return safe,
-        };
+        let (torque, clipped, status) =
+            match commanded_torque(&terms, p.torque_limit, &self.board_limit) {
+                Ok(t) => t,
+                Err(safe) => return safe,
+            };
         let mut next = z;
         for ((zi, &si), &clip) in next.iter_mut().zip(s.iter()).zip(clipped.iter()) {
             if !clip {
@@ -170,3 +174,5 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for SuperTw
         }
     }
 }
+
+crate::board::board_limits_only!(SuperTwisting);

@@ -22,6 +22,7 @@ fn input<T: Real>(t: f64, q: [f64; 2], dq: [f64; 2], qd: [f64; 2]) -> StepInput<
         qd: v(qd),
         dqd: Vector2::zeros(),
         ddqd: Vector2::zeros(),
+        tau_applied: None,
     }
 }
 

@@ -24,8 +24,9 @@
 //! (ten roundings) `= 2.2e-8`; the tests allow `1e-7`.
 
 use controller_core::{
-    BoundarySmc, BoundarySmcParams, ComputedTorque, ComputedTorqueParams, Controller, Manipulator,
-    ParamError, Pid, PidParams, Planar2Dof, Status, StepInput, SuperTwisting, SuperTwistingParams,
+    Agitsmc, AgitsmcParams, Board, BoundarySmc, BoundarySmcParams, ComputedTorque,
+    ComputedTorqueParams, Controller, Manipulator, ParamError, Pid, PidParams, Planar2Dof, Status,
+    StepInput, SuperTwisting, SuperTwistingParams,
 };
 use nalgebra::Vector2;
 use proptest::prelude::*;
@@ -45,6 +46,7 @@ fn input(v: [f64; 10]) -> StepInput<f64, 2> {
         qd: Vector2::new(v[4], v[5]),
         dqd: Vector2::new(v[6], v[7]),
         ddqd: Vector2::new(v[8], v[9]),
+        tau_applied: None,
     }
 }
 
@@ -271,6 +273,61 @@ fn torque_limit_clips_and_freezes_the_integrals() {
     }
 }
 
+/// A board's per-joint limits ([`Board::torque_limit`]) clip every
+/// baseline and AGITSMC per joint, the smaller of the controller's own limit
+/// and the board's winning: with the board at `[50, 2]` N m and an own
+/// limit of 400 N m, joint 1 (asking for more than 100 N m in every law,
+/// see above) is clipped at 50 and joint 2 at 2 N m (PID's 11 N m of
+/// gravity; the others' joint-2 torques of the state `far` are larger than
+/// 2 N m too); with an own limit of 30 N m joint 1 is clipped at 30.
+#[test]
+fn board_limits_clip_every_baseline_per_joint() {
+    let far = input([2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let board = Board {
+        torque_limit: Some(Vector2::new(50.0, 2.0)),
+        ..Board::ideal()
+    };
+    for (own, want1) in [(400.0, 50.0), (30.0, 30.0)] {
+        let lim = Some(own);
+        // Each controller with its own limit `lim`, told `board`, stepped at `far`.
+        macro_rules! on_board {
+            ($ctrl:ident, $params:ident) => {
+                $ctrl::new(
+                    $params {
+                        torque_limit: lim,
+                        ..Default::default()
+                    },
+                    arm(),
+                )
+                .and_then(|c| c.with_board(board))
+                .unwrap()
+                .step(&far)
+            };
+        }
+        let outs = [
+            on_board!(Pid, PidParams),
+            on_board!(ComputedTorque, ComputedTorqueParams),
+            on_board!(BoundarySmc, BoundarySmcParams),
+            on_board!(SuperTwisting, SuperTwistingParams),
+            on_board!(Agitsmc, AgitsmcParams),
+        ];
+        for (i, out) in outs.iter().enumerate() {
+            assert!(out.status.contains(Status::SATURATED), "controller {i}");
+            assert_eq!(out.torque.x.abs(), want1, "controller {i}: {}", out.torque);
+            assert_eq!(out.torque.y.abs(), 2.0, "controller {i}: {}", out.torque);
+        }
+    }
+    // An invalid board is refused, naming the field.
+    let bad = Board {
+        torque_limit: Some(Vector2::new(1.0, -1.0)),
+        ..Board::ideal()
+    };
+    let e = Pid::new(PidParams::default(), arm())
+        .unwrap()
+        .with_board(bad);
+    assert_eq!(e.unwrap_err().field(), "board.torque_limit");
+}
+
 #[test]
 fn validation_names_the_field_and_range() {
     let e = PidParams::<f64> {
@@ -340,6 +397,7 @@ fn f32_and_f64_agree() {
         qd: inp64.qd.map(|x| x as f32),
         dqd: inp64.dqd.map(|x| x as f32),
         ddqd: inp64.ddqd.map(|x| x as f32),
+        tau_applied: None,
     };
     let a32 = Planar2Dof::<f32>::default();
     let pairs: [(Vector2<f64>, Vector2<f32>); 4] = [

@@ -243,6 +243,7 @@ fn steps_without_fault<C: Controller<f64, 6>>(name: &str, mut controller: C) {
             qd,
             dqd,
             ddqd: -qd * 0.25,
+            tau_applied: None,
         };
         let out = controller.step(&input);
         assert!(

@@ -39,7 +39,12 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         let st = &self.state;
         let (q_m, v_m, dw, d_prev) = if st.started {
             let e = &st.estimate;
-            let (qp, vp) = differentiator::predict(g.ts, &e.q, &e.v, &e.a_next);
+            // A measured applied torque replaces the commanded one the
+            // acceleration assumed: a = H^-1 (u + d_hat - bias) is affine in u.
+            let a = inp
+                .tau_applied
+                .map_or(e.a_next, |u| e.a_next + e.h_inv * (u - e.u_next));
+            let (qp, vp) = differentiator::predict(g.ts, &e.q, &e.v, &a);
             let (q, v, dw) = differentiator::correct(g, &qp, &vp, &inp.q);
             let vb = self.params.velocity_bound;
             (q, v.map(|x| x.clamp(-vb, vb)), dw, e.d_hat)

@@ -24,10 +24,10 @@ use super::state::{OfastsmcState, StateEstimate, Takeover};
 /// use nalgebra::Vector2;
 /// let mut c = Ofastsmc::new(OfastsmcParams::<f32>::default(), Planar2Dof::default()).unwrap();
 /// let z = Vector2::zeros();
-/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, 1.0), dqd: z, ddqd: z });
+/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: Vector2::new(0.5, 1.0), dqd: z, ddqd: z, tau_applied: None });
 /// assert!(out.torque.iter().all(|u| u.is_finite()));
 /// // Bad measurements give zero torque and a fault flag:
-/// let bad = StepInput { q: Vector2::new(f32::NAN, 0.0), ..StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z } };
+/// let bad = StepInput { q: Vector2::new(f32::NAN, 0.0), ..StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z, tau_applied: None } };
 /// let out = c.step(&bad);
 /// assert!(out.status.is_fault() && out.torque == z);
 /// ```

@@ -1,7 +1,7 @@
 //! The mutable state of OFASTSMC: adaptive gains (8), observer memory and
 //! the digital law's state estimate.
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
 use crate::controller::StepInput;
 use crate::eso::EsoState;
@@ -47,6 +47,11 @@ pub struct StateEstimate<T: Real, const N: usize> {
     /// Acceleration over the next sample from the model, the torque applied
     /// then and `d_hat` (rad/s^2).
     pub a_next: SVector<T, N>,
+    /// The torque `a_next` assumes (the one commanded for that sample).
+    pub u_next: SVector<T, N>,
+    /// The inverse nominal inertia at the estimate, with which a measured
+    /// applied torque corrects `a_next`.
+    pub h_inv: SMatrix<T, N, N>,
 }
 
 impl<T: Real, const N: usize> StateEstimate<T, N> {
@@ -57,6 +62,8 @@ impl<T: Real, const N: usize> StateEstimate<T, N> {
             v: z,
             d_hat: z,
             a_next: z,
+            u_next: z,
+            h_inv: SMatrix::zeros(),
         }
     }
 }

@@ -95,13 +95,15 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             (s, accel)
         };
 
-        // Observers: (7), or the ESO from the previous (applied: after the
-        // limit) command, or the estimator's. The digital law bounds its
+        // Observers: (7), or the ESO from the torque applied over the last
+        // interval (measured when the input has it, else the previous command
+        // after the limit), or the estimator's. The digital law bounds its
         // estimate (no wind-up on an actuator that delivers less).
         let mut eso = match p.observer {
             ObserverKind::Eso if est.is_none() => {
                 let (mom, beta) = eso::momentum_terms(&d, &dq);
-                eso::update_with(&self.design.eso, &st.eso, &mom, &beta, &st.u_prev)
+                let applied = inp.tau_applied.unwrap_or(st.u_prev);
+                eso::update_with(&self.design.eso, &st.eso, &mom, &beta, &applied)
             }
             _ => st.eso,
         };
@@ -114,6 +116,18 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             (ObserverKind::Eso, Some(e)) => e.d_hat,
             (ObserverKind::Eso, None) => eso.d_hat,
             (ObserverKind::Paper | ObserverKind::None, _) => SVector::zeros(),
+        };
+        // With a measured applied torque the observer estimates the
+        // disturbance alone; the actuator's deficit, applied minus sent (a
+        // fault, or a saturation the law was not told of), is measured, and
+        // the digital law compensates the sum within the same bound.
+        let tau_hat = match inp.tau_applied {
+            Some(applied) if p.law == ControlLaw::Digital && st.started => {
+                let sent = est.as_ref().map_or(st.u_prev, |_| st.estimate.u_next);
+                let b = p.observer_bound;
+                (tau_hat + (applied - sent)).map(|x| x.clamp(-b, b))
+            }
+            _ => tau_hat,
         };
         let mut compensation = tau_hat;
         if p.law == ControlLaw::Digital && st.started {
@@ -179,6 +193,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
                     v: e.v_m,
                     d_hat: e.d_hat,
                     a_next,
+                    u_next: u,
+                    h_inv: e.h_inv,
                 };
                 (estimate, history)
             }
