@@ -36,6 +36,7 @@ pub mod ofastsmc;
 pub mod pid;
 pub mod predictor;
 pub mod real;
+pub mod registry;
 pub mod super_twisting;
 
 pub use agitsmc::{Agitsmc, AgitsmcParams, AgitsmcState};
@@ -49,4 +50,5 @@ pub use model::{Dynamics, Manipulator, Planar2Dof};
 pub use ofastsmc::{ControlLaw, ObserverKind, Ofastsmc, OfastsmcParams, OfastsmcState};
 pub use pid::{Pid, PidParams, PidState};
 pub use real::Real;
+pub use registry::{Kind, Registry, RunId};
 pub use super_twisting::{SuperTwisting, SuperTwistingParams, SuperTwistingState};

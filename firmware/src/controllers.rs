@@ -1,6 +1,6 @@
 //! The controllers this firmware carries, chosen at boot by run id.
 //!
-//! One ELF holds all five run ids of `cargo xtask sil`. The
+//! One ELF holds all the paper's run ids of `cargo xtask sil`. The
 //! [`hil_bridge::Device`] takes one controller at construction and refuses a
 //! `Configure` naming another, so the firmware picks the controller once at
 //! boot (from the semihosting command line on QEMU; on a real board from a
@@ -16,21 +16,61 @@
 //! these are the values of `scenarios/paper.toml` (the scenario loader starts
 //! from the same `Default`s and the file repeats them), so the firmware and
 //! `cargo xtask sil --scalar f32` step identical controllers.
+//!
+//! Which run ids the firmware carries follows from the registry
+//! (`controller_core::registry`): every run whose [`Kind`] it can build
+//! ([`carries`]). `cargo xtask pil` and its tests compile this file too
+//! (the same table on the host).
 
 use controller_core::{
-    Agitsmc, AgitsmcParams, ControlLaw, Controller, ObserverKind, Ofastsmc, OfastsmcParams,
-    ParamError, Planar2Dof, StepInput, StepOutput,
+    Agitsmc, AgitsmcParams, Controller, Kind, Ofastsmc, OfastsmcParams, ParamError, Planar2Dof,
+    Registry, RunId, StepInput, StepOutput,
 };
 use hil_bridge::ControllerId;
 
-/// Run ids and their protocol ids (`docs/protocol.md` section 7.3).
-pub const RUN_IDS: [(&str, ControllerId); 5] = [
-    ("ofastsmc-paper", ControllerId::OFASTSMC_PAPER),
-    ("ofastsmc-corrected", ControllerId::OFASTSMC_CORRECTED),
-    ("ofastsmc-eso", ControllerId::OFASTSMC_ESO),
-    ("ofastsmc-digital", ControllerId::OFASTSMC_DIGITAL),
-    ("agitsmc", ControllerId::AGITSMC),
-];
+/// `true` for the kinds of controller this firmware builds: OFASTSMC (any
+/// law and observer) and AGITSMC.
+pub const fn carries(kind: Kind) -> bool {
+    matches!(kind, Kind::Ofastsmc { .. } | Kind::Agitsmc)
+}
+
+/// The runs of `registry` this firmware carries, in registry order.
+pub fn carried(registry: Registry) -> impl Iterator<Item = RunId> {
+    registry
+        .ids()
+        .iter()
+        .copied()
+        .filter(|id| carries(id.kind()))
+}
+
+/// How many runs of the project's registry the firmware carries.
+const CARRIED: usize = {
+    let mut n = 0;
+    let mut i = 0;
+    while i < RunId::ALL.len() {
+        if carries(RunId::ALL[i].kind()) {
+            n += 1;
+        }
+        i += 1;
+    }
+    n
+};
+
+/// The run ids this firmware carries and their protocol ids
+/// (`docs/protocol.md` section 7.3): [`carried`] of the project's registry.
+pub const RUN_IDS: [(&str, ControllerId); CARRIED] = {
+    let mut out = [("", ControllerId(0)); CARRIED];
+    let (mut i, mut n) = (0, 0);
+    while i < RunId::ALL.len() {
+        let id = RunId::ALL[i];
+        if carries(id.kind()) {
+            out[n] = (id.as_str(), ControllerId::of(id));
+            n += 1;
+        }
+        i += 1;
+    }
+    out
+};
 
 /// The sample time of parameter set 0 (the paper's), microseconds.
 pub const PAPER_TS_US: u32 = 1000;
@@ -66,9 +106,17 @@ pub enum FirmwareController {
     Agitsmc(Agitsmc<f32, Planar2Dof<f32>, 2>),
 }
 
-/// The protocol id of run id `name`, `None` for an unknown name.
+/// The protocol id of run id `name`, `None` for an unknown name or one
+/// this firmware does not carry.
 pub fn controller_id(name: &str) -> Option<ControllerId> {
-    RUN_IDS.iter().find(|(n, _)| *n == name).map(|&(_, id)| id)
+    controller_id_in(Registry::STANDARD, name)
+}
+
+/// [`controller_id`] in `registry`.
+pub fn controller_id_in(registry: Registry, name: &str) -> Option<ControllerId> {
+    carried(registry)
+        .find(|id| id.as_str() == name)
+        .map(ControllerId::of)
 }
 
 /// The run id of protocol id `id` (`"?"` when unknown).
@@ -84,24 +132,24 @@ impl FirmwareController {
     /// time `ts_us` (see [`param_set`]); `None` for an id this firmware
     /// does not carry.
     pub fn build(id: ControllerId, ts_us: u32) -> Option<Result<Self, ParamError>> {
+        Self::build_run(Registry::STANDARD.by_protocol_id(id.0)?, ts_us)
+    }
+
+    /// Builds run `id` (of any registry) as [`FirmwareController::build`]
+    /// does; `None` when this firmware does not carry its kind.
+    pub fn build_run(id: RunId, ts_us: u32) -> Option<Result<Self, ParamError>> {
         let ts = seconds(ts_us);
-        let ofastsmc = |law, observer| {
-            let params = OfastsmcParams::<f32> {
-                ts,
-                law,
-                observer,
-                ..Default::default()
-            };
-            Ofastsmc::new(params, Planar2Dof::default()).map(Self::Ofastsmc)
-        };
-        Some(match id {
-            ControllerId::OFASTSMC_PAPER => ofastsmc(ControlLaw::Paper, ObserverKind::Paper),
-            ControllerId::OFASTSMC_CORRECTED => {
-                ofastsmc(ControlLaw::Corrected, ObserverKind::Paper)
+        Some(match id.kind() {
+            Kind::Ofastsmc { law, observer } => {
+                let params = OfastsmcParams::<f32> {
+                    ts,
+                    law,
+                    observer,
+                    ..Default::default()
+                };
+                Ofastsmc::new(params, Planar2Dof::default()).map(Self::Ofastsmc)
             }
-            ControllerId::OFASTSMC_ESO => ofastsmc(ControlLaw::Paper, ObserverKind::Eso),
-            ControllerId::OFASTSMC_DIGITAL => ofastsmc(ControlLaw::Digital, ObserverKind::Eso),
-            ControllerId::AGITSMC => {
+            Kind::Agitsmc => {
                 let params = AgitsmcParams::<f32> {
                     ts,
                     ..Default::default()

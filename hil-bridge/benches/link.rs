@@ -34,7 +34,7 @@ use hil_bridge::{
 use nalgebra::Vector2;
 use plant_sim::{RunId, Scenario, Trajectory};
 
-const ID: RunId = RunId::OfastsmcDigital;
+const ID: RunId = RunId::OFASTSMC_DIGITAL;
 const CID: ControllerId = ControllerId::OFASTSMC_DIGITAL;
 
 /// The input of sample `k`: the reference at `t = k Ts` with a 1 mrad,

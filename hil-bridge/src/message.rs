@@ -142,6 +142,12 @@ impl ControllerId {
     pub const SMC: ControllerId = ControllerId(8);
     /// `sta`: the standard super-twisting algorithm.
     pub const STA: ControllerId = ControllerId(9);
+
+    /// The protocol id of run `id` (its entry in `controller_core`'s
+    /// registry).
+    pub const fn of(id: controller_core::RunId) -> ControllerId {
+        ControllerId(id.protocol_id())
+    }
 }
 
 /// Why the device refused a request, or what went wrong: the code of an

@@ -11,24 +11,10 @@ use hil_bridge::{ControllerId, DeviceConfig, DeviceState, ErrorCode, Frame, Mess
 use nalgebra::Vector2;
 use plant_sim::{Log, RunController, RunId, Scenario};
 
-fn controller_id(id: RunId) -> ControllerId {
-    match id {
-        RunId::OfastsmcPaper => ControllerId::OFASTSMC_PAPER,
-        RunId::OfastsmcCorrected => ControllerId::OFASTSMC_CORRECTED,
-        RunId::OfastsmcEso => ControllerId::OFASTSMC_ESO,
-        RunId::OfastsmcDigital => ControllerId::OFASTSMC_DIGITAL,
-        RunId::Agitsmc => ControllerId::AGITSMC,
-        RunId::Pid => ControllerId::PID,
-        RunId::ComputedTorque => ControllerId::COMPUTED_TORQUE,
-        RunId::Smc => ControllerId::SMC,
-        RunId::Sta => ControllerId::STA,
-    }
-}
-
 type Bridge = BridgeController<Loopback<RunController<f32>>>;
 
 fn bridge(sc: &Scenario, id: RunId, to_device: FaultConfig, to_host: FaultConfig) -> Bridge {
-    let cid = controller_id(id);
+    let cid = ControllerId::of(id);
     let device = Loopback::new(
         sc.controller::<f32>(id).expect("valid parameters"),
         DeviceConfig::new(cid, 0),
@@ -47,7 +33,11 @@ fn direct(sc: &Scenario, id: RunId) -> Log {
 #[test]
 fn fault_free_bridge_run_is_bit_identical_to_the_direct_f32_run() {
     let sc = Scenario::default();
-    for id in [RunId::OfastsmcDigital, RunId::OfastsmcPaper, RunId::Agitsmc] {
+    for id in [
+        RunId::OFASTSMC_DIGITAL,
+        RunId::OFASTSMC_PAPER,
+        RunId::AGITSMC,
+    ] {
         let want = direct(&sc, id);
         let mut b = bridge(&sc, id, FaultConfig::NONE, FaultConfig::NONE);
         let got = plant_sim::run(&sc.plant_setup(), &mut b, id.as_str()).expect("bridge run");
@@ -74,7 +64,7 @@ fn fault_free_bridge_run_is_bit_identical_to_the_direct_f32_run() {
 #[test]
 fn corrupt_and_dropped_frames_are_counted_and_never_acted_upon() {
     let sc = Scenario::default();
-    let id = RunId::OfastsmcDigital;
+    let id = RunId::OFASTSMC_DIGITAL;
     let faults = |seed| FaultConfig {
         drop: 0.01,
         corrupt: 0.01,
@@ -144,7 +134,7 @@ fn corrupt_and_dropped_frames_are_counted_and_never_acted_upon() {
 #[test]
 fn duplicated_replies_are_counted_and_applied_once() {
     let sc = Scenario::default();
-    let id = RunId::OfastsmcDigital;
+    let id = RunId::OFASTSMC_DIGITAL;
     let want = direct(&sc, id);
     let to_host = FaultConfig {
         duplicate: 0.05,
@@ -171,7 +161,7 @@ fn link_loss_trips_the_watchdog_within_its_timeout_until_arm() {
     let sc = Scenario::default();
     let mut b = bridge(
         &sc,
-        RunId::OfastsmcDigital,
+        RunId::OFASTSMC_DIGITAL,
         FaultConfig::NONE,
         FaultConfig::NONE,
     );
@@ -287,9 +277,9 @@ fn fault_injection_is_deterministic_per_seed() {
 #[test]
 fn telemetry_brings_the_observer_and_gains_into_the_log_bit_for_bit() {
     let sc = Scenario::default();
-    for id in [RunId::OfastsmcDigital, RunId::Agitsmc] {
+    for id in [RunId::OFASTSMC_DIGITAL, RunId::AGITSMC] {
         let want = direct(&sc, id);
-        let cid = controller_id(id);
+        let cid = ControllerId::of(id);
         let device = Loopback::new(
             sc.controller::<f32>(id).expect("valid parameters"),
             DeviceConfig::new(cid, 0),
@@ -313,4 +303,49 @@ fn telemetry_brings_the_observer_and_gains_into_the_log_bit_for_bit() {
         }
         assert!(nonzero, "{id}: the gains were carried");
     }
+}
+
+/// The registry's protocol ids are docs/protocol.md's (section 7.3, read
+/// from the file) and the named `ControllerId`s: they are on the wire and
+/// never change.
+#[test]
+fn registry_protocol_ids_are_those_of_docs_protocol_md() {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/protocol.md"))
+        .expect("docs/protocol.md");
+    let section = doc
+        .split("### 7.3 ")
+        .nth(1)
+        .expect("section 7.3")
+        .split("\n\n")
+        .nth(1)
+        .expect("the table of section 7.3");
+    let rows: Vec<(u8, String)> = section
+        .lines()
+        .skip(2)
+        .map(|line| {
+            let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+            let id = cells[1].parse().expect("an id");
+            (id, cells[2].trim_matches('`').to_string())
+        })
+        .collect();
+    let registry: Vec<(u8, String)> = RunId::ALL
+        .iter()
+        .map(|id| (ControllerId::of(*id).0, id.as_str().to_string()))
+        .collect();
+    assert_eq!(registry, rows);
+    let named = [
+        ControllerId::OFASTSMC_PAPER,
+        ControllerId::OFASTSMC_CORRECTED,
+        ControllerId::OFASTSMC_ESO,
+        ControllerId::OFASTSMC_DIGITAL,
+        ControllerId::AGITSMC,
+        ControllerId::PID,
+        ControllerId::COMPUTED_TORQUE,
+        ControllerId::SMC,
+        ControllerId::STA,
+    ];
+    assert_eq!(
+        named.map(|c| c.0).to_vec(),
+        rows.iter().map(|r| r.0).collect::<Vec<_>>()
+    );
 }

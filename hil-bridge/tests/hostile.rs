@@ -26,7 +26,7 @@ const ID: ControllerId = ControllerId::OFASTSMC_DIGITAL;
 fn loopback() -> Loopback<RunController<f32>> {
     let sc = Scenario::default();
     Loopback::new(
-        sc.controller::<f32>(RunId::OfastsmcDigital)
+        sc.controller::<f32>(RunId::OFASTSMC_DIGITAL)
             .expect("valid parameters"),
         DeviceConfig::new(ID, 0),
         FaultConfig::NONE,
@@ -268,7 +268,7 @@ fn device_server_stops_within_its_bound_whatever_the_peer_does() {
 
 fn loopback_controller() -> RunController<f32> {
     Scenario::default()
-        .controller::<f32>(RunId::OfastsmcDigital)
+        .controller::<f32>(RunId::OFASTSMC_DIGITAL)
         .expect("valid parameters")
 }
 

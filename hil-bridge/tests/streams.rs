@@ -14,7 +14,7 @@ use hil_bridge::host::{
 use hil_bridge::{ControllerId, DeviceConfig, DeviceState};
 use plant_sim::{Log, RunId, Scenario};
 
-const ID: RunId = RunId::OfastsmcDigital;
+const ID: RunId = RunId::OFASTSMC_DIGITAL;
 const CID: ControllerId = ControllerId::OFASTSMC_DIGITAL;
 
 /// The paper scenario cut to its first 0.5 s (500 paced samples, 0.5 s of

@@ -24,4 +24,4 @@ pub use log::{Log, Sample, JOINTS};
 pub use plant::{JointState, Plant};
 pub use trajectory::{Reference, Trajectory};
 pub mod scenario;
-pub use scenario::{RunController, RunId, Scenario, ScenarioError};
+pub use scenario::{check_distinct, parse_run_ids, RunController, RunId, Scenario, ScenarioError};

@@ -97,12 +97,12 @@ pub fn apply(py: Python<'_>, base: &Scenario, id: RunId, kw: &Keywords<'_>) -> P
         sc.ofastsmc = merged(py, &sc.ofastsmc, s, id.as_str())?;
     } else {
         match id {
-            RunId::Pid => sc.pid = merged(py, &sc.pid, s, "pid")?,
-            RunId::ComputedTorque => {
+            RunId::PID => sc.pid = merged(py, &sc.pid, s, "pid")?,
+            RunId::COMPUTED_TORQUE => {
                 sc.computed_torque = merged(py, &sc.computed_torque, s, "computed-torque")?
             }
-            RunId::Smc => sc.smc = merged(py, &sc.smc, s, "smc")?,
-            RunId::Sta => sc.sta = merged(py, &sc.sta, s, "sta")?,
+            RunId::SMC => sc.smc = merged(py, &sc.smc, s, "smc")?,
+            RunId::STA => sc.sta = merged(py, &sc.sta, s, "sta")?,
             _ => sc.agitsmc = merged(py, &sc.agitsmc, s, "agitsmc")?,
         }
     }
@@ -118,16 +118,16 @@ pub fn params<'py>(py: Python<'py>, sc: &Scenario, id: RunId) -> PyResult<Bound<
     } else {
         let ts = sc.timing.ts;
         match id {
-            RunId::Pid => pythonize(py, &controller_core::PidParams { ts, ..sc.pid }),
-            RunId::ComputedTorque => pythonize(
+            RunId::PID => pythonize(py, &controller_core::PidParams { ts, ..sc.pid }),
+            RunId::COMPUTED_TORQUE => pythonize(
                 py,
                 &controller_core::ComputedTorqueParams {
                     ts,
                     ..sc.computed_torque
                 },
             ),
-            RunId::Smc => pythonize(py, &controller_core::BoundarySmcParams { ts, ..sc.smc }),
-            RunId::Sta => pythonize(py, &controller_core::SuperTwistingParams { ts, ..sc.sta }),
+            RunId::SMC => pythonize(py, &controller_core::BoundarySmcParams { ts, ..sc.smc }),
+            RunId::STA => pythonize(py, &controller_core::SuperTwistingParams { ts, ..sc.sta }),
             _ => pythonize(py, &sc.agitsmc_params()),
         }
     }

@@ -65,7 +65,9 @@ fn param_error(id: RunId, e: plant_sim::ScenarioError) -> PyErr {
 
 /// Parses a run id, as a `ValueError` listing the known ones.
 pub fn run_id(name: &str) -> PyResult<RunId> {
-    name.parse::<RunId>().map_err(PyValueError::new_err)
+    controller_core::Registry::STANDARD
+        .find(name)
+        .map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 /// A 2-vector argument: a float64 numpy array (fast path) or any sequence

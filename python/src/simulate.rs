@@ -145,7 +145,7 @@ pub fn simulate<'py>(
     };
     let windows = Windows::of_scenario(&sc);
     let name = sc.name.clone();
-    let phi = id.phi(&phi_source);
+    let phi = phi_source.phi(id);
     let (log, diverged, metrics) = py.detach(move || {
         let setup = sc.plant_setup();
         let result = match inner {

@@ -19,11 +19,11 @@ use plant_sim::{run, RunId, Scenario};
 
 const BOUND: f64 = 1.0;
 const OTHERS: [RunId; 5] = [
-    RunId::Agitsmc,
-    RunId::Pid,
-    RunId::ComputedTorque,
-    RunId::Smc,
-    RunId::Sta,
+    RunId::AGITSMC,
+    RunId::PID,
+    RunId::COMPUTED_TORQUE,
+    RunId::SMC,
+    RunId::STA,
 ];
 /// Scenarios where the e_max_1s target is not met (see docs/baselines.md).
 const E_MAX_NOT_MET: [&str; 3] = ["model_mismatch", "sensor_noise", "ts_5ms"];
@@ -44,7 +44,7 @@ fn headline(sc: &Scenario, id: RunId) -> Option<(f64, f64)> {
         fault_onset: sc.fault.first().map_or(3.0, |f| f.window().0),
         ..Windows::paper(sc.timing.duration)
     };
-    let m: [JointMetrics; 2] = log_metrics(&log, id.phi(sc), &windows, id.has_observer());
+    let m: [JointMetrics; 2] = log_metrics(&log, sc.phi(id), &windows, id.has_observer());
     let e = m[0].e_max_1s.max(m[1].e_max_1s);
     let tv = m[0].tv_1s.max(m[1].tv_1s);
     (e.is_finite() && tv.is_finite() && e <= BOUND).then_some((e, tv))
@@ -70,7 +70,7 @@ fn digital_meets_the_board_targets_where_stated() {
     let mut best = Vec::new();
     let mut failures = Vec::new();
     for (name, sc) in scenarios() {
-        let (e, tv) = headline(&sc, RunId::OfastsmcDigital)
+        let (e, tv) = headline(&sc, RunId::OFASTSMC_DIGITAL)
             .unwrap_or_else(|| panic!("{name}: ofastsmc-digital diverged"));
         let others: Vec<(f64, f64)> = OTHERS.iter().filter_map(|&id| headline(&sc, id)).collect();
         let e_best = others.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);

@@ -9,13 +9,9 @@ use plant_sim::{RunId, Scenario};
 
 fn metrics(sc: &Scenario, id: RunId) -> [JointMetrics; 2] {
     let log = run_f64(sc, id);
-    let phi = match id {
-        RunId::Agitsmc => sc.agitsmc.phi,
-        _ => sc.ofastsmc.phi,
-    };
     log_metrics(
         &log,
-        phi,
+        sc.phi(id),
         &Windows::paper(sc.timing.duration),
         id.has_observer(),
     )
@@ -24,8 +20,8 @@ fn metrics(sc: &Scenario, id: RunId) -> [JointMetrics; 2] {
 fn paper_pair() -> ([JointMetrics; 2], [JointMetrics; 2]) {
     let sc = scenario("paper");
     (
-        metrics(&sc, RunId::OfastsmcDigital),
-        metrics(&sc, RunId::Agitsmc),
+        metrics(&sc, RunId::OFASTSMC_DIGITAL),
+        metrics(&sc, RunId::AGITSMC),
     )
 }
 
@@ -86,8 +82,8 @@ fn digital_law_is_stable_and_smooth_at_other_sample_times() {
         let mut sc = scenario("paper");
         sc.timing.ts = ts;
         let (d, a) = (
-            metrics(&sc, RunId::OfastsmcDigital),
-            metrics(&sc, RunId::Agitsmc),
+            metrics(&sc, RunId::OFASTSMC_DIGITAL),
+            metrics(&sc, RunId::AGITSMC),
         );
         for j in 0..2 {
             assert!(

@@ -43,12 +43,12 @@ fn check(id: RunId, until: f64) {
 
 #[test]
 fn corrected_law_run_is_converged_in_the_step_size() {
-    check(RunId::OfastsmcCorrected, f64::INFINITY);
+    check(RunId::OFASTSMC_CORRECTED, f64::INFINITY);
 }
 
 #[test]
 fn agitsmc_run_is_converged_in_the_step_size() {
-    check(RunId::Agitsmc, f64::INFINITY);
+    check(RunId::AGITSMC, f64::INFINITY);
 }
 
 #[test]
@@ -56,5 +56,5 @@ fn paper_law_run_is_converged_in_the_step_size_over_first_second() {
     // After ~1.4 s the printed law's sampled limit cycle is chaotic (SPEC
     // section 4): any perturbation, rounding included, grows, so only the
     // first second can be compared sample by sample.
-    check(RunId::OfastsmcPaper, 1.0);
+    check(RunId::OFASTSMC_PAPER, 1.0);
 }

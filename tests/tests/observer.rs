@@ -48,7 +48,7 @@ const TRAPEZOID: f64 = 1e-4;
 #[test]
 fn converges_to_a_constant_disturbance() {
     // d' = 0: only the trapezoid term remains.
-    let log = run_f64(&constant_disturbance(), RunId::OfastsmcDigital);
+    let log = run_f64(&constant_disturbance(), RunId::OFASTSMC_DIGITAL);
     let e = max_error(&log, 0.1, 10.0);
     println!("constant: max error after 0.1 s = {e:?}");
     assert!(e.iter().all(|&x| x <= TRAPEZOID), "{e:?}");
@@ -58,7 +58,7 @@ fn converges_to_a_constant_disturbance() {
 fn tracks_a_sinusoidal_disturbance() {
     let mut sc = scenario("paper");
     sc.fault.clear();
-    let log = run_f64(&sc, RunId::OfastsmcDigital);
+    let log = run_f64(&sc, RunId::OFASTSMC_DIGITAL);
     let e = max_error(&log, 0.1, 10.0);
     println!("sinusoidal: max error after 0.1 s = {e:?}");
     // tau_d = [sin t, 0.5 cos 2t]: max|d'| = 1 N m/s on both joints.
@@ -69,7 +69,7 @@ fn tracks_a_sinusoidal_disturbance() {
 #[test]
 fn recovers_from_the_fault_step() {
     let sc = scenario("paper");
-    let log = run_f64(&sc, RunId::OfastsmcDigital);
+    let log = run_f64(&sc, RunId::OFASTSMC_DIGITAL);
     // Convergence time: the linear part's double discrete eigenvalue is
     // 1 / (1 + omega Ts) = 1/1.5 per sample (omega = 500 rad/s, Ts = 1 ms);
     // from the ~16 N m step to 1e-2 N m takes ln(1600) / ln(1.5) = 18
@@ -124,7 +124,7 @@ fn noisy_run(q_std: f64, dq_std: f64) -> Log {
         dq_std: [dq_std; 2],
         seed: 7,
     });
-    run_f64(&sc, RunId::OfastsmcDigital)
+    run_f64(&sc, RunId::OFASTSMC_DIGITAL)
 }
 
 #[test]

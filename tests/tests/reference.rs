@@ -51,16 +51,16 @@ const TOL: f64 = 1e-6;
 
 #[test]
 fn corrected_law_matches_independent_implementation_at_every_sample() {
-    let log = run_f64(&scenario("paper"), RunId::OfastsmcCorrected);
-    let (d, t) = max_deviation(&log, &reference(RunId::OfastsmcCorrected), f64::INFINITY);
+    let log = run_f64(&scenario("paper"), RunId::OFASTSMC_CORRECTED);
+    let (d, t) = max_deviation(&log, &reference(RunId::OFASTSMC_CORRECTED), f64::INFINITY);
     println!("max |q - q_ref| = {d:e} rad at t = {t} s");
     assert!(d <= TOL, "max |q - q_ref| = {d:e} rad at t = {t} s");
 }
 
 #[test]
 fn agitsmc_matches_independent_implementation_at_every_sample() {
-    let log = run_f64(&scenario("paper"), RunId::Agitsmc);
-    let (d, t) = max_deviation(&log, &reference(RunId::Agitsmc), f64::INFINITY);
+    let log = run_f64(&scenario("paper"), RunId::AGITSMC);
+    let (d, t) = max_deviation(&log, &reference(RunId::AGITSMC), f64::INFINITY);
     println!("max |q - q_ref| = {d:e} rad at t = {t} s");
     assert!(d <= TOL, "max |q - q_ref| = {d:e} rad at t = {t} s");
 }
@@ -69,8 +69,8 @@ fn agitsmc_matches_independent_implementation_at_every_sample() {
 fn paper_law_matches_independent_implementation_over_first_second() {
     // SPEC section 4: after ~1.4 s the printed law's sampled limit cycle turns
     // chaotic and amplifies rounding differences, so only [0, 1 s] is compared.
-    let log = run_f64(&scenario("paper"), RunId::OfastsmcPaper);
-    let (d, t) = max_deviation(&log, &reference(RunId::OfastsmcPaper), 1.0);
+    let log = run_f64(&scenario("paper"), RunId::OFASTSMC_PAPER);
+    let (d, t) = max_deviation(&log, &reference(RunId::OFASTSMC_PAPER), 1.0);
     println!("max |q - q_ref| = {d:e} rad at t = {t} s");
     assert!(d <= TOL, "max |q - q_ref| = {d:e} rad at t = {t} s");
 }

@@ -40,7 +40,7 @@ fn simulate(sc: &Scenario, id: RunId) -> Run {
         fault_onset: sc.fault.first().map_or(3.0, |f| f.window().0),
         ..Windows::paper(sc.timing.duration)
     };
-    let m = log_metrics(&log, id.phi(sc), &windows, id.has_observer());
+    let m = log_metrics(&log, sc.phi(id), &windows, id.has_observer());
     let finite = m.iter().all(|j| {
         [j.e_max, j.e_max_1s, j.e_rms, j.u_max, j.tv, j.tv_1s]
             .iter()
@@ -89,7 +89,7 @@ fn every_controller_is_stable_at_every_sample_time() {
 #[test]
 fn precision_degrades_with_the_sample_time() {
     let names = ["ts_0.5ms", "paper", "ts_2ms", "ts_5ms"];
-    for id in [RunId::OfastsmcDigital, RunId::Sta] {
+    for id in [RunId::OFASTSMC_DIGITAL, RunId::STA] {
         let e: Vec<f64> = names
             .iter()
             .map(|n| {
@@ -120,11 +120,11 @@ fn every_controller_is_stable_at_every_trajectory_speed() {
 fn torque_activity_rises_with_trajectory_speed() {
     let names = ["paper", "speed_2x", "speed_4x"];
     let smooth = [
-        RunId::OfastsmcDigital,
-        RunId::Agitsmc,
-        RunId::Pid,
-        RunId::ComputedTorque,
-        RunId::Smc,
+        RunId::OFASTSMC_DIGITAL,
+        RunId::AGITSMC,
+        RunId::PID,
+        RunId::COMPUTED_TORQUE,
+        RunId::SMC,
     ];
     for id in smooth {
         let runs: Vec<Run> = names.iter().map(|n| simulate(&scenario(n), id)).collect();
@@ -176,7 +176,7 @@ fn payload_and_friction_raise_the_error_of_controllers_without_observer() {
         friction: None,
         ..no_payload.clone()
     };
-    for id in [RunId::ComputedTorque, RunId::Smc] {
+    for id in [RunId::COMPUTED_TORQUE, RunId::SMC] {
         let (with, without) = (simulate(&full, id), simulate(&no_payload, id));
         let e = |r: &Run, j| e_max_between(&r.log, j, 5.0, 10.0);
         assert!(
@@ -216,8 +216,8 @@ fn sensor_noise_keeps_stability_and_makes_every_torque_busier() {
             );
         }
     }
-    let a = simulate(&noisy, RunId::OfastsmcDigital).log;
-    let b = simulate(&noisy, RunId::OfastsmcDigital).log;
+    let a = simulate(&noisy, RunId::OFASTSMC_DIGITAL).log;
+    let b = simulate(&noisy, RunId::OFASTSMC_DIGITAL).log;
     assert_eq!(a, b);
 }
 
@@ -228,7 +228,7 @@ fn sensor_noise_keeps_stability_and_makes_every_torque_busier() {
 #[test]
 fn model_mismatch_is_absorbed_by_the_observer() {
     assert_all_stable("model_mismatch");
-    let r = simulate(&scenario("model_mismatch"), RunId::OfastsmcDigital);
+    let r = simulate(&scenario("model_mismatch"), RunId::OFASTSMC_DIGITAL);
     for j in 0..2 {
         let (total, lumped) = (r.m[j].obs_nrmse_total, r.m[j].obs_nrmse);
         assert!(
@@ -253,18 +253,18 @@ fn model_mismatch_is_absorbed_by_the_observer() {
 fn unknown_saturation_winds_up_the_unbounded_eso_only() {
     let sc = scenario("saturation");
     let stable = [
-        RunId::ComputedTorque,
-        RunId::Smc,
-        RunId::Agitsmc,
-        RunId::OfastsmcPaper,
-        RunId::OfastsmcCorrected,
-        RunId::OfastsmcDigital,
+        RunId::COMPUTED_TORQUE,
+        RunId::SMC,
+        RunId::AGITSMC,
+        RunId::OFASTSMC_PAPER,
+        RunId::OFASTSMC_CORRECTED,
+        RunId::OFASTSMC_DIGITAL,
     ];
     for id in stable {
         let r = simulate(&sc, id);
         assert!(r.unstable.is_none(), "{id}: {:?}", r.unstable);
     }
-    let r = simulate(&sc, RunId::OfastsmcEso);
+    let r = simulate(&sc, RunId::OFASTSMC_ESO);
     let e = r.m[0].e_max_1s.max(r.m[1].e_max_1s);
     assert!(
         e > 2.0 * BOUND,
@@ -273,8 +273,8 @@ fn unknown_saturation_winds_up_the_unbounded_eso_only() {
     // The plant's clamp is what changes the run: computed torque's error
     // over the reaching transient rises against the unsaturated paper run.
     let (sat, free) = (
-        simulate(&sc, RunId::ComputedTorque),
-        simulate(&scenario("paper"), RunId::ComputedTorque),
+        simulate(&sc, RunId::COMPUTED_TORQUE),
+        simulate(&scenario("paper"), RunId::COMPUTED_TORQUE),
     );
     assert!(
         (0..2).any(|j| sat.m[j].e_rms > free.m[j].e_rms),
@@ -307,7 +307,7 @@ fn known_saturation_keeps_every_controller_stable() {
 fn one_sample_delay_keeps_stability_and_costs_the_stiff_loops() {
     assert_all_stable("delay");
     let (late, now) = (scenario("delay"), scenario("paper"));
-    for id in [RunId::OfastsmcDigital, RunId::Sta] {
+    for id in [RunId::OFASTSMC_DIGITAL, RunId::STA] {
         let (l, n) = (simulate(&late, id), simulate(&now, id));
         for j in 0..2 {
             assert!(
@@ -351,7 +351,7 @@ fn the_board_scenario_keeps_all_but_the_smc_stable_within_the_limit() {
     let sc = scenario("board");
     for id in RunId::ALL {
         let r = simulate(&sc, id);
-        if id == RunId::Smc {
+        if id == RunId::SMC {
             assert!(r.unstable.is_some(), "smc is stable now: revisit the docs");
             continue;
         }

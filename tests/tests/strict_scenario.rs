@@ -120,14 +120,14 @@ fn the_sample_time_study_checks_its_own_timing() {
 
 #[test]
 fn a_bound_through_the_sample_time_names_both_keys() {
-    let e = controller_error::<f64>("[timing]\nts = 0.01\n", RunId::OfastsmcDigital);
+    let e = controller_error::<f64>("[timing]\nts = 0.01\n", RunId::OFASTSMC_DIGITAL);
     assert_eq!(e.key.as_deref(), Some("ofastsmc.lambda"));
     // `lambda` is a default: the line is that of `timing.ts`.
     assert_eq!(e.line, Some(2));
     assert!(e.message.contains("`timing.ts` = 0.01 (line 2)"), "{e}");
     let e = controller_error::<f64>(
         "[timing]\nts = 0.01\n[ofastsmc]\nlambda = 10.0\n",
-        RunId::OfastsmcDigital,
+        RunId::OFASTSMC_DIGITAL,
     );
     assert_eq!(
         (e.key.as_deref(), e.line),
@@ -140,22 +140,22 @@ fn values_that_do_not_survive_f32_name_the_key_and_the_type() {
     let text = "[ofastsmc]\neps = 1e-50\n";
     // Fine in f64.
     let sc = Scenario::parse(text).unwrap();
-    assert!(sc.controller::<f64>(RunId::OfastsmcPaper).is_ok());
-    let e = controller_error::<f32>(text, RunId::OfastsmcPaper);
+    assert!(sc.controller::<f64>(RunId::OFASTSMC_PAPER).is_ok());
+    let e = controller_error::<f32>(text, RunId::OFASTSMC_PAPER);
     assert_eq!((e.key.as_deref(), e.line), (Some("ofastsmc.eps"), Some(2)));
     assert!(
         e.message
             .starts_with("= 1e-50 underflows to 0 in f32; smallest allowed 1.1754944e-38"),
         "{e}"
     );
-    let e = controller_error::<f32>("[pid]\nkp = 1e39\n", RunId::Pid);
+    let e = controller_error::<f32>("[pid]\nkp = 1e39\n", RunId::PID);
     assert_eq!((e.key.as_deref(), e.line), (Some("pid.kp"), Some(2)));
     assert!(
         e.message
             .starts_with("= 1e39 overflows f32; largest allowed 3.4028235e38"),
         "{e}"
     );
-    let e = controller_error::<f32>("[controller_model]\nm2 = 1e-40\n", RunId::Agitsmc);
+    let e = controller_error::<f32>("[controller_model]\nm2 = 1e-40\n", RunId::AGITSMC);
     assert_eq!(e.key.as_deref(), Some("controller_model.m2"));
     assert!(e.message.contains("is subnormal in f32"), "{e}");
 }
@@ -163,10 +163,11 @@ fn values_that_do_not_survive_f32_name_the_key_and_the_type() {
 #[test]
 fn controller_lists_refuse_duplicates() {
     assert_eq!(
-        RunId::parse_list("pid, sta").unwrap(),
-        vec![RunId::Pid, RunId::Sta]
+        plant_sim::parse_run_ids(controller_core::Registry::STANDARD, "pid, sta").unwrap(),
+        vec![RunId::PID, RunId::STA]
     );
-    let e = RunId::parse_list("pid,sta,pid").unwrap_err();
+    let e =
+        plant_sim::parse_run_ids(controller_core::Registry::STANDARD, "pid,sta,pid").unwrap_err();
     assert!(e.contains("`pid` is given twice"), "{e}");
-    assert!(RunId::parse_list("").is_err());
+    assert!(plant_sim::parse_run_ids(controller_core::Registry::STANDARD, "").is_err());
 }

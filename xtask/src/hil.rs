@@ -125,14 +125,6 @@ impl std::fmt::Display for TransportSpec {
     }
 }
 
-/// The protocol's id of a run id: its place in [`RunId::ALL`], from 1
-/// (`ControllerId::OFASTSMC_PAPER` = 1 ... `ControllerId::STA` = 9; the
-/// registry of docs/protocol.md section 7.3).
-pub fn controller_id(id: RunId) -> ControllerId {
-    let index = RunId::ALL.iter().position(|&r| r == id).unwrap_or(0);
-    ControllerId(u8::try_from(index + 1).unwrap_or(0))
-}
-
 /// The largest torque magnitude the host applies (N m per joint); a
 /// `Command` beyond it is refused (docs/protocol.md 8.5). 28 times the
 /// paper's peak of 352 N m (docs/protocol.md 6.1): a guard against garbage,
@@ -310,7 +302,7 @@ impl Runner for Bridge {
     ) -> Result<(Log, Option<String>), String> {
         let setup = sc.plant_setup();
         let controller = sc.controller::<f32>(id).map_err(|e| format!("{id}: {e}"))?;
-        let cid = controller_id(id);
+        let cid = ControllerId::of(id);
         let ts_us = sample_time_us(sc)?;
         let watchdog_periods = self.watchdog_at(sc.timing.ts);
         let device_config = DeviceConfig {
@@ -780,25 +772,6 @@ mod tests {
         }
     }
 
-    #[test]
-    fn controller_ids_are_the_protocol_registry() {
-        let pairs = [
-            (RunId::OfastsmcPaper, ControllerId::OFASTSMC_PAPER),
-            (RunId::OfastsmcCorrected, ControllerId::OFASTSMC_CORRECTED),
-            (RunId::OfastsmcEso, ControllerId::OFASTSMC_ESO),
-            (RunId::OfastsmcDigital, ControllerId::OFASTSMC_DIGITAL),
-            (RunId::Agitsmc, ControllerId::AGITSMC),
-            (RunId::Pid, ControllerId::PID),
-            (RunId::ComputedTorque, ControllerId::COMPUTED_TORQUE),
-            (RunId::Smc, ControllerId::SMC),
-            (RunId::Sta, ControllerId::STA),
-        ];
-        assert_eq!(pairs.len(), RunId::ALL.len());
-        for (id, cid) in pairs {
-            assert_eq!(controller_id(id), cid, "{id}");
-        }
-    }
-
     /// A scenario file: the paper's, `duration` s long.
     fn short_scenario(dir: &std::path::Path, duration: f64) -> std::path::PathBuf {
         let paper = sil::workspace_root().join("scenarios/paper.toml");
@@ -826,9 +799,13 @@ mod tests {
         // The device: answers the handshake and 100 samples, then closes.
         let device = std::thread::spawn(move || {
             let sc = Scenario::load(&scenario).expect("scenario");
-            let id = RunId::OfastsmcDigital;
+            let id = RunId::OFASTSMC_DIGITAL;
             let c = sc.controller::<f32>(id).expect("controller");
-            let mut d = Device::new(c, WallClock::new(), DeviceConfig::new(controller_id(id), 0));
+            let mut d = Device::new(
+                c,
+                WallClock::new(),
+                DeviceConfig::new(ControllerId::of(id), 0),
+            );
             let (stream, _) = listener.accept().expect("accept");
             let mut t = TcpTransport::new(stream).expect("transport");
             let (mut buf, mut out, mut commands) = ([0u8; 256], [0u8; MAX_FRAME_LEN], 0);
@@ -859,7 +836,7 @@ mod tests {
         .expect("runner");
         let opts = sil::Options {
             scenario: out.join("short.toml"),
-            controllers: vec!["ofastsmc-digital".into()],
+            controllers: vec![RunId::OFASTSMC_DIGITAL],
             scalar: Scalar::F32,
             out: out.clone(),
         };

@@ -19,6 +19,12 @@
 //!   `no_std` target build and feature combinations).
 
 mod figures;
+// The firmware's table of controllers (which run ids it carries), compiled
+// on the host: `pil` and `qemu` ask it, its tests extend the registry.
+// The firmware's step and build are unused here.
+#[allow(dead_code)]
+#[path = "../../firmware/src/controllers.rs"]
+mod firmware;
 mod hil;
 mod output;
 mod pil;
@@ -26,6 +32,7 @@ mod python;
 mod qemu;
 mod report;
 mod report_all;
+mod run_ids;
 mod sil;
 mod sweep;
 mod test;
@@ -36,6 +43,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 use plant_sim::limits;
 use plant_sim::RunId;
+use run_ids::RunList;
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "OFASTSMC project tasks", version)]
@@ -63,21 +71,6 @@ impl Scalar {
     }
 }
 
-/// A `--controllers` list: known run ids, none twice.
-#[derive(Clone, Debug)]
-struct RunList(Vec<RunId>);
-
-impl RunList {
-    fn parse(s: &str) -> Result<RunList, String> {
-        RunId::parse_list(s).map(RunList)
-    }
-
-    /// The ids as the commands' options take them.
-    fn strings(&self) -> Vec<String> {
-        self.0.iter().map(|id| id.to_string()).collect()
-    }
-}
-
 /// `--runs` of the sweep: in `[1, limits::MAX_SWEEP_RUNS]`.
 fn sweep_runs(s: &str) -> Result<usize, String> {
     let runs: usize = s
@@ -96,17 +89,12 @@ enum Task {
         /// Relative paths are taken from the current directory.
         #[arg(long)]
         scenario: Option<PathBuf>,
-        /// Comma-separated run ids: ofastsmc-paper (printed law (9) and
-        /// observer (7)), ofastsmc-corrected (with the equivalent control
-        /// (20)-(22) need), ofastsmc-eso (printed law with the finite-time
-        /// ESO), ofastsmc-digital (designed for the sampled loop, with the
-        /// ESO), agitsmc (reconstruction of the baseline), and the textbook
-        /// baselines pid (with gravity compensation), computed-torque, smc
-        /// (boundary layer), sta (super-twisting).
+        // The help lists the registry's run ids with their descriptions.
         #[arg(
             long,
             value_parser = RunList::parse,
-            default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
+            default_value_t = RunList::paper(),
+            help = run_ids::help("Comma-separated run ids", RunId::ALL)
         )]
         controllers: RunList,
         /// Scalar type of the controllers (the plant always runs in f64).
@@ -133,7 +121,7 @@ enum Task {
         #[arg(
             long,
             value_parser = RunList::parse,
-            default_value = "ofastsmc-digital,agitsmc,sta"
+            default_value_t = RunList(vec![RunId::OFASTSMC_DIGITAL, RunId::AGITSMC, RunId::STA])
         )]
         controllers: RunList,
         /// Ranges file [default: <workspace>/scenarios/sweep/sweep.toml].
@@ -159,11 +147,11 @@ enum Task {
         /// Scenario file (TOML) [default: <workspace>/scenarios/paper.toml].
         #[arg(long)]
         scenario: Option<PathBuf>,
-        /// Comma-separated run ids (as for `sil`).
+        /// Comma-separated run ids (see `sil --help`).
         #[arg(
             long,
             value_parser = RunList::parse,
-            default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
+            default_value_t = RunList::paper()
         )]
         controllers: RunList,
         /// Output directory [default: <workspace>/runs/hil].
@@ -213,12 +201,15 @@ enum Task {
         /// (the firmware's parameter set 0).
         #[arg(long)]
         scenario: Option<PathBuf>,
-        /// Comma-separated run ids the firmware carries: ofastsmc-paper,
-        /// ofastsmc-corrected, ofastsmc-eso, ofastsmc-digital, agitsmc.
+        // The help lists the run ids the firmware carries.
         #[arg(
             long,
             value_parser = RunList::parse,
-            default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
+            default_value_t = RunList::firmware(),
+            help = run_ids::help(
+                "Comma-separated run ids the firmware carries",
+                firmware::carried(controller_core::Registry::STANDARD)
+            )
         )]
         controllers: RunList,
         /// Output directory, created if missing [default: <workspace>/runs/pil].
@@ -233,8 +224,8 @@ enum Task {
         #[arg(long, value_enum, default_value = "mps2-an386")]
         board: qemu::Board,
         /// The run id the firmware boots with.
-        #[arg(long, default_value = "ofastsmc-digital")]
-        controller: String,
+        #[arg(long, value_parser = run_ids::firmware_run, default_value = "ofastsmc-digital")]
+        controller: RunId,
         /// The TCP port on 127.0.0.1.
         #[arg(long, default_value_t = 4000)]
         port: u16,
@@ -255,7 +246,7 @@ fn main() -> ExitCode {
             out,
         } => sil::main(&sil::Options {
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
-            controllers: controllers.strings(),
+            controllers: controllers.0,
             scalar,
             out: sil::resolve(out, "runs/paper"),
         }),
@@ -269,7 +260,7 @@ fn main() -> ExitCode {
             ranges: sil::resolve(ranges, "scenarios/sweep/sweep.toml"),
             runs,
             seed,
-            controllers: controllers.strings(),
+            controllers: controllers.0,
             out: sil::resolve(out, "runs/sweep"),
             progress: true,
         }),
@@ -291,7 +282,7 @@ fn main() -> ExitCode {
                 hil::main(
                     &sil::Options {
                         scenario: sil::resolve(scenario, "scenarios/paper.toml"),
-                        controllers: controllers.strings(),
+                        controllers: controllers.0,
                         scalar: Scalar::F32,
                         out: sil::resolve(out, "runs/hil"),
                     },
@@ -308,7 +299,7 @@ fn main() -> ExitCode {
         } => pil::main(&pil::Options {
             board,
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
-            controllers: controllers.strings(),
+            controllers: controllers.0,
             out: sil::resolve(out, "runs/pil"),
         }),
         Task::Qemu {

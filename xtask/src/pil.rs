@@ -53,7 +53,7 @@ const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
 pub struct Options {
     pub board: Board,
     pub scenario: PathBuf,
-    pub controllers: Vec<String>,
+    pub controllers: Vec<RunId>,
     pub out: PathBuf,
 }
 
@@ -479,25 +479,11 @@ fn check_firmware_params(sc: &Scenario, id: RunId) -> Result<(), String> {
     }
 }
 
-/// The protocol id of the run id `name`, if the firmware carries it.
-pub fn controller_id_of(name: &str) -> Result<ControllerId, String> {
-    let id: RunId = name
-        .parse()
-        .map_err(|e| format!("--controller {name}: {e}"))?;
-    controller_id(id)
-}
-
 /// The protocol id of a run id the firmware carries (docs/protocol.md
 /// section 7.3).
 fn controller_id(id: RunId) -> Result<ControllerId, String> {
-    Ok(match id.as_str() {
-        "ofastsmc-paper" => ControllerId::OFASTSMC_PAPER,
-        "ofastsmc-corrected" => ControllerId::OFASTSMC_CORRECTED,
-        "ofastsmc-eso" => ControllerId::OFASTSMC_ESO,
-        "ofastsmc-digital" => ControllerId::OFASTSMC_DIGITAL,
-        "agitsmc" => ControllerId::AGITSMC,
-        _ => return Err(format!("{id}: the firmware does not carry this controller")),
-    })
+    crate::firmware::controller_id(id.as_str())
+        .ok_or_else(|| format!("{id}: the firmware does not carry this controller"))
 }
 
 impl Pil {

@@ -105,10 +105,7 @@ pub fn check() -> Result<(), String> {
     for scalar in [Scalar::F64, Scalar::F32] {
         sil::main(&sil::Options {
             scenario: root.join("scenarios/paper.toml"),
-            controllers: plant_sim::RunId::ALL
-                .iter()
-                .map(|id| id.as_str().to_string())
-                .collect(),
+            controllers: plant_sim::RunId::ALL.to_vec(),
             scalar,
             out: sil_dir.join(scalar.as_str()),
         })?;

@@ -25,6 +25,7 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use clap::ValueEnum;
 
 use crate::sil;
+use plant_sim::RunId;
 
 /// `-icount shift`: 256 ns of virtual time per instruction.
 pub const ICOUNT_SHIFT: u32 = 8;
@@ -285,7 +286,7 @@ pub struct Options {
     /// The emulated board.
     pub board: Board,
     /// The run id the firmware boots with.
-    pub controller: String,
+    pub controller: RunId,
     /// The TCP port QEMU listens on (127.0.0.1).
     pub port: u16,
     /// Where `defmt.bin` and the firmware's files go.
@@ -298,13 +299,12 @@ pub fn main(opts: &Options) -> Result<(), String> {
     if !qemu_available() {
         return Err(QEMU_MISSING.into());
     }
-    crate::pil::controller_id_of(&opts.controller)?;
     let elf = crate::pil::build_firmware(opts.board)?;
     fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
     let launch = Launch {
         board: opts.board,
         elf,
-        args: vec![opts.controller.clone(), WATCHDOG_OFF.into()],
+        args: vec![opts.controller.to_string(), WATCHDOG_OFF.into()],
         serial: Serial::Listen(opts.port),
     };
     println!("{}", launch.command_line());

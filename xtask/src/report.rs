@@ -47,7 +47,7 @@ const METRICS: [(&str, &str, Getter); 12] = [
 ];
 
 fn label(id: RunId) -> String {
-    if id == RunId::Agitsmc {
+    if id == RunId::AGITSMC {
         "agitsmc (reconstruction)".into()
     } else {
         id.as_str().into()
@@ -312,7 +312,7 @@ pub fn markdown(
     }
 
     let _ = writeln!(md, "\n## The paper's claims\n");
-    let base = results.iter().find(|r| r.id == RunId::Agitsmc);
+    let base = results.iter().find(|r| r.id == RunId::AGITSMC);
     let ofast: Vec<&RunResult> = results.iter().filter(|r| r.id.is_ofastsmc()).collect();
     if ofast.is_empty() {
         let _ = writeln!(md, "No OFASTSMC run in this set: no claim to check.");
@@ -385,7 +385,7 @@ pub fn summary(sc: &Scenario, results: &[RunResult]) -> String {
             pair(|m| m.obs_nrmse),
         );
     }
-    let base = results.iter().find(|r| r.id == RunId::Agitsmc);
+    let base = results.iter().find(|r| r.id == RunId::AGITSMC);
     for r in results.iter().filter(|r| r.id.is_ofastsmc()) {
         let verdicts: Vec<String> = CLAIMS
             .iter()
@@ -432,8 +432,8 @@ fn digital_sections(
 ) {
     let find = |rs: &'_ [RunResult], id| rs.iter().position(|r| r.id == id);
     let (Some(d), Some(a)) = (
-        find(results, RunId::OfastsmcDigital),
-        find(results, RunId::Agitsmc),
+        find(results, RunId::OFASTSMC_DIGITAL),
+        find(results, RunId::AGITSMC),
     ) else {
         return;
     };
@@ -485,8 +485,8 @@ fn digital_sections(
     md.push_str("| Ts (ms) | verdict | tv digital j1 / j2 | tv agitsmc j1 / j2 | tv_1s digital | t_reach digital (s) | e_max_1s digital (rad) | e_max_1s agitsmc (rad) |\n|---:|---|---:|---:|---:|---:|---:|---:|\n");
     for st in sample_times {
         let (Some(d), Some(a)) = (
-            find(&st.runs, RunId::OfastsmcDigital),
-            find(&st.runs, RunId::Agitsmc),
+            find(&st.runs, RunId::OFASTSMC_DIGITAL),
+            find(&st.runs, RunId::AGITSMC),
         ) else {
             continue;
         };

@@ -134,7 +134,7 @@ fn overview(md: &mut String, scenarios: &[Scenario], per_scenario: &[&[Outcome]]
         md.push_str("---:|---|---:|");
     }
     md.push('\n');
-    let digital = index(RunId::OfastsmcDigital);
+    let digital = index(RunId::OFASTSMC_DIGITAL);
     for (sc, outs) in scenarios.iter().zip(per_scenario) {
         let d = &outs[digital];
         let _ = write!(
@@ -220,7 +220,7 @@ fn scenario_section(md: &mut String, sc: &Scenario, file: &Path, outs: &[Outcome
         metrics: outs[index(id)].metrics,
         diverged: outs[index(id)].diverged.clone(),
     };
-    let base = result(RunId::Agitsmc);
+    let base = result(RunId::AGITSMC);
     let _ = writeln!(
         md,
         "\nThe paper's claims against agitsmc (criteria as in `cargo xtask sil`'s report: \
@@ -237,7 +237,7 @@ fn scenario_section(md: &mut String, sc: &Scenario, file: &Path, outs: &[Outcome
             let _ = write!(md, " {word} |");
         }
         md.push('\n');
-        if id == RunId::OfastsmcDigital {
+        if id == RunId::OFASTSMC_DIGITAL {
             for (text, word, ev) in &v {
                 let _ = writeln!(evidence, "- {text}: **{word}**; {ev}");
             }

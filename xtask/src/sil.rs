@@ -15,7 +15,7 @@ use crate::{figures, report, Scalar};
 /// Options of `cargo xtask sil`.
 pub struct Options {
     pub scenario: PathBuf,
-    pub controllers: Vec<String>,
+    pub controllers: Vec<RunId>,
     pub scalar: Scalar,
     pub out: PathBuf,
 }
@@ -160,7 +160,7 @@ pub fn simulate(sc: &Scenario, id: RunId, scalar: Scalar) -> Result<(Log, Option
 
 fn controller_metrics(r: &RunResult) -> ControllerMetrics<'_> {
     ControllerMetrics {
-        reconstruction: r.id == RunId::Agitsmc,
+        reconstruction: r.id == RunId::AGITSMC,
         diverged: r.diverged.as_deref(),
         joint_1: &r.metrics[0],
         joint_2: &r.metrics[1],
@@ -203,7 +203,7 @@ pub struct SampleTimeRuns {
 }
 
 /// The controllers of the sample-time study.
-const STUDY_PAIR: [RunId; 2] = [RunId::OfastsmcDigital, RunId::Agitsmc];
+const STUDY_PAIR: [RunId; 2] = [RunId::OFASTSMC_DIGITAL, RunId::AGITSMC];
 
 /// When both `ofastsmc-digital` and `agitsmc` are requested: the scenario
 /// at each of [`STUDY_SAMPLE_TIMES`] other than its own, its timing checked
@@ -266,7 +266,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
 /// runner's needs, every controller); the outputs are staged and replace
 /// `opts.out` only when all are written ([`crate::output`]).
 pub fn run_and_report(opts: &Options, runner: &mut dyn Runner) -> Result<(), String> {
-    let ids = RunId::parse_list(&opts.controllers.join(","))?;
+    let ids = crate::run_ids::distinct(&opts.controllers)?;
     let sc = Scenario::load(&opts.scenario).map_err(|e| e.to_string())?;
     let variants = study_variants(&sc, &ids)?;
     runner.check(&sc)?;
@@ -346,5 +346,5 @@ pub fn windows_of(sc: &Scenario) -> Windows {
 
 /// The boundary layer of run `id`, the band of `t_reach`.
 pub fn phi_of(sc: &Scenario, id: RunId) -> f64 {
-    id.phi(sc)
+    sc.phi(id)
 }

@@ -49,7 +49,7 @@ pub struct Options {
     /// Seed of every draw's generator.
     pub seed: u64,
     /// Run ids.
-    pub controllers: Vec<String>,
+    pub controllers: Vec<RunId>,
     /// Output directory.
     pub out: PathBuf,
     /// Show a progress bar.
@@ -313,7 +313,7 @@ pub struct Outcome {
 pub fn outcome(sc: &Scenario, id: RunId, bound: f64) -> Result<Outcome, String> {
     let (log, plant) = crate::sil::simulate(sc, id, crate::Scalar::F64)?;
     let windows = windows(sc);
-    let metrics = log_metrics(&log, id.phi(sc), &windows, id.has_observer());
+    let metrics = log_metrics(&log, sc.phi(id), &windows, id.has_observer());
     let diverged = plant.or_else(|| {
         let finite = metrics
             .iter()
@@ -614,7 +614,7 @@ fn box_plots(dir: &Path, values: &[(RunId, Vec<Vec<f64>>)]) -> Result<Vec<PathBu
 /// `cargo xtask sweep`: everything checked first, the outputs staged and
 /// put in place of `opts.out` only when all are written.
 pub fn main(opts: &Options) -> Result<(), String> {
-    let ids = RunId::parse_list(&opts.controllers.join(","))?;
+    let ids = crate::run_ids::distinct(&opts.controllers)?;
     limits::check_sweep_runs(opts.runs).map_err(|e| e.to_string())?;
     let (ranges, base) = Ranges::load(&opts.ranges)?;
     for &id in &ids {
@@ -653,7 +653,7 @@ mod tests {
             ranges: crate::sil::workspace_root().join("scenarios/sweep/sweep.toml"),
             runs,
             seed: 7,
-            controllers: vec!["ofastsmc-digital".into(), "pid".into()],
+            controllers: vec![RunId::OFASTSMC_DIGITAL, RunId::PID],
             out: PathBuf::new(),
             progress: false,
         }
@@ -669,7 +669,7 @@ mod tests {
         let (mut ranges, mut base) = Ranges::load(&opts.ranges).unwrap();
         ranges.duration = 1.0;
         base.timing.duration = 1.0;
-        let ids = [RunId::OfastsmcDigital, RunId::Pid];
+        let ids = [RunId::OFASTSMC_DIGITAL, RunId::PID];
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)

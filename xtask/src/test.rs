@@ -234,7 +234,7 @@ pub fn main() -> Result<(), String> {
             crate::pil::main(&crate::pil::Options {
                 board,
                 scenario: scenario.clone(),
-                controllers: vec!["ofastsmc-digital".into()],
+                controllers: vec![plant_sim::RunId::OFASTSMC_DIGITAL],
                 out: out.join(board.machine()),
             })?;
         }

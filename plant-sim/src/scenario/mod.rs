@@ -39,8 +39,9 @@ use controller_core::{
 use nalgebra::Vector2;
 use serde::Deserialize;
 
+pub use controller_core::RunId;
 pub use document::{Document, KeyLines};
-pub use run::{RunController, RunId};
+pub use run::{check_distinct, parse_run_ids, section, RunController};
 
 use crate::limits::{self, shown};
 use run::strip_field;

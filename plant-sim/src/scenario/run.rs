@@ -1,140 +1,62 @@
-//! The runs of a scenario ([`RunId`]) and their controllers
-//! ([`RunController`]), built with every parameter error mapped back to
-//! the scenario's key and line.
-
-use std::fmt;
+//! The controllers of a scenario's runs ([`RunController`], one per
+//! [`RunId`] of `controller_core`'s registry), built with every parameter
+//! error mapped back to the scenario's key and line.
 
 use controller_core::{
-    Agitsmc, BoundarySmc, BoundarySmcParams, ComputedTorque, ComputedTorqueParams, ControlLaw,
-    Controller, ObserverKind, Ofastsmc, ParamError, Pid, PidParams, Planar2Dof, Real, StepInput,
+    Agitsmc, BoundarySmc, BoundarySmcParams, ComputedTorque, ComputedTorqueParams, Controller,
+    Kind, Ofastsmc, ParamError, Pid, PidParams, Planar2Dof, Real, Registry, RunId, StepInput,
     StepOutput, SuperTwisting, SuperTwistingParams,
 };
 
 use super::{Scenario, ScenarioError};
 
-/// The runs a scenario can be simulated with, by their report ids.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum RunId {
-    /// OFASTSMC, printed law (9), paper observer (7).
-    OfastsmcPaper,
-    /// OFASTSMC, corrected equivalent control, paper observer (7).
-    OfastsmcCorrected,
-    /// OFASTSMC, printed law (9), with the finite-time ESO instead of (7).
-    OfastsmcEso,
-    /// OFASTSMC designed for the sampled loop, with the ESO.
-    OfastsmcDigital,
-    /// AGITSMC (reconstruction).
-    Agitsmc,
-    /// PID with gravity compensation (baseline).
-    Pid,
-    /// Computed-torque control (baseline).
-    ComputedTorque,
-    /// Classic boundary-layer sliding mode control (baseline).
-    Smc,
-    /// Super-twisting algorithm (baseline).
-    Sta,
+/// A comma-separated list of run ids of `registry` (`--controllers`): at
+/// least one, each known, none twice.
+pub fn parse_run_ids(registry: Registry, s: &str) -> Result<Vec<RunId>, String> {
+    let ids = s
+        .split(',')
+        .map(|part| registry.find(part.trim()).map_err(|e| e.to_string()))
+        .collect::<Result<Vec<_>, _>>()?;
+    check_distinct(&ids)
 }
 
-impl RunId {
-    /// Every run id, in report order.
-    pub const ALL: [RunId; 9] = [
-        RunId::OfastsmcPaper,
-        RunId::OfastsmcCorrected,
-        RunId::OfastsmcEso,
-        RunId::OfastsmcDigital,
-        RunId::Agitsmc,
-        RunId::Pid,
-        RunId::ComputedTorque,
-        RunId::Smc,
-        RunId::Sta,
-    ];
-
-    /// The textbook baselines (not of the paper).
-    pub const BASELINES: [RunId; 4] = [RunId::Pid, RunId::ComputedTorque, RunId::Smc, RunId::Sta];
-
-    /// The id as written on the command line and in file names.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            RunId::OfastsmcPaper => "ofastsmc-paper",
-            RunId::OfastsmcCorrected => "ofastsmc-corrected",
-            RunId::OfastsmcEso => "ofastsmc-eso",
-            RunId::OfastsmcDigital => "ofastsmc-digital",
-            RunId::Agitsmc => "agitsmc",
-            RunId::Pid => "pid",
-            RunId::ComputedTorque => "computed-torque",
-            RunId::Smc => "smc",
-            RunId::Sta => "sta",
+/// `ids` if there is at least one and none twice.
+pub fn check_distinct(ids: &[RunId]) -> Result<Vec<RunId>, String> {
+    if ids.is_empty() {
+        return Err("no controller given: at least one run id is needed".into());
+    }
+    for (i, id) in ids.iter().enumerate() {
+        if ids[..i].contains(id) {
+            return Err(format!(
+                "controller `{id}` is given twice: each run id may appear once"
+            ));
         }
     }
+    Ok(ids.to_vec())
+}
 
-    /// The OFASTSMC law and observer of this run (`None` for the others).
-    pub fn ofastsmc_variant(self) -> Option<(ControlLaw, ObserverKind)> {
-        match self {
-            RunId::OfastsmcPaper => Some((ControlLaw::Paper, ObserverKind::Paper)),
-            RunId::OfastsmcCorrected => Some((ControlLaw::Corrected, ObserverKind::Paper)),
-            RunId::OfastsmcEso => Some((ControlLaw::Paper, ObserverKind::Eso)),
-            RunId::OfastsmcDigital => Some((ControlLaw::Digital, ObserverKind::Eso)),
-            _ => None,
-        }
-    }
-
-    /// `true` for the OFASTSMC variants.
-    pub fn is_ofastsmc(self) -> bool {
-        self.ofastsmc_variant().is_some()
-    }
-
-    /// `true` when the controller reports a disturbance estimate: the
-    /// OFASTSMC variants, and the STA (its integral term, `-H z`).
-    pub fn has_observer(self) -> bool {
-        self.is_ofastsmc() || self == RunId::Sta
-    }
-
-    /// The band of `t_reach` for this run: the boundary layer `phi` of the
+impl Scenario {
+    /// The band of `t_reach` for run `id`: the boundary layer `phi` of the
     /// sliding mode controllers; for PID, CTC and STA (which have none), the
     /// OFASTSMC `phi` of the scenario, so that `t_reach` compares alike.
-    pub fn phi(self, sc: &Scenario) -> f64 {
-        match self {
-            RunId::Agitsmc => sc.agitsmc.phi,
-            RunId::Smc => sc.smc.phi,
-            _ => sc.ofastsmc.phi,
+    pub fn phi(&self, id: RunId) -> f64 {
+        match id.kind() {
+            Kind::Agitsmc => self.agitsmc.phi,
+            Kind::Smc => self.smc.phi,
+            _ => self.ofastsmc.phi,
         }
     }
 }
 
-impl RunId {
-    /// A comma-separated list of run ids (`--controllers`): at least one,
-    /// each known, none twice.
-    pub fn parse_list(s: &str) -> Result<Vec<RunId>, String> {
-        let mut ids: Vec<RunId> = Vec::new();
-        for part in s.split(',') {
-            let id: RunId = part.trim().parse()?;
-            if ids.contains(&id) {
-                return Err(format!(
-                    "controller `{id}` is given twice: each run id may appear once"
-                ));
-            }
-            ids.push(id);
-        }
-        Ok(ids)
-    }
-}
-
-impl fmt::Display for RunId {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl std::str::FromStr for RunId {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        RunId::ALL
-            .into_iter()
-            .find(|id| id.as_str() == s)
-            .ok_or_else(|| {
-                let known: Vec<_> = RunId::ALL.iter().map(|id| id.as_str()).collect();
-                format!("unknown controller `{s}`; known: {}", known.join(", "))
-            })
+/// The scenario section of a run's parameters.
+pub fn section(id: RunId) -> &'static str {
+    match id.kind() {
+        Kind::Ofastsmc { .. } => "ofastsmc",
+        Kind::Agitsmc => "agitsmc",
+        Kind::Pid => "pid",
+        Kind::ComputedTorque => "computed_torque",
+        Kind::Smc => "smc",
+        Kind::Sta => "sta",
     }
 }
 
@@ -217,20 +139,6 @@ fn mentions_ts(message: &str) -> bool {
         .any(|w| w == "ts" || w == "Ts")
 }
 
-impl RunId {
-    /// The scenario section of this run's parameters.
-    pub fn section(self) -> &'static str {
-        match self {
-            RunId::Agitsmc => "agitsmc",
-            RunId::Pid => "pid",
-            RunId::ComputedTorque => "computed_torque",
-            RunId::Smc => "smc",
-            RunId::Sta => "sta",
-            _ => "ofastsmc",
-        }
-    }
-}
-
 impl Scenario {
     /// Builds the controller of run `id` in scalar type `T`, with this
     /// scenario's parameters and nominal model. An error names the
@@ -263,7 +171,7 @@ impl Scenario {
                 };
                 format!("{section}.{f}")
             }
-            None => format!("{}.{field}", id.section()),
+            None => format!("{}.{field}", section(id)),
         }
     }
 
@@ -308,15 +216,15 @@ impl Scenario {
         if scalar == "f64" {
             return Ok(());
         }
-        let params = match id.ofastsmc_variant() {
-            Some((law, observer)) => toml::Value::try_from(self.ofastsmc_params(law, observer)),
-            None => match id {
-                RunId::Agitsmc => toml::Value::try_from(self.agitsmc_params()),
-                RunId::Pid => toml::Value::try_from(self.pid),
-                RunId::ComputedTorque => toml::Value::try_from(self.computed_torque),
-                RunId::Smc => toml::Value::try_from(self.smc),
-                _ => toml::Value::try_from(self.sta),
-            },
+        let params = match id.kind() {
+            Kind::Ofastsmc { law, observer } => {
+                toml::Value::try_from(self.ofastsmc_params(law, observer))
+            }
+            Kind::Agitsmc => toml::Value::try_from(self.agitsmc_params()),
+            Kind::Pid => toml::Value::try_from(self.pid),
+            Kind::ComputedTorque => toml::Value::try_from(self.computed_torque),
+            Kind::Smc => toml::Value::try_from(self.smc),
+            Kind::Sta => toml::Value::try_from(self.sta),
         };
         let model = toml::Value::try_from(self.nominal_model());
         let mut values = Vec::new();
@@ -372,15 +280,16 @@ impl Scenario {
     fn build<T: Real>(&self, id: RunId) -> Result<RunController<T>, ParamError> {
         let model = self.nominal_model().cast::<T>();
         let ts = self.timing.ts;
-        if let Some((law, observer)) = id.ofastsmc_variant() {
-            return Ok(RunController::Ofastsmc(
+        Ok(match id.kind() {
+            Kind::Ofastsmc { law, observer } => RunController::Ofastsmc(
                 Ofastsmc::new(self.ofastsmc_params(law, observer).cast(), model)?
                     .with_board(self.board.board())?,
-            ));
-        }
-        Ok(match id {
-            RunId::Pid => RunController::Pid(Pid::new(PidParams { ts, ..self.pid }.cast(), model)?),
-            RunId::ComputedTorque => RunController::ComputedTorque(ComputedTorque::new(
+            ),
+            Kind::Agitsmc => {
+                RunController::Agitsmc(Agitsmc::new(self.agitsmc_params().cast(), model)?)
+            }
+            Kind::Pid => RunController::Pid(Pid::new(PidParams { ts, ..self.pid }.cast(), model)?),
+            Kind::ComputedTorque => RunController::ComputedTorque(ComputedTorque::new(
                 ComputedTorqueParams {
                     ts,
                     ..self.computed_torque
@@ -388,15 +297,14 @@ impl Scenario {
                 .cast(),
                 model,
             )?),
-            RunId::Smc => RunController::Smc(BoundarySmc::new(
+            Kind::Smc => RunController::Smc(BoundarySmc::new(
                 BoundarySmcParams { ts, ..self.smc }.cast(),
                 model,
             )?),
-            RunId::Sta => RunController::Sta(SuperTwisting::new(
+            Kind::Sta => RunController::Sta(SuperTwisting::new(
                 SuperTwistingParams { ts, ..self.sta }.cast(),
                 model,
             )?),
-            _ => RunController::Agitsmc(Agitsmc::new(self.agitsmc_params().cast(), model)?),
         })
     }
 }
