@@ -13,6 +13,7 @@
 
 use crc::{Algorithm, Crc, CRC_32_ISO_HDLC};
 
+pub use crate::message::FrameError;
 use crate::message::{Message, MessageType, Writer};
 
 /// The protocol version this crate speaks, the first header byte. A frame
@@ -99,44 +100,6 @@ fn cobs_decode(encoded: &[u8], out: &mut [u8]) -> Option<usize> {
     }
     Some(n)
 }
-
-/// Why a received frame was dropped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum FrameError {
-    /// Not a valid COBS encoding (a code byte points past the frame end, a
-    /// 0x00 inside, or empty).
-    BadCobs,
-    /// The CRC does not match the header and body.
-    BadCrc,
-    /// The version byte is not [`PROTOCOL_VERSION`].
-    BadVersion,
-    /// The type byte is not a [`MessageType`].
-    UnknownType,
-    /// The payload is shorter than header + CRC, or the body length is not
-    /// the type's.
-    BadLength,
-    /// A field holds a value outside its code set (a `Status` report's
-    /// state byte).
-    BadField,
-    /// More than [`MAX_ENCODED_LEN`] bytes before the delimiter.
-    Oversized,
-}
-
-impl core::fmt::Display for FrameError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str(match self {
-            FrameError::BadCobs => "invalid COBS encoding",
-            FrameError::BadCrc => "CRC mismatch",
-            FrameError::BadVersion => "unsupported protocol version",
-            FrameError::UnknownType => "unknown message type",
-            FrameError::BadLength => "wrong length for the message type",
-            FrameError::BadField => "field value outside its code set",
-            FrameError::Oversized => "frame longer than MAX_FRAME_LEN",
-        })
-    }
-}
-
-impl core::error::Error for FrameError {}
 
 /// The output buffer cannot hold the encoded frame ([`MAX_FRAME_LEN`]
 /// bytes always suffice).

@@ -29,7 +29,7 @@ pub use controller_core::VelocitySource;
 use nalgebra::Vector2;
 use serde::Deserialize;
 
-use crate::plant::JointState;
+use crate::state::JointState;
 
 /// `[friction]`: Coulomb friction in the plant.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]

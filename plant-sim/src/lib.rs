@@ -13,6 +13,7 @@ pub mod limits;
 pub mod log;
 pub mod metrics;
 pub mod plant;
+pub mod state;
 pub mod trajectory;
 
 pub use board::BoardSection;

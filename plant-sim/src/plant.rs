@@ -6,15 +6,7 @@ use nalgebra::Vector2;
 
 use crate::disturbance::Disturbance;
 use crate::effects::CoulombFriction;
-
-/// Joint state `(q, q')`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointState {
-    /// Positions (rad).
-    pub q: Vector2<f64>,
-    /// Velocities (rad/s).
-    pub dq: Vector2<f64>,
-}
+pub use crate::state::JointState;
 
 /// The plant: a manipulator model, its disturbance, and its state.
 #[derive(Debug, Clone)]

@@ -18,6 +18,7 @@
 //! - `cargo xtask test`: every check CI runs (format, clippy, tests, the
 //!   `no_std` target build and feature combinations).
 
+mod command;
 mod figures;
 // The firmware's table of controllers (which run ids it carries), compiled
 // on the host: `pil` and `qemu` ask it, its tests extend the registry.
@@ -33,6 +34,7 @@ mod qemu;
 mod report;
 mod report_all;
 mod run_ids;
+mod runs;
 mod sil;
 mod sweep;
 mod test;

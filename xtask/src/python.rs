@@ -9,8 +9,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::command::run;
 use crate::sil::{self, workspace_root};
-use crate::test::run;
 use crate::Scalar;
 
 fn cargo(root: &Path, venv_python: &Path) -> Command {

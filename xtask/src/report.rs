@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use plant_sim::metrics::JointMetrics;
 use plant_sim::{RunId, Scenario};
 
-use crate::sil::{Options, RunResult, Runner, SampleTimeRuns};
+use crate::runs::{Options, RunResult, Runner, SampleTimeRuns};
 
 /// A number in 4 significant digits, fixed or scientific by magnitude.
 pub(crate) fn num(x: f64) -> String {
@@ -261,7 +261,7 @@ pub fn markdown(
         runner.command(
             &opts
                 .scenario
-                .strip_prefix(crate::sil::workspace_root())
+                .strip_prefix(crate::runs::workspace_root())
                 .unwrap_or(&opts.scenario)
                 .display()
                 .to_string(),

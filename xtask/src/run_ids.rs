@@ -6,8 +6,6 @@ use std::fmt;
 
 use plant_sim::{parse_run_ids, RunId};
 
-pub use plant_sim::check_distinct as distinct;
-
 use crate::firmware;
 use controller_core::Registry;
 

@@ -3,49 +3,15 @@
 
 use std::collections::BTreeMap;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
 use plant_sim::{run, Log, RunId, Scenario};
 use serde::Serialize;
 
 use crate::output::Staging;
+pub use crate::runs::{resolve, workspace_root, Options, RunResult, Runner, SampleTimeRuns};
 use crate::{figures, report, Scalar};
-
-/// Options of `cargo xtask sil`.
-pub struct Options {
-    pub scenario: PathBuf,
-    pub controllers: Vec<RunId>,
-    pub scalar: Scalar,
-    pub out: PathBuf,
-}
-
-/// The workspace root (xtask lives in `<root>/xtask`).
-pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."))
-}
-
-/// A user-given path relative to the current directory, or the default
-/// relative to the workspace root (so the defaults work from any directory).
-pub fn resolve(given: Option<PathBuf>, default: &str) -> PathBuf {
-    match given {
-        Some(p) if p.is_absolute() => p,
-        Some(p) => std::env::current_dir().unwrap_or_default().join(p),
-        None => workspace_root().join(default),
-    }
-}
-
-/// One controller's run, as read back from its CSV.
-pub struct RunResult {
-    pub id: RunId,
-    pub log: Log,
-    pub metrics: [JointMetrics; 2],
-    /// Set when the plant diverged before `T`: the time and the reason.
-    pub diverged: Option<String>,
-}
 
 #[derive(Serialize)]
 struct MetricsFile<'a> {
@@ -72,47 +38,6 @@ struct ControllerMetrics<'a> {
     diverged: Option<&'a str>,
     joint_1: &'a JointMetrics,
     joint_2: &'a JointMetrics,
-}
-
-/// How the controllers of a run are executed: directly on the host (`sil`),
-/// over the bridge (`hil`), on the emulated target (`pil`). The logs,
-/// metrics, report and figures are written the same way for all of them
-/// by [`run_and_report`].
-pub trait Runner {
-    /// Runs controller `id` (in `scalar`) on scenario `sc` (which may be a
-    /// sample-time variant of the one given): the log, and the reason if
-    /// the plant diverged before `T`.
-    fn simulate(
-        &mut self,
-        sc: &Scenario,
-        id: RunId,
-        scalar: Scalar,
-    ) -> Result<(Log, Option<String>), String>;
-
-    /// The command that reproduces the report, given the scenario path (as
-    /// shown), the run ids and the scalar type.
-    fn command(&self, scenario: &str, ids: &str, scalar: Scalar) -> String;
-
-    /// Extra Markdown sections appended to `report.md` (link statistics,
-    /// target timing), written after every run.
-    fn report_sections(&self) -> String {
-        String::new()
-    }
-
-    /// Extra entries of `metrics.json` (under the key `runner`).
-    fn json(&self) -> Option<serde_json::Value> {
-        None
-    }
-
-    /// Checks what this runner needs of a scenario (and of each variant of
-    /// the sample-time study) before anything runs or is written.
-    fn check(&self, _sc: &Scenario) -> Result<(), String> {
-        Ok(())
-    }
-
-    /// The directory the outputs are staged in (see [`crate::output`]),
-    /// for a runner that writes files of its own; called before any run.
-    fn set_output_dir(&mut self, _dir: &Path) {}
 }
 
 /// The controllers run directly on the host: `cargo xtask sil`.
@@ -196,12 +121,6 @@ fn run_to_csv(
 /// The sample times of the sampled-loop study (s).
 pub const STUDY_SAMPLE_TIMES: [f64; 3] = [0.5e-3, 2e-3, 5e-3];
 
-/// The runs of one sample time of the study.
-pub struct SampleTimeRuns {
-    pub ts: f64,
-    pub runs: Vec<RunResult>,
-}
-
 /// The controllers of the sample-time study.
 const STUDY_PAIR: [RunId; 2] = [RunId::OFASTSMC_DIGITAL, RunId::AGITSMC];
 
@@ -266,7 +185,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
 /// runner's needs, every controller); the outputs are staged and replace
 /// `opts.out` only when all are written ([`crate::output`]).
 pub fn run_and_report(opts: &Options, runner: &mut dyn Runner) -> Result<(), String> {
-    let ids = crate::run_ids::distinct(&opts.controllers)?;
+    let ids = plant_sim::check_distinct(&opts.controllers)?;
     let sc = Scenario::load(&opts.scenario).map_err(|e| e.to_string())?;
     let variants = study_variants(&sc, &ids)?;
     runner.check(&sc)?;

@@ -614,7 +614,7 @@ fn box_plots(dir: &Path, values: &[(RunId, Vec<Vec<f64>>)]) -> Result<Vec<PathBu
 /// `cargo xtask sweep`: everything checked first, the outputs staged and
 /// put in place of `opts.out` only when all are written.
 pub fn main(opts: &Options) -> Result<(), String> {
-    let ids = crate::run_ids::distinct(&opts.controllers)?;
+    let ids = plant_sim::check_distinct(&opts.controllers)?;
     limits::check_sweep_runs(opts.runs).map_err(|e| e.to_string())?;
     let (ranges, base) = Ranges::load(&opts.ranges)?;
     for &id in &ids {

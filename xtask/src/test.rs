@@ -10,24 +10,12 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::command::run;
+
 const TARGET: &str = "thumbv7em-none-eabihf";
 
 fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-}
-
-/// Runs `cmd` in the workspace root, failing with `what` unless it succeeds.
-pub(crate) fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
-    println!("==> {what}");
-    let status = cmd
-        .current_dir(crate::sil::workspace_root())
-        .status()
-        .map_err(|e| format!("{what}: cannot start: {e}"))?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err(format!("{what} failed ({status})"))
-    }
 }
 
 /// Adds the embedded target with rustup when it is missing.

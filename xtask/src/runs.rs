@@ -1,0 +1,92 @@
+//! The runs of a scenario as every task executes them (`sil`, `hil`,
+//! `pil`): the options, the [`Runner`] that executes a controller, the
+//! results the report is written from, and where files are.
+
+use std::path::{Path, PathBuf};
+
+use plant_sim::metrics::JointMetrics;
+use plant_sim::{Log, RunId, Scenario};
+
+use crate::Scalar;
+
+/// Options of `cargo xtask sil`.
+pub struct Options {
+    pub scenario: PathBuf,
+    pub controllers: Vec<RunId>,
+    pub scalar: Scalar,
+    pub out: PathBuf,
+}
+
+/// The workspace root (xtask lives in `<root>/xtask`).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// A user-given path relative to the current directory, or the default
+/// relative to the workspace root (so the defaults work from any directory).
+pub fn resolve(given: Option<PathBuf>, default: &str) -> PathBuf {
+    match given {
+        Some(p) if p.is_absolute() => p,
+        Some(p) => std::env::current_dir().unwrap_or_default().join(p),
+        None => workspace_root().join(default),
+    }
+}
+
+/// One controller's run, as read back from its CSV.
+pub struct RunResult {
+    pub id: RunId,
+    pub log: Log,
+    pub metrics: [JointMetrics; 2],
+    /// Set when the plant diverged before `T`: the time and the reason.
+    pub diverged: Option<String>,
+}
+
+/// How the controllers of a run are executed: directly on the host (`sil`),
+/// over the bridge (`hil`), on the emulated target (`pil`). The logs,
+/// metrics, report and figures are written the same way for all of them
+/// by [`crate::sil::run_and_report`].
+pub trait Runner {
+    /// Runs controller `id` (in `scalar`) on scenario `sc` (which may be a
+    /// sample-time variant of the one given): the log, and the reason if
+    /// the plant diverged before `T`.
+    fn simulate(
+        &mut self,
+        sc: &Scenario,
+        id: RunId,
+        scalar: Scalar,
+    ) -> Result<(Log, Option<String>), String>;
+
+    /// The command that reproduces the report, given the scenario path (as
+    /// shown), the run ids and the scalar type.
+    fn command(&self, scenario: &str, ids: &str, scalar: Scalar) -> String;
+
+    /// Extra Markdown sections appended to `report.md` (link statistics,
+    /// target timing), written after every run.
+    fn report_sections(&self) -> String {
+        String::new()
+    }
+
+    /// Extra entries of `metrics.json` (under the key `runner`).
+    fn json(&self) -> Option<serde_json::Value> {
+        None
+    }
+
+    /// Checks what this runner needs of a scenario (and of each variant of
+    /// the sample-time study) before anything runs or is written.
+    fn check(&self, _sc: &Scenario) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// The directory the outputs are staged in (see [`crate::output`]),
+    /// for a runner that writes files of its own; called before any run.
+    fn set_output_dir(&mut self, _dir: &Path) {}
+}
+
+/// The runs of one sample time of the study.
+pub struct SampleTimeRuns {
+    pub ts: f64,
+    pub runs: Vec<RunResult>,
+}
