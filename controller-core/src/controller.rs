@@ -37,46 +37,43 @@ impl<T: Real, const N: usize> StepInput<T, N> {
     }
 }
 
-/// Status flags of one step, a bit set that fits a wire protocol byte.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct Status(u8);
+bitflags::bitflags! {
+    /// Status flags of one step, a bit set that fits a wire protocol byte.
+    /// Unknown bits are kept (`from_bits_retain`; every bit is declared
+    /// known, so `from_bits` never fails either).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+    pub struct Status: u8 {
+        /// A measurement or reference was NaN or infinite. The torque is zero and
+        /// the controller state was left untouched.
+        const NONFINITE_INPUT = 1 << 0;
+        /// The computed torque was not finite (overflow on an absurd but finite
+        /// state). The torque is zero and the controller state was left untouched.
+        const NONFINITE_OUTPUT = 1 << 1;
+        /// At least one joint's torque was clipped to the torque limit; that
+        /// joint's adaptation was frozen for this step.
+        const SATURATED = 1 << 2;
+        /// At least one adaptive gain is at its upper limit `K_max`.
+        const GAIN_LIMIT = 1 << 3;
+        // The other bits are kept, not dropped (the host adds its own).
+        const _ = !0;
+    }
+}
 
 impl Status {
     /// No flag set: a normal step.
-    pub const OK: Status = Status(0);
-    /// A measurement or reference was NaN or infinite. The torque is zero and
-    /// the controller state was left untouched.
-    pub const NONFINITE_INPUT: Status = Status(1 << 0);
-    /// The computed torque was not finite (overflow on an absurd but finite
-    /// state). The torque is zero and the controller state was left untouched.
-    pub const NONFINITE_OUTPUT: Status = Status(1 << 1);
-    /// At least one joint's torque was clipped to the torque limit; that
-    /// joint's adaptation was frozen for this step.
-    pub const SATURATED: Status = Status(1 << 2);
-    /// At least one adaptive gain is at its upper limit `K_max`.
-    pub const GAIN_LIMIT: Status = Status(1 << 3);
+    pub const OK: Status = Status::empty();
 
-    /// The raw bits.
-    pub const fn bits(self) -> u8 {
-        self.0
-    }
-    /// Builds a status from raw bits (unknown bits are kept).
-    pub const fn from_bits(bits: u8) -> Status {
-        Status(bits)
-    }
-    /// `true` when every flag of `other` is set in `self`.
-    pub const fn contains(self, other: Status) -> bool {
-        self.0 & other.0 == other.0
-    }
     /// `true` when the step returned the safe (zero) torque because of bad
     /// input or output.
     pub const fn is_fault(self) -> bool {
-        self.0 & (Self::NONFINITE_INPUT.0 | Self::NONFINITE_OUTPUT.0) != 0
+        self.intersects(Self::NONFINITE_INPUT.union(Self::NONFINITE_OUTPUT))
     }
-    /// Sets the flags of `other`.
-    pub fn insert(&mut self, other: Status) {
-        self.0 |= other.0;
+}
+
+#[cfg(feature = "defmt")]
+impl defmt::Format for Status {
+    fn format(&self, f: defmt::Formatter<'_>) {
+        defmt::write!(f, "Status({=u8:#04x})", self.bits());
     }
 }
 

@@ -71,7 +71,7 @@ fn codec(c: &mut Criterion) {
             torque: [12.5, -3.25],
             s: [1e-4, -2e-4],
             step_cycles: 0,
-            status: controller_core::Status::from_bits(0),
+            status: controller_core::Status::from_bits_retain(0),
             flags: LinkFlags::NONE,
             telemetry: None,
         }),

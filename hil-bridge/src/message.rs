@@ -253,43 +253,31 @@ impl DeviceState {
     }
 }
 
-/// The bridge's own flags in a [`Command`] and a [`StatusReport`], beside
-/// the controller's [`Status`]. Unknown bits are kept.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub struct LinkFlags(u8);
+bitflags::bitflags! {
+    /// The bridge's own flags in a [`Command`] and a [`StatusReport`], beside
+    /// the controller's [`Status`]. Unknown bits are kept.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+    pub struct LinkFlags: u8 {
+        /// The output is the safe state (zero torque): the device is not armed.
+        /// The controller was not stepped.
+        const DISARMED = 1 << 0;
+        /// The safe state was entered by the watchdog (state `Tripped`), latched
+        /// until `Arm`.
+        const WATCHDOG = 1 << 1;
+        /// The device dropped at least one corrupt or oversized frame since its
+        /// previous `Command`.
+        const RX_DROPPED = 1 << 2;
+        /// The host's sequence numbers had a gap (a lost or reordered frame)
+        /// since the device's previous `Command`.
+        const SEQ_GAP = 1 << 3;
+        // Bits of a later version are kept, not dropped.
+        const _ = !0;
+    }
+}
 
 impl LinkFlags {
     /// No flag set.
-    pub const NONE: LinkFlags = LinkFlags(0);
-    /// The output is the safe state (zero torque): the device is not armed.
-    /// The controller was not stepped.
-    pub const DISARMED: LinkFlags = LinkFlags(1 << 0);
-    /// The safe state was entered by the watchdog (state `Tripped`), latched
-    /// until `Arm`.
-    pub const WATCHDOG: LinkFlags = LinkFlags(1 << 1);
-    /// The device dropped at least one corrupt or oversized frame since its
-    /// previous `Command`.
-    pub const RX_DROPPED: LinkFlags = LinkFlags(1 << 2);
-    /// The host's sequence numbers had a gap (a lost or reordered frame)
-    /// since the device's previous `Command`.
-    pub const SEQ_GAP: LinkFlags = LinkFlags(1 << 3);
-
-    /// The raw bits.
-    pub const fn bits(self) -> u8 {
-        self.0
-    }
-    /// Flags from raw bits (unknown bits are kept).
-    pub const fn from_bits(bits: u8) -> LinkFlags {
-        LinkFlags(bits)
-    }
-    /// `true` when every flag of `other` is set in `self`.
-    pub const fn contains(self, other: LinkFlags) -> bool {
-        self.0 & other.0 == other.0
-    }
-    /// Sets the flags of `other`.
-    pub fn insert(&mut self, other: LinkFlags) {
-        self.0 |= other.0;
-    }
+    pub const NONE: LinkFlags = LinkFlags::empty();
 }
 
 /// How many received frames were dropped, by reason (see
@@ -343,32 +331,25 @@ impl DropCounts {
     }
 }
 
-/// The optional extensions a host asks for in [`Configure`] (its 8th body
-/// byte; a `Configure` without options is the 7-byte body of protocol 1.0).
-/// Each bit is one extension in one format version; a device refuses bits
-/// it does not know ([`ErrorCode::UNSUPPORTED_OPTION`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub struct Options(u8);
+bitflags::bitflags! {
+    /// The optional extensions a host asks for in [`Configure`] (its 8th body
+    /// byte; a `Configure` without options is the 7-byte body of protocol 1.0).
+    /// Each bit is one extension in one format version; a device refuses bits
+    /// it does not know ([`ErrorCode::UNSUPPORTED_OPTION`]). Unknown bits are
+    /// kept (`from_bits_retain`), so that a device can refuse them.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+    pub struct Options: u8 {
+        /// Telemetry, format 1: every [`Command`] carries a [`Telemetry`]
+        /// block (the observer's estimate and the two adaptive gains).
+        const TELEMETRY = 1 << 0;
+        // Bits of a later version are kept, not dropped.
+        const _ = !0;
+    }
+}
 
 impl Options {
     /// No extension: the plain protocol.
-    pub const NONE: Options = Options(0);
-    /// Telemetry, format 1: every [`Command`] carries a [`Telemetry`]
-    /// block (the observer's estimate and the two adaptive gains).
-    pub const TELEMETRY: Options = Options(1 << 0);
-
-    /// The raw bits.
-    pub const fn bits(self) -> u8 {
-        self.0
-    }
-    /// Options from raw bits (unknown bits are kept).
-    pub const fn from_bits(bits: u8) -> Options {
-        Options(bits)
-    }
-    /// `true` when every option of `other` is set in `self`.
-    pub const fn contains(self, other: Options) -> bool {
-        self.0 & other.0 == other.0
-    }
+    pub const NONE: Options = Options::empty();
 }
 
 /// Host to device: which controller with which parameters at which sample
@@ -580,7 +561,7 @@ impl Message {
     /// a `Command` with telemetry.
     pub const fn body_len(&self) -> usize {
         match self {
-            Message::Configure(c) if c.options.0 != 0 => Configure::BODY_LEN + 1,
+            Message::Configure(c) if !c.options.is_empty() => Configure::BODY_LEN + 1,
             Message::Command(c) if c.telemetry.is_some() => Command::BODY_LEN + Telemetry::BODY_LEN,
             m => m.kind().body_len(),
         }
@@ -659,7 +640,7 @@ impl Message {
                 param_set: r.u16()?,
                 sample_time_us: r.u32()?,
                 options: if extended {
-                    Options::from_bits(r.u8()?)
+                    Options::from_bits_retain(r.u8()?)
                 } else {
                     Options::NONE
                 },
@@ -680,8 +661,8 @@ impl Message {
                 torque: r.f32x2()?,
                 s: r.f32x2()?,
                 step_cycles: r.u32()?,
-                status: Status::from_bits(r.u8()?),
-                flags: LinkFlags::from_bits(r.u8()?),
+                status: Status::from_bits_retain(r.u8()?),
+                flags: LinkFlags::from_bits_retain(r.u8()?),
                 telemetry: if extended {
                     Some(Telemetry {
                         tau_hat: r.f32x2()?,
@@ -694,7 +675,7 @@ impl Message {
             }),
             MessageType::Status => Message::Status(StatusReport {
                 state: DeviceState::from_code(r.u8()?).ok_or(FrameError::BadField)?,
-                flags: LinkFlags::from_bits(r.u8()?),
+                flags: LinkFlags::from_bits_retain(r.u8()?),
                 last_sample_seq: r.u32()?,
                 frames_ok: r.u32()?,
                 seq_gaps: r.u32()?,

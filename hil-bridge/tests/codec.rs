@@ -254,8 +254,8 @@ fn max_frame_len_is_the_longest_encoded_frame() {
                 torque: [x; 2],
                 s: [x; 2],
                 step_cycles: v,
-                status: Status::from_bits(v as u8),
-                flags: LinkFlags::from_bits(v as u8),
+                status: Status::from_bits_retain(v as u8),
+                flags: LinkFlags::from_bits_retain(v as u8),
                 telemetry: Some(Telemetry {
                     tau_hat: [x; 2],
                     k1: [x; 2],
@@ -273,7 +273,7 @@ fn max_frame_len_is_the_longest_encoded_frame() {
     // the maximum, as does every byte 0xFF.
     let report = |v: u32| StatusReport {
         state: DeviceState::Tripped,
-        flags: LinkFlags::from_bits(0xFF),
+        flags: LinkFlags::from_bits_retain(0xFF),
         last_sample_seq: v,
         frames_ok: v,
         seq_gaps: v,

@@ -613,7 +613,7 @@ fn telemetry_carries_the_observer_and_the_gains_when_asked_for() {
             options,
         })
     };
-    match h.send(ask(Options::from_bits(0x03))) {
+    match h.send(ask(Options::from_bits_retain(0x03))) {
         Message::Error(e) => {
             assert_eq!((e.code, e.detail), (ErrorCode::UNSUPPORTED_OPTION, 1));
         }

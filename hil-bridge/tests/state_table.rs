@@ -190,7 +190,7 @@ fn configure(variant: u8) -> Configure {
         3 => c.sample_time_us = 0,
         4 => c.sample_time_us = 2 * TS_US,
         5 => c.options = Options::TELEMETRY,
-        6 => c.options = Options::from_bits(0x81),
+        6 => c.options = Options::from_bits_retain(0x81),
         _ => {}
     }
     c

@@ -25,13 +25,13 @@ pub mod link_status {
 
     /// No matching `Command` arrived in time: the last torque is held
     /// (at most `hold_samples` steps in a row).
-    pub const REPLY_HELD: Status = Status::from_bits(1 << 4);
+    pub const REPLY_HELD: Status = Status::from_bits_retain(1 << 4);
     /// No matching `Command` for more than `hold_samples` steps in a row:
     /// zero torque.
-    pub const REPLY_LOST: Status = Status::from_bits(1 << 5);
+    pub const REPLY_LOST: Status = Status::from_bits_retain(1 << 5);
     /// The `Command` says the device is in the safe state (`DISARMED`
     /// link flag): its torque is zero.
-    pub const DEVICE_SAFE: Status = Status::from_bits(1 << 6);
+    pub const DEVICE_SAFE: Status = Status::from_bits_retain(1 << 6);
 }
 
 /// How a [`BridgeController`] talks to its device.

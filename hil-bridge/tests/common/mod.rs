@@ -44,7 +44,7 @@ pub fn message_with(
                 controller: ControllerId(c),
                 param_set: p,
                 sample_time_us: ts,
-                options: Options::from_bits(o),
+                options: Options::from_bits_retain(o),
             })
         }),
         (
@@ -81,15 +81,15 @@ pub fn message_with(
                     torque,
                     s,
                     step_cycles: cycles,
-                    status: Status::from_bits(st),
-                    flags: LinkFlags::from_bits(fl),
+                    status: Status::from_bits_retain(st),
+                    flags: LinkFlags::from_bits_retain(fl),
                     telemetry: tel.map(|(tau_hat, k1, k2)| Telemetry { tau_hat, k1, k2 }),
                 })
             ),
         (state, any::<u8>(), any::<[u32; 4]>(), drop_counts()).prop_map(
             |(state, fl, [a, b, c, d], dropped)| Message::Status(StatusReport {
                 state,
-                flags: LinkFlags::from_bits(fl),
+                flags: LinkFlags::from_bits_retain(fl),
                 last_sample_seq: a,
                 frames_ok: b,
                 seq_gaps: c,
