@@ -65,17 +65,17 @@
 //!    valid Digital draws here). Input: `ts = 0.05, alpha1 = alpha2 = 50,
 //!    lambda = 1`, other defaults, paper arm, `e1 = +-1e-6 delta`,
 //!    `q' = qd' = 50`: `Ts slope = 3 > b = 1` (delta = 17.2 rad)
-//!    (`finding_digital_slope_exceeds_loop_bound`). Property 9 checks the
+//!    (`finding_1_fixed_unboundable_slope_is_rejected_naming_ts`). Property 9 checks the
 //!    bound only where it holds.
 //! 2. In `f32`, delta underflows to 0 for small `Ts alpha` and `kappa`
 //!    (`ts = 1e-4, alpha1 = alpha2 = kappa1 = kappa2 = 0.1`, other defaults:
 //!    delta = 3.3e-52 in `f64`), and then `e1 = 0` takes the sig^p branch
 //!    with slope `p 0/0`: NaN `Psi`, `NONFINITE_OUTPUT` at `q = qd`
-//!    (`finding_digital_f32_delta_underflow`).
+//!    (`finding_2_fixed_f32_delta_is_floored_and_e1_zero_does_not_fault`).
 //! 3. In `f32`, delta overflows for a small `loop_gain_bound` (`ts = 0.05,
 //!    alpha1 = alpha2 = 50, kappa1 = kappa2 = 0.1, loop_gain_bound = 1e-3,
 //!    lambda = 1e-3`: delta = 8e40 in `f64`): `inf/inf` in the core, every
-//!    step faults (`finding_digital_f32_delta_overflow`). Findings 2 and 3
+//!    step faults (`finding_3_fixed_f32_delta_overflow_is_rejected_naming_ts`). Findings 2 and 3
 //!    need `kappa <~ 0.12` and extreme `Ts alpha / b`; the generators reach
 //!    them with probability ~1e-7 per case, so they are not excluded.
 //! 4. (Precision, no failure.) `Planar2Dof::inertia_lower_bound` computes
@@ -108,15 +108,12 @@
 //! or e2 = 0, where `sig^p` and `Psi` are singular or clamped).
 //!
 //! Time is drawn in non-decreasing order because the controllers are stepped
-//! at increasing sample times. With time running backwards AGITSMC's global
-//! term `exp(-beta (t - t0))` grows without bound (t0 = time of the first
-//! valid sample; nothing clamps `t - t0 >= 0`): a step more than
-//! ~88.7/beta s (`f32`) or ~709.8/beta s (`f64`) before t0 overflows and
-//! returns the safe zero torque with `NONFINITE_OUTPUT`, and a smaller jump
-//! back gives a huge finite torque (e.g. -6.5e218 N m in `f64` with beta = 10,
-//! 50 s back, e2 = 1 rad/s) and winds K_hat up to K_max for good. Property 1 therefore
-//! also runs unsorted times, checking only the literal contract there
-//! (finite torque, fault flag allowed).
+//! at increasing sample times; property 1 also runs unsorted times, with the
+//! same check (finite torque, no fault): AGITSMC measures its global term
+//! `exp(-beta (t - t0))` from the first valid sample with `t - t0` clamped
+//! at zero, so a clock stepping back cannot overflow it (before that clamp,
+//! a step ~88.7/beta s (`f32`) before t0 returned `NONFINITE_OUTPUT`, and
+//! this property had to allow the fault flag).
 //!
 //! Failure persistence is off so that a failing run writes no file next to
 //! this one; a failure prints its minimal case instead.
@@ -485,14 +482,12 @@ fn new_agi<T: Real>(p: &AgitsmcParams<f64>, m: &Planar2Dof<f64>) -> Result<Agi<T
 // 1. Finite torque
 // ---------------------------------------------------------------------------
 
-/// Property 1 on one sequence. `allow_fault`: only the literal contract
-/// (finite torque, zero on a fault); otherwise no fault may occur either.
+/// Property 1 on one sequence: finite torque and no fault at every step.
 fn check_finite_run<T: Real>(
     po: &OfastsmcParams<f64>,
     pa: &AgitsmcParams<f64>,
     m: &Planar2Dof<f64>,
     seq: &[StepInput<f64, 2>],
-    allow_fault: bool,
 ) -> Result<(), TestCaseError> {
     let mut o = new_ofa::<T>(po, m)?;
     let mut a = new_agi::<T>(pa, m)?;
@@ -500,21 +495,12 @@ fn check_finite_run<T: Real>(
         let inp = cast_input::<T>(inp);
         for (name, out) in [("OFASTSMC", o.step(&inp)), ("AGITSMC", a.step(&inp))] {
             prop_assert!(
-                all_finite(&out.torque) && (allow_fault || !out.status.is_fault()),
+                all_finite(&out.torque) && !out.status.is_fault(),
                 "{name} step {k}: torque {:?}, status {:?}, input {:?}",
                 out.torque,
                 out.status,
                 inp
             );
-            if out.status.is_fault() {
-                prop_assert_eq!(
-                    out.torque,
-                    Vector2::zeros(),
-                    "{} step {}: fault with torque",
-                    name,
-                    k
-                );
-            }
         }
     }
     Ok(())
@@ -985,19 +971,27 @@ fn run_transparent<T: Real>(
 // where the envelope E_i (computed in f64 from the f64 run) is a sum of
 // magnitudes, each multiplied by the relative sensitivity of the torque to
 // the rounding of that quantity (see the envelope functions). Each quantity
-// passes through at most ~10 roundings (libm `exp`, `powf`, `sin`, `cos`
-// counted as <= 2 ulp = 4u each), so its relative error is at most ~16u;
-// C_FP = 32 leaves a factor 2 for the first-order approximation and the
-// summation order of the matrix products. (The largest ratio observed over
-// 100 000 cases, |u32 - u64| / (u E), printed by the ignored test
-// `f32_f64_observed_ratio`, is 4.8 (OFASTSMC by law: Paper 4.7, Corrected
-// 3.7, Digital 3.8; AGITSMC 4.8), consistent with the operation count;
-// C_FP was fixed from that count, not tuned to the data, and sits 6.7x above
+// passes through at most ~10 roundings. The arithmetic and `sqrt` are
+// correctly rounded (u each); the transcendental functions count with the
+// bounds of what `f32` runs (an ulp is at most 2u of the value): the
+// project's kernels `f32_math::exp2` <= 2 ulp = 4u and `f32_math::sin_cos`
+// <= 4.5 ulp = 9u for `sin`, 3 ulp = 6u for `cos`, libm's `log2f` <= 1 ulp =
+// 2u. The longest chain is the Coriolis term, `sin(q2)` (9u) through ~6
+// products and sums; the powers `exp2(p log2|x|)` (4u + 2u, the rest of
+// their error is the (1 + |ln|e1||) factors below). So the relative error of
+// each quantity is at most ~16u; C_FP = 32 leaves a factor 2 for the
+// first-order approximation and the summation order of the matrix products.
+// (The largest ratio observed over 100 000 cases, |u32 - u64| / (u E),
+// printed by the ignored test `f32_f64_observed_ratio`, re-measured with the
+// f32 kernels on 2026-12-16, is 5.4 (OFASTSMC by law: Paper 4.7, Corrected
+// 3.9, Digital 3.3; AGITSMC 5.4), consistent with the operation count;
+// C_FP was fixed from that count, not tuned to the data, and sits 5.9x above
 // the worst case seen. As a fraction of the f64 torque's sum of |terms|, the
 // tolerance C_FP u E is ~1e-5 at the median and ~2e-3 at the 99th
-// percentile (Digital law alone: 1.8e-5 and 9.5e-4); it is larger only where
-// s cancels, e.g. 0.12 at worst. Without the Digital law's capped-gain
-// terms, (c) below, its ratio reaches 244: they are needed, not padding.)
+// percentile (Digital law alone: 1.8e-5 and 9.5e-4; measured before the
+// f32 kernels); it is larger only where s cancels, e.g. 0.12 at worst.
+// Without the Digital law's capped-gain terms, (c) below, its ratio
+// reached 244 (before the kernels): they are needed, not padding.)
 //
 // Why the sig^p(e1) singularity at e1 = 0 needs no exclusion: the samples are
 // exact `f32` values, so e1 = q - qd is one correctly rounded subtraction, with
@@ -2246,12 +2240,12 @@ proptest! {
         pa in agitsmc_params(),
         seq in sequence(STEPS),
     ) {
-        check_finite_run::<f64>(&po, &pa, &m, &seq, false)?;
-        check_finite_run::<f32>(&po, &pa, &m, &seq, false)?;
+        check_finite_run::<f64>(&po, &pa, &m, &seq)?;
+        check_finite_run::<f32>(&po, &pa, &m, &seq)?;
     }
 
-    /// Property 1, literal contract, times in any order (see the module docs:
-    /// AGITSMC may fault when t runs backwards, but the torque stays finite).
+    /// Property 1 with times in any order: still finite torque and no fault
+    /// (see the module docs: AGITSMC clamps its elapsed time at zero).
     #[test]
     fn finite_torque_any_time_order(
         (po, m) in ofa_case(),
@@ -2260,8 +2254,8 @@ proptest! {
         times in vec(0.0..=T_MAX, STEPS),
     ) {
         let seq: Vec<_> = seq.into_iter().zip(times).map(|(x, t)| StepInput { t, ..x }).collect();
-        check_finite_run::<f64>(&po, &pa, &m, &seq, true)?;
-        check_finite_run::<f32>(&po, &pa, &m, &seq, true)?;
+        check_finite_run::<f64>(&po, &pa, &m, &seq)?;
+        check_finite_run::<f32>(&po, &pa, &m, &seq)?;
     }
 
     /// Property 2: p1, p2 in [1/(1+kappa), 1], strictly below 1 where
@@ -2698,13 +2692,14 @@ fn input_at<T: Real>(q: [f64; 2], dq: [f64; 2]) -> StepInput<T, 2> {
     }
 }
 
-/// Finding 1 (module docs): for a wide core the Digital surface's slope at
-/// `e1 = 0` exceeds the sampled-loop bound its design documents,
+/// Finding 1 (module docs), fixed; the test checks the fix. It was: for a
+/// wide core the Digital surface's slope at `e1 = 0` exceeded the
+/// sampled-loop bound its design documents,
 /// `Ts alpha g'(0) <= b`. Here `Ts (alpha1 + alpha2) = 5 > b = 1`, which no
 /// `delta` can satisfy at `p1 = 1` (`|q'| = 50`, `p1` rounds to 1): measured
 /// `Ts slope = 3`, design bound 1 (delta = 17.2 rad).
 #[test]
-fn finding_digital_slope_exceeds_loop_bound() {
+fn finding_1_fixed_unboundable_slope_is_rejected_naming_ts() {
     // Fixed: parameters for which no width can bound the slope (here
     // base = 0.05 * 100 * (3 - 1/3) / 2 = 6.7 >= 1) are rejected naming `ts`;
     // just inside the limit the bound holds.
@@ -2734,13 +2729,13 @@ fn finding_digital_slope_exceeds_loop_bound() {
     );
 }
 
-/// Finding 2 (module docs): in `f32` the Digital core's half-width
-/// underflows to 0 for small `Ts alpha` and small `kappa` (here
-/// `delta = 3.3e-52` in `f64`), and then `e1 = 0` gives `g'(0) = 0/0`: a
-/// NaN `Psi` and a `NONFINITE_OUTPUT` fault for a valid controller and an
-/// in-box sample (`q = qd = 0`).
+/// Finding 2 (module docs), fixed; the test checks the fix. It was: in
+/// `f32` the Digital core's half-width underflowed to 0 for small
+/// `Ts alpha` and small `kappa` (here `delta = 3.3e-52` in `f64`), and then
+/// `e1 = 0` gave `g'(0) = 0/0`: a NaN `Psi` and a `NONFINITE_OUTPUT` fault
+/// for a valid controller and an in-box sample (`q = qd = 0`).
 #[test]
-fn finding_digital_f32_delta_underflow() {
+fn finding_2_fixed_f32_delta_is_floored_and_e1_zero_does_not_fault() {
     // Fixed: delta is floored at DELTA_FLOOR = 1e-15 rad.
     let p = OfastsmcParams::<f64> {
         law: ControlLaw::Digital,
@@ -2761,11 +2756,12 @@ fn finding_digital_f32_delta_underflow() {
     );
 }
 
-/// Finding 3 (module docs): the same in the other direction: for a small
-/// loop-gain bound and large `Ts alpha` delta overflows `f32` (here
-/// `delta = 8e40` in `f64`), `g = inf / inf`, and every step faults.
+/// Finding 3 (module docs), fixed; the test checks the fix. It was the
+/// same in the other direction: for a small loop-gain bound and large
+/// `Ts alpha` delta overflowed `f32` (here `delta = 8e40` in `f64`),
+/// `g = inf / inf`, and every step faulted.
 #[test]
-fn finding_digital_f32_delta_overflow() {
+fn finding_3_fixed_f32_delta_overflow_is_rejected_naming_ts() {
     // Fixed: such parameters (base >= 1, delta would exceed 1 rad) are
     // rejected at construction, naming `ts`.
     let p = OfastsmcParams::<f64> {

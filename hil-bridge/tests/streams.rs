@@ -56,9 +56,36 @@ fn direct(sc: &Scenario) -> Log {
     plant_sim::run(&sc.plant_setup(), &mut c, ID.as_str()).expect("direct run")
 }
 
+/// The fewest samples a paced run must compare bit for bit with the direct
+/// run (of 500): the first 0.25 s, the reaching phase. Before the first
+/// reply that misses its deadline the runs must agree; a run whose host
+/// stalled earlier than this is repeated (up to [`ATTEMPTS`] runs), so that
+/// a loaded machine cannot make the test pass on a handful of samples.
+const MIN_COMPARED: usize = 250;
+
+/// Runs of a paced test before it fails for lack of compared samples.
+const ATTEMPTS: usize = 3;
+
+/// Runs the paced scenario over fresh transport pairs from `connect` until
+/// one run compares at least [`MIN_COMPARED`] samples (each run checked by
+/// [`run_over`]).
+fn run_until_compared<H: Transport, D: Transport + Send + 'static>(connect: impl Fn() -> (H, D)) {
+    let mut compared = Vec::new();
+    for _ in 0..ATTEMPTS {
+        let (host, device) = connect();
+        let n = run_over(host, device);
+        if n >= MIN_COMPARED {
+            return;
+        }
+        compared.push(n);
+    }
+    panic!("every run stalled before {MIN_COMPARED} samples: compared {compared:?}");
+}
+
 /// Runs the scenario over `host`, the device served over `device`, and
-/// checks the run against the direct `f32` run.
-fn run_over(host: impl Transport, device: impl Transport + Send + 'static) {
+/// checks the run against the direct `f32` run; returns how many samples
+/// were compared bit for bit (those before the first missed reply).
+fn run_over(host: impl Transport, device: impl Transport + Send + 'static) -> usize {
     let sc = scenario();
     let server = DeviceServer::spawn(
         sc.controller::<f32>(ID).expect("valid parameters"),
@@ -103,24 +130,29 @@ fn run_over(host: impl Transport, device: impl Transport + Send + 'static) {
     let lat = stats.latency.expect("round trips measured");
     assert_eq!(lat.count, stats.commands);
     assert!(lat.min <= lat.median && lat.median <= lat.p99 && lat.p99 <= lat.max);
+    first_miss
 }
 
 #[test]
 fn paced_run_over_tcp_matches_the_direct_run() {
-    let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
-    let addr = listener.local_addr().expect("address");
-    let host = TcpTransport::connect(addr).expect("connect");
-    let (stream, _) = listener.accept().expect("accept");
-    let device = TcpTransport::new(stream).expect("device end");
-    assert!(host.stream().nodelay().expect("nodelay"));
-    run_over(host, device);
+    run_until_compared(|| {
+        let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
+        let addr = listener.local_addr().expect("address");
+        let host = TcpTransport::connect(addr).expect("connect");
+        let (stream, _) = listener.accept().expect("accept");
+        let device = TcpTransport::new(stream).expect("device end");
+        assert!(host.stream().nodelay().expect("nodelay"));
+        (host, device)
+    });
 }
 
 #[test]
 fn paced_run_over_a_pty_pair_matches_the_direct_run() {
-    let (host, device) = SerialTransport::pty_pair().expect("pty pair");
-    assert!(device.name().is_some_and(|n| n.starts_with("/dev/pts/")));
-    run_over(host, device);
+    run_until_compared(|| {
+        let (host, device) = SerialTransport::pty_pair().expect("pty pair");
+        assert!(device.name().is_some_and(|n| n.starts_with("/dev/pts/")));
+        (host, device)
+    });
 }
 
 /// The watchdog a host that is not real-time gets (`cargo xtask hil

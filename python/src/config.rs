@@ -9,6 +9,7 @@
 //! of range are the constructor's [`controller_core::ParamError`]
 //! (`ValueError`, naming the field and its range).
 
+use controller_core::Kind;
 use plant_sim::{RunId, Scenario};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -96,13 +97,13 @@ pub fn apply(py: Python<'_>, base: &Scenario, id: RunId, kw: &Keywords<'_>) -> P
     if id.is_ofastsmc() {
         sc.ofastsmc = merged(py, &sc.ofastsmc, s, id.as_str())?;
     } else {
-        match id {
-            RunId::PID => sc.pid = merged(py, &sc.pid, s, "pid")?,
-            RunId::COMPUTED_TORQUE => {
+        match id.kind() {
+            Kind::Pid => sc.pid = merged(py, &sc.pid, s, "pid")?,
+            Kind::ComputedTorque => {
                 sc.computed_torque = merged(py, &sc.computed_torque, s, "computed-torque")?
             }
-            RunId::SMC => sc.smc = merged(py, &sc.smc, s, "smc")?,
-            RunId::STA => sc.sta = merged(py, &sc.sta, s, "sta")?,
+            Kind::Smc => sc.smc = merged(py, &sc.smc, s, "smc")?,
+            Kind::Sta => sc.sta = merged(py, &sc.sta, s, "sta")?,
             _ => sc.agitsmc = merged(py, &sc.agitsmc, s, "agitsmc")?,
         }
     }
@@ -117,17 +118,17 @@ pub fn params<'py>(py: Python<'py>, sc: &Scenario, id: RunId) -> PyResult<Bound<
         pythonize(py, &sc.ofastsmc_params(law, observer))
     } else {
         let ts = sc.timing.ts;
-        match id {
-            RunId::PID => pythonize(py, &controller_core::PidParams { ts, ..sc.pid }),
-            RunId::COMPUTED_TORQUE => pythonize(
+        match id.kind() {
+            Kind::Pid => pythonize(py, &controller_core::PidParams { ts, ..sc.pid }),
+            Kind::ComputedTorque => pythonize(
                 py,
                 &controller_core::ComputedTorqueParams {
                     ts,
                     ..sc.computed_torque
                 },
             ),
-            RunId::SMC => pythonize(py, &controller_core::BoundarySmcParams { ts, ..sc.smc }),
-            RunId::STA => pythonize(py, &controller_core::SuperTwistingParams { ts, ..sc.sta }),
+            Kind::Smc => pythonize(py, &controller_core::BoundarySmcParams { ts, ..sc.smc }),
+            Kind::Sta => pythonize(py, &controller_core::SuperTwistingParams { ts, ..sc.sta }),
             _ => pythonize(py, &sc.agitsmc_params()),
         }
     }

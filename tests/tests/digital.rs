@@ -1,7 +1,9 @@
 //! The targets of `ofastsmc-digital` (the OFASTSMC law designed for the
 //! sampled loop, with the finite-time ESO) against the AGITSMC
-//! reconstruction in the paper scenario. The thresholds are the design
-//! targets of docs/math.md, not values found by trial.
+//! reconstruction in the paper scenario. The thresholds are the targets of
+//! the digital design that `cargo xtask sil`'s report.md checks too (its
+//! table "Targets of the digital design", written by `xtask/src/report.rs`);
+//! docs/math.md section 4c argues for the design but states no thresholds.
 
 use e2e_tests::{run_f64, scenario};
 use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
