@@ -26,9 +26,10 @@ fn crc_is_crc32_iso_hdlc_with_its_check_value() {
 }
 
 /// The golden frames: one per message type, the bytes written out (and in
-/// `docs/protocol.md`). They were cross-checked against an independent
-/// encoder (Python: `struct`, `zlib.crc32` and a COBS written from the
-/// protocol document).
+/// `docs/protocol.md`). `golden_frames.py` next to this file, an
+/// independent encoder written from the protocol document (Python:
+/// `struct`, `zlib.crc32` and its COBS), checks these bytes and the
+/// document's; `cargo xtask test` runs it.
 fn golden() -> Vec<(Frame, &'static [u8])> {
     vec![
         (
@@ -160,7 +161,7 @@ fn golden_frames_of_every_message_type() {
 
 /// The golden frames of the telemetry extension (docs/protocol.md 9.1):
 /// a `Configure` asking for it and a `Command` carrying it. Cross-checked
-/// against the same independent Python encoder.
+/// by the same independent Python encoder (`golden_frames.py`).
 fn golden_extension() -> Vec<(Frame, &'static [u8])> {
     vec![
         (

@@ -207,6 +207,20 @@ pub fn main() -> Result<(), String> {
             &mut cmd,
         )?;
     }
+    // The golden frames against an encoder that shares no code with the
+    // crate (written from docs/protocol.md), when python3 is present.
+    let python3 = Command::new("python3")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if python3 {
+        run(
+            "golden frames cross-check (hil-bridge/tests/golden_frames.py, Python from docs/protocol.md)",
+            Command::new("python3").arg("hil-bridge/tests/golden_frames.py"),
+        )?;
+    } else {
+        println!("golden-frame cross-check skipped: python3 not found");
+    }
     // The Python package (outside the workspace), when python3 is present.
     crate::python::check()?;
     // The firmware (outside the workspace) and processor in the loop.
