@@ -42,6 +42,7 @@ pub mod pid;
 pub mod predictor;
 pub mod puma560;
 pub mod real;
+pub mod registry;
 pub mod serial_chain;
 mod spatial;
 pub mod super_twisting;
@@ -59,5 +60,6 @@ pub use ofastsmc::{ControlLaw, ObserverKind, Ofastsmc, OfastsmcParams, OfastsmcS
 pub use pid::{Pid, PidParams, PidState};
 pub use puma560::puma560;
 pub use real::Real;
+pub use registry::{Kind, Registry, RunId};
 pub use serial_chain::{Link, SerialChain};
 pub use super_twisting::{SuperTwisting, SuperTwistingParams, SuperTwistingState};

@@ -34,7 +34,7 @@ use hil_bridge::{
 use nalgebra::Vector2;
 use plant_sim::{RunId, Scenario, Trajectory};
 
-const ID: RunId = RunId::OfastsmcDigital;
+const ID: RunId = RunId::OFASTSMC_DIGITAL;
 const CID: ControllerId = ControllerId::OFASTSMC_DIGITAL;
 
 /// The input of sample `k`: the reference at `t = k Ts` with a 1 mrad,
@@ -72,7 +72,7 @@ fn codec(c: &mut Criterion) {
             torque: [12.5, -3.25],
             s: [1e-4, -2e-4],
             step_cycles: 0,
-            status: controller_core::Status::from_bits(0),
+            status: controller_core::Status::from_bits_retain(0),
             flags: LinkFlags::NONE,
             telemetry: None,
         }),

@@ -26,9 +26,10 @@ fn crc_is_crc32_iso_hdlc_with_its_check_value() {
 }
 
 /// The golden frames: one per message type, the bytes written out (and in
-/// `docs/protocol.md`). They were cross-checked against an independent
-/// encoder (Python: `struct`, `zlib.crc32` and a COBS written from the
-/// protocol document).
+/// `docs/protocol.md`). `golden_frames.py` next to this file, an
+/// independent encoder written from the protocol document (Python:
+/// `struct`, `zlib.crc32` and its COBS), checks these bytes and the
+/// document's; `cargo xtask test` runs it.
 fn golden() -> Vec<(Frame, &'static [u8])> {
     vec![
         (
@@ -160,7 +161,7 @@ fn golden_frames_of_every_message_type() {
 
 /// The golden frames of the telemetry extension (docs/protocol.md 9.1):
 /// a `Configure` asking for it and a `Command` carrying it. Cross-checked
-/// against the same independent Python encoder.
+/// by the same independent Python encoder (`golden_frames.py`).
 fn golden_extension() -> Vec<(Frame, &'static [u8])> {
     vec![
         (
@@ -254,8 +255,8 @@ fn max_frame_len_is_the_longest_encoded_frame() {
                 torque: [x; 2],
                 s: [x; 2],
                 step_cycles: v,
-                status: Status::from_bits(v as u8),
-                flags: LinkFlags::from_bits(v as u8),
+                status: Status::from_bits_retain(v as u8),
+                flags: LinkFlags::from_bits_retain(v as u8),
                 telemetry: Some(Telemetry {
                     tau_hat: [x; 2],
                     k1: [x; 2],
@@ -273,7 +274,7 @@ fn max_frame_len_is_the_longest_encoded_frame() {
     // the maximum, as does every byte 0xFF.
     let report = |v: u32| StatusReport {
         state: DeviceState::Tripped,
-        flags: LinkFlags::from_bits(0xFF),
+        flags: LinkFlags::from_bits_retain(0xFF),
         last_sample_seq: v,
         frames_ok: v,
         seq_gaps: v,

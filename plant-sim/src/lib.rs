@@ -13,6 +13,7 @@ pub mod limits;
 pub mod log;
 pub mod metrics;
 pub mod plant;
+pub mod state;
 pub mod trajectory;
 
 pub use board::BoardSection;
@@ -24,4 +25,4 @@ pub use log::{Log, Sample, JOINTS};
 pub use plant::{JointState, Plant};
 pub use trajectory::{Reference, Trajectory};
 pub mod scenario;
-pub use scenario::{RunController, RunId, Scenario, ScenarioError};
+pub use scenario::{check_distinct, parse_run_ids, RunController, RunId, Scenario, ScenarioError};

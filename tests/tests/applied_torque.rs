@@ -26,7 +26,7 @@ fn metrics(sc: &Scenario, id: RunId) -> Option<[JointMetrics; 2]> {
     let log = run(&sc.plant_setup(), &mut c, id.as_str()).ok()?;
     Some(log_metrics(
         &log,
-        id.phi(sc),
+        sc.phi(id),
         &Windows::of_scenario(sc),
         id.has_observer(),
     ))
@@ -47,8 +47,8 @@ const BOUND: f64 = 1.0;
 fn current_sensing_keeps_the_unbounded_eso_from_winding_up_under_unknown_saturation() {
     let sc = scenario("saturation");
     let e = |m: Option<[JointMetrics; 2]>| m.map_or(f64::INFINITY, |m| worse(&m, |j| j.e_max_1s));
-    let without = e(metrics(&sc, RunId::OfastsmcEso));
-    let with = e(metrics(&with_current_sensing(sc), RunId::OfastsmcEso));
+    let without = e(metrics(&sc, RunId::OFASTSMC_ESO));
+    let with = e(metrics(&with_current_sensing(sc), RunId::OFASTSMC_ESO));
     assert!(without > BOUND, "without current sensing: {without} rad");
     assert!(with <= BOUND, "with current sensing: {with} rad");
 }
@@ -64,8 +64,8 @@ fn current_sensing_lowers_the_digital_law_s_error_after_a_loss_of_effectiveness(
     for name in ["paper", "saturation_known", "board"] {
         let sc = scenario(name);
         let f = |m: Option<[JointMetrics; 2]>| worse(&m.unwrap(), |j| j.e_max_fault);
-        let without = f(metrics(&sc, RunId::OfastsmcDigital));
-        let with = f(metrics(&with_current_sensing(sc), RunId::OfastsmcDigital));
+        let without = f(metrics(&sc, RunId::OFASTSMC_DIGITAL));
+        let with = f(metrics(&with_current_sensing(sc), RunId::OFASTSMC_DIGITAL));
         assert!(
             with < 0.8 * without,
             "{name}: e_max_fault {with} vs {without} rad"
@@ -81,7 +81,7 @@ fn current_sensing_lowers_the_digital_law_s_error_after_a_loss_of_effectiveness(
 #[test]
 fn current_sensing_does_not_help_a_dead_joint_nor_an_unknown_saturation() {
     let e = |sc: &Scenario| {
-        worse(&metrics(sc, RunId::OfastsmcDigital).unwrap(), |j| {
+        worse(&metrics(sc, RunId::OFASTSMC_DIGITAL).unwrap(), |j| {
             j.e_max_1s
         })
     };

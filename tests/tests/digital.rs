@@ -1,7 +1,9 @@
 //! The targets of `ofastsmc-digital` (the OFASTSMC law designed for the
 //! sampled loop, with the finite-time ESO) against the AGITSMC
-//! reconstruction in the paper scenario. The thresholds are the design
-//! targets of docs/math.md, not values found by trial.
+//! reconstruction in the paper scenario. The thresholds are the targets of
+//! the digital design that `cargo xtask sil`'s report.md checks too (its
+//! table "Targets of the digital design", written by `xtask/src/report.rs`);
+//! docs/math.md section 4c argues for the design but states no thresholds.
 
 use e2e_tests::{run_f64, scenario};
 use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
@@ -9,13 +11,9 @@ use plant_sim::{RunId, Scenario};
 
 fn metrics(sc: &Scenario, id: RunId) -> [JointMetrics; 2] {
     let log = run_f64(sc, id);
-    let phi = match id {
-        RunId::Agitsmc => sc.agitsmc.phi,
-        _ => sc.ofastsmc.phi,
-    };
     log_metrics(
         &log,
-        phi,
+        sc.phi(id),
         &Windows::paper(sc.timing.duration),
         id.has_observer(),
     )
@@ -24,8 +22,8 @@ fn metrics(sc: &Scenario, id: RunId) -> [JointMetrics; 2] {
 fn paper_pair() -> ([JointMetrics; 2], [JointMetrics; 2]) {
     let sc = scenario("paper");
     (
-        metrics(&sc, RunId::OfastsmcDigital),
-        metrics(&sc, RunId::Agitsmc),
+        metrics(&sc, RunId::OFASTSMC_DIGITAL),
+        metrics(&sc, RunId::AGITSMC),
     )
 }
 
@@ -86,8 +84,8 @@ fn digital_law_is_stable_and_smooth_at_other_sample_times() {
         let mut sc = scenario("paper");
         sc.timing.ts = ts;
         let (d, a) = (
-            metrics(&sc, RunId::OfastsmcDigital),
-            metrics(&sc, RunId::Agitsmc),
+            metrics(&sc, RunId::OFASTSMC_DIGITAL),
+            metrics(&sc, RunId::AGITSMC),
         );
         for j in 0..2 {
             assert!(

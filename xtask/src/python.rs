@@ -9,8 +9,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::command::run;
 use crate::sil::{self, workspace_root};
-use crate::test::run;
 use crate::Scalar;
 
 fn cargo(root: &Path, venv_python: &Path) -> Command {
@@ -105,10 +105,7 @@ pub fn check() -> Result<(), String> {
     for scalar in [Scalar::F64, Scalar::F32] {
         sil::main(&sil::Options {
             scenario: root.join("scenarios/paper.toml"),
-            controllers: plant_sim::RunId::ALL
-                .iter()
-                .map(|id| id.as_str().to_string())
-                .collect(),
+            controllers: plant_sim::RunId::ALL.to_vec(),
             scalar,
             out: sil_dir.join(scalar.as_str()),
         })?;

@@ -11,24 +11,12 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::command::run;
+
 const TARGET: &str = "thumbv7em-none-eabihf";
 
 fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-}
-
-/// Runs `cmd` in the workspace root, failing with `what` unless it succeeds.
-pub(crate) fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
-    println!("==> {what}");
-    let status = cmd
-        .current_dir(crate::sil::workspace_root())
-        .status()
-        .map_err(|e| format!("{what}: cannot start: {e}"))?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err(format!("{what} failed ({status})"))
-    }
 }
 
 /// Adds the embedded `target` with rustup when it is missing.
@@ -220,6 +208,20 @@ pub fn main() -> Result<(), String> {
             &mut cmd,
         )?;
     }
+    // The golden frames against an encoder that shares no code with the
+    // crate (written from docs/protocol.md), when python3 is present.
+    let python3 = Command::new("python3")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if python3 {
+        run(
+            "golden frames cross-check (hil-bridge/tests/golden_frames.py, Python from docs/protocol.md)",
+            Command::new("python3").arg("hil-bridge/tests/golden_frames.py"),
+        )?;
+    } else {
+        println!("golden-frame cross-check skipped: python3 not found");
+    }
     // The Python package (outside the workspace), when python3 is present.
     crate::python::check()?;
     // The firmware (outside the workspace) and processor in the loop, for
@@ -239,7 +241,7 @@ pub fn main() -> Result<(), String> {
             crate::pil::main(&crate::pil::Options {
                 board,
                 scenario: scenario.clone(),
-                controllers: vec!["ofastsmc-digital".into()],
+                controllers: vec![plant_sim::RunId::OFASTSMC_DIGITAL],
                 out: out.join(board.machine()),
             })?;
         }
