@@ -28,6 +28,7 @@
 
 mod board;
 mod controllers;
+mod link;
 mod log;
 mod report;
 mod semihost;
@@ -43,6 +44,7 @@ use nalgebra::Vector2;
 
 use board::{ActiveBoard, Board};
 use controllers::FirmwareController;
+use link::Link;
 
 /// The run id used when the command line names none.
 const DEFAULT_RUN_ID: &str = "ofastsmc-digital";
@@ -52,6 +54,9 @@ const DEFAULT_RUN_ID: &str = "ofastsmc-digital";
 const EXIT_BAD_CONTROLLER: i32 = 2;
 /// Exit code: the core or device peripherals were taken twice.
 const EXIT_NO_PERIPHERALS: i32 = 3;
+/// Exit code: `link=semihosting` and the host's named pipes cannot be
+/// opened.
+const EXIT_NO_LINK: i32 = 4;
 /// Exit code of the panic handler.
 #[cfg(not(feature = "no-panic-proof"))]
 const EXIT_PANIC: i32 = 101;
@@ -72,6 +77,9 @@ struct BootArgs {
     ts_us: u32,
     /// `watchdog=N`: the watchdog timeout in sample periods (default 3).
     watchdog: NonZeroU32,
+    /// `link=semihosting`: frames over semihosting ([`link`]), not the
+    /// UART.
+    semihosting_link: bool,
 }
 
 /// Parses the semihosting command line.
@@ -79,6 +87,7 @@ fn boot_args() -> BootArgs {
     let mut id = None;
     let mut ts_us = controllers::PAPER_TS_US;
     let mut watchdog = DeviceConfig::DEFAULT_WATCHDOG_PERIODS;
+    let mut semihosting_link = false;
     let mut buf = [0u8; 256];
     let line = semihost::cmdline(&mut buf).unwrap_or_default();
     for arg in line
@@ -87,6 +96,8 @@ fn boot_args() -> BootArgs {
     {
         if let Some(v) = arg.strip_prefix("ts_us=") {
             ts_us = v.parse().unwrap_or(0);
+        } else if arg == "link=semihosting" {
+            semihosting_link = true;
         } else if let Some(v) = arg.strip_prefix("watchdog=") {
             watchdog = v.parse().unwrap_or(watchdog);
         } else if id.is_none() {
@@ -98,6 +109,7 @@ fn boot_args() -> BootArgs {
         id: id.or(default).unwrap_or(ControllerId::OFASTSMC_DIGITAL),
         ts_us,
         watchdog,
+        semihosting_link,
     }
 }
 
@@ -126,6 +138,7 @@ fn main() -> ! {
         id,
         ts_us,
         watchdog,
+        semihosting_link,
     } = boot_args();
     let run_id = controllers::run_id(id);
     let Some(param_set) = controllers::param_set(ts_us) else {
@@ -162,6 +175,16 @@ fn main() -> ! {
         cycles_read_overhead
     );
 
+    let link = if semihosting_link {
+        let Some(link) = Link::semihosting() else {
+            defmt::error!("link=semihosting: the host's named pipes cannot be opened");
+            fatal(EXIT_NO_LINK)
+        };
+        link
+    } else {
+        Link::Uart
+    };
+
     let config = DeviceConfig {
         watchdog_periods: watchdog,
         ..DeviceConfig::new(id, param_set)
@@ -172,17 +195,17 @@ fn main() -> ! {
     let mut out = [0u8; MAX_FRAME_LEN];
     let mut was_armed = false;
     loop {
-        let n = board.read(&mut rx);
+        let n = link.read(&mut board, &mut rx);
         let mut rest = rx.get(..n).unwrap_or_default();
         while !rest.is_empty() {
             let r = interrupt::free(|_| device.receive(rest, &mut out));
             board.set_torque(device.torque());
-            board.write(out.get(..r.written).unwrap_or_default());
+            link.write(&mut board, out.get(..r.written).unwrap_or_default());
             rest = r.remaining;
         }
         let w = device.poll(&mut out);
         board.set_torque(device.torque());
-        board.write(out.get(..w).unwrap_or_default());
+        link.write(&mut board, out.get(..w).unwrap_or_default());
 
         let armed = device.state() == DeviceState::Armed;
         if was_armed && !armed {
@@ -206,8 +229,10 @@ fn main() -> ! {
             );
         }
         was_armed = armed;
-        if n == 0 {
-            board.wait_for_input();
+        if n == 0 && link.idle(&mut board) {
+            // The host closed the semihosting link: the run is over.
+            ActiveBoard::emergency_stop();
+            semihost::exit(0);
         }
     }
 }

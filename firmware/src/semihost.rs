@@ -1,7 +1,8 @@
 //! The few ARM semihosting calls the firmware makes under QEMU (`bkpt
 //! 0xAB` with the operation in r0 and a parameter block in r1, as the Arm
-//! semihosting specification defines them): open, write and close a host
-//! file (`":tt"` is the console), read the command line, exit with a code.
+//! semihosting specification defines them): open, read, write and close a
+//! host file (`":tt"` is the console), read the command line, exit with a
+//! code.
 //!
 //! Written here rather than taken from a crate so that no call has a panic
 //! path (the `no-panic-proof` build of the whole firmware depends on it).
@@ -24,12 +25,15 @@ pub fn set_available(available: bool) {
 const SYS_OPEN: u32 = 0x01;
 const SYS_CLOSE: u32 = 0x02;
 const SYS_WRITE: u32 = 0x05;
+const SYS_READ: u32 = 0x06;
 const SYS_GET_CMDLINE: u32 = 0x15;
 const SYS_EXIT_EXTENDED: u32 = 0x20;
 /// `ADP_Stopped_ApplicationExit`: the reason of a normal exit.
 const ADP_STOPPED_APPLICATION_EXIT: u32 = 0x2_0026;
 /// Open mode `"w"`: write, create, truncate.
 const MODE_WRITE: u32 = 4;
+/// Open mode `"rb"`: read.
+const MODE_READ: u32 = 1;
 
 /// One semihosting call.
 ///
@@ -54,7 +58,7 @@ unsafe fn call(op: u32, block: *const u32) -> i32 {
     r
 }
 
-/// A host file opened for writing.
+/// A host file opened for writing or reading.
 #[derive(Debug, Clone, Copy)]
 pub struct File(u32);
 
@@ -62,14 +66,34 @@ impl File {
     /// Creates (or truncates) `name` on the host; `":tt"` is the console
     /// (QEMU's standard output). `None` when the host refuses.
     pub fn create(name: &CStr) -> Option<File> {
-        let block = [
-            name.as_ptr() as u32,
-            MODE_WRITE,
-            name.to_bytes().len() as u32,
-        ];
+        Self::open_with(name, MODE_WRITE)
+    }
+
+    /// Opens `name` on the host for reading (a named pipe: waits until
+    /// the host has opened its end). `None` when the host refuses.
+    pub fn open(name: &CStr) -> Option<File> {
+        Self::open_with(name, MODE_READ)
+    }
+
+    fn open_with(name: &CStr, mode: u32) -> Option<File> {
+        let block = [name.as_ptr() as u32, mode, name.to_bytes().len() as u32];
         // SAFETY: SYS_OPEN's block: name, mode, name length.
         let handle = unsafe { call(SYS_OPEN, block.as_ptr()) };
         u32::try_from(handle).ok().map(File)
+    }
+
+    /// Reads up to `buf.len()` bytes (from a named pipe: waits for at
+    /// least one, the emulation standing still meanwhile); returns how
+    /// many, 0 at the end of the file or on an error.
+    pub fn read(&self, buf: &mut [u8]) -> usize {
+        let block = [self.0, buf.as_mut_ptr() as u32, buf.len() as u32];
+        // SAFETY: SYS_READ's block: handle, buffer, length; the host writes
+        // at most that many bytes and returns how many it did not.
+        let not_read = unsafe { call(SYS_READ, block.as_ptr()) };
+        usize::try_from(not_read)
+            .ok()
+            .and_then(|rest| buf.len().checked_sub(rest))
+            .unwrap_or(0)
     }
 
     /// Writes all of `bytes`; `false` if the host wrote fewer.

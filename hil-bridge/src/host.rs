@@ -76,6 +76,7 @@
 //! [`Controller::step`]: controller_core::Controller::step
 
 mod bridge;
+mod fifo;
 mod loopback;
 mod pipe;
 mod server;
@@ -83,6 +84,7 @@ mod stats;
 mod stream;
 
 pub use bridge::{link_status, BridgeConfig, BridgeController, BridgeError};
+pub use fifo::FifoTransport;
 pub use loopback::{Loopback, SimClock};
 pub use pipe::{FaultConfig, FaultCounts, Faulty, MemoryPipe, Transport};
 pub use server::{DeviceServer, ServerReport, WallClock};

@@ -224,6 +224,13 @@ enum Task {
         /// Output directory, created if missing [default: <workspace>/runs/pil].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// The firmware's link to the host: uart (the board's UART driver,
+        /// as on a board; one QEMU thread hand-off per byte) or
+        /// semihosting (whole frames through two named pipes, several
+        /// times faster; exercises everything but the UART driver; see
+        /// docs/performance.md).
+        #[arg(long, value_enum, default_value = "uart")]
+        link: pil::Link,
     },
     /// Boot the firmware on QEMU with its UART on a local TCP port
     /// (QEMU listens; the firmware boots when a host connects), print the
@@ -305,8 +312,10 @@ fn main() -> ExitCode {
             scenario,
             controllers,
             out,
+            link,
         } => pil::main(&pil::Options {
             board,
+            link,
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
             controllers: controllers.strings(),
             out: sil::resolve(out, "runs/pil"),

@@ -21,7 +21,9 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use controller_core::{AgitsmcParams, Controller, OfastsmcParams, Planar2Dof, StepInput};
-use hil_bridge::host::{BridgeConfig, BridgeController, LinkStats, TcpTransport};
+use hil_bridge::host::{
+    BridgeConfig, BridgeController, FifoTransport, LinkStats, TcpTransport, Transport,
+};
 use hil_bridge::ControllerId;
 use nalgebra::Vector2;
 use plant_sim::{run, Log, RunId, Scenario};
@@ -49,9 +51,22 @@ const CONNECT_TIMEOUT: Duration = Duration::from_secs(20);
 /// result: a missing reply is re-asked for, never held.
 const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
 
+/// The firmware's link to the host in a PIL run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Link {
+    /// The board's UART: its interrupt-driven driver, as on a board; QEMU
+    /// hands each byte from one thread to the other.
+    Uart,
+    /// Whole frames through two named pipes over semihosting
+    /// (`firmware/src/link.rs`): the same device and step code, not the UART
+    /// driver; QEMU stands still while the firmware waits.
+    Semihosting,
+}
+
 /// Options of `cargo xtask pil`.
 pub struct Options {
     pub board: Board,
+    pub link: Link,
     pub scenario: PathBuf,
     pub controllers: Vec<String>,
     pub out: PathBuf,
@@ -429,6 +444,7 @@ fn stress_states(n: usize) -> Vec<StepInput<f64, 2>> {
 /// The `cargo xtask pil` runner.
 struct Pil {
     board: Board,
+    link: Link,
     elf: PathBuf,
     out: PathBuf,
     records: Vec<RunRecord>,
@@ -501,6 +517,62 @@ fn controller_id(id: RunId) -> Result<ControllerId, String> {
 }
 
 impl Pil {
+    /// Starts QEMU in `dir` with the firmware for run `id` at `ts_us` and
+    /// opens the link to it.
+    fn boot(
+        &self,
+        dir: &Path,
+        id: RunId,
+        ts_us: u32,
+    ) -> Result<(Qemu, Box<dyn Transport>), String> {
+        let launch = |serial| Launch {
+            board: self.board,
+            elf: self.elf.clone(),
+            args: vec![
+                id.as_str().into(),
+                format!("ts_us={ts_us}"),
+                WATCHDOG_OFF.into(),
+            ],
+            serial,
+        };
+        match self.link {
+            Link::Uart => {
+                let listener = TcpListener::bind("127.0.0.1:0")
+                    .map_err(|e| format!("bind 127.0.0.1:0: {e}"))?;
+                let port = listener
+                    .local_addr()
+                    .map_err(|e| format!("socket: {e}"))?
+                    .port();
+                let mut qemu = launch(Serial::Connect(port)).spawn(dir)?;
+                let stream = accept(&listener, &mut qemu)?;
+                let transport = TcpTransport::new(stream).map_err(|e| format!("socket: {e}"))?;
+                Ok((qemu, Box::new(transport)))
+            }
+            Link::Semihosting => {
+                let to = dir.join("link-to-device");
+                let from = dir.join("link-from-device");
+                for p in [&to, &from] {
+                    let _ = fs::remove_file(p);
+                    let ok = Command::new("mkfifo")
+                        .arg(p)
+                        .status()
+                        .is_ok_and(|s| s.success());
+                    if !ok {
+                        return Err(format!("mkfifo {}: failed", p.display()));
+                    }
+                }
+                let mut qemu = launch(Serial::Semihosting).spawn(dir)?;
+                match FifoTransport::open(&to, &from, CONNECT_TIMEOUT) {
+                    Ok(t) => Ok((qemu, Box::new(t))),
+                    Err(e) => Err(match qemu.exited() {
+                        Some(status) => format!("QEMU exited with {status}: {}", qemu.stderr()),
+                        None => format!("{}: {e}", dir.display()),
+                    }),
+                }
+            }
+        }
+    }
+
     fn run_one(&mut self, sc: &Scenario, id: RunId) -> Result<(Log, Option<String>), String> {
         let cid = controller_id(id)?;
         check_firmware_params(sc, id)?;
@@ -511,25 +583,7 @@ impl Pil {
         let _ = fs::remove_file(dir.join("pil-target.txt"));
 
         let started = Instant::now();
-        let listener =
-            TcpListener::bind("127.0.0.1:0").map_err(|e| format!("bind 127.0.0.1:0: {e}"))?;
-        let port = listener
-            .local_addr()
-            .map_err(|e| format!("socket: {e}"))?
-            .port();
-        let launch = Launch {
-            board: self.board,
-            elf: self.elf.clone(),
-            args: vec![
-                id.as_str().into(),
-                format!("ts_us={ts_us}"),
-                WATCHDOG_OFF.into(),
-            ],
-            serial: Serial::Connect(port),
-        };
-        let mut qemu = launch.spawn(&dir)?;
-        let stream = accept(&listener, &mut qemu)?;
-        let transport = TcpTransport::new(stream).map_err(|e| format!("socket: {e}"))?;
+        let (mut qemu, transport) = self.boot(&dir, id, ts_us)?;
         let mut config = BridgeConfig::new(cid, set, ts_us);
         config.reply_timeout = REPLY_TIMEOUT;
         config.request_timeout = Duration::from_millis(500);
@@ -862,6 +916,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
     let elf = build_firmware(opts.board)?;
     let mut pil = Pil {
         board: opts.board,
+        link: opts.link,
         elf: elf.clone(),
         out: opts.out.clone(),
         records: Vec::new(),

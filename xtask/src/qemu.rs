@@ -134,6 +134,10 @@ pub enum Serial {
     /// QEMU listens on `127.0.0.1:port` and waits for one host to connect
     /// before the firmware boots (`cargo xtask qemu`).
     Listen(u16),
+    /// No UART: the firmware's frames go over semihosting to two named
+    /// pipes in QEMU's working directory (`firmware/src/link.rs`; PIL
+    /// only, `cargo xtask pil --link semihosting`).
+    Semihosting,
 }
 
 /// One QEMU invocation.
@@ -181,6 +185,9 @@ impl Launch {
             semi.push_str(",arg=");
             semi.push_str(a);
         }
+        if matches!(self.serial, Serial::Semihosting) {
+            semi.push_str(",arg=link=semihosting");
+        }
         v.extend(["-semihosting-config".into(), semi]);
         v.extend([
             "-icount".into(),
@@ -205,6 +212,7 @@ impl Launch {
                     "chardev:uart".into(),
                 ]);
             }
+            Serial::Semihosting => v.extend(["-serial".into(), "null".into()]),
         }
         v.extend(["-kernel".into(), self.elf.display().to_string()]);
         v

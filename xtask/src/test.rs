@@ -233,6 +233,7 @@ pub fn main() -> Result<(), String> {
             );
             crate::pil::main(&crate::pil::Options {
                 board,
+                link: crate::pil::Link::Uart,
                 scenario: scenario.clone(),
                 controllers: vec!["ofastsmc-digital".into()],
                 out: out.join(board.machine()),

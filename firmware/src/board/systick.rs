@@ -54,6 +54,27 @@ pub fn ticks() -> u64 {
     })
 }
 
+/// How close to its next wrap SysTick may be when [`clear_of_wrap`]
+/// returns: 2^20 ticks, far more than receiving a frame and stepping take
+/// (under 10 000 instructions, 64 000 ticks on `mps2-an386` and 430 000 on
+/// the STM32F405 under QEMU).
+const WRAP_MARGIN: u32 = 1 << 20;
+
+/// Returns once the next SysTick wrap is at least [`WRAP_MARGIN`] ticks
+/// away, spinning through the wrap (and its exception) when it is closer;
+/// call with interrupts enabled. The link that stops the emulation while
+/// it waits for the host (semihosting) calls this before it handles what
+/// it read, so that no step spans a wrap: the counter read around a step
+/// takes a different path when a wrap is pending, which would change that
+/// step's count by a few instructions. (Over the UART, QEMU's `-icount
+/// sleep=off` jumps to the next wrap whenever the firmware sleeps, so a
+/// step starts just after a wrap anyway.) Up to `WRAP_MARGIN` ticks of
+/// spinning once per period; not for silicon, where it would delay a step.
+pub fn clear_of_wrap() {
+    let wraps = SYST_WRAPS.load(Ordering::Relaxed);
+    while SYST_WRAPS.load(Ordering::Relaxed) == wraps && SYST::get_current() < WRAP_MARGIN {}
+}
+
 #[exception]
 fn SysTick() {
     SYST_WRAPS.fetch_add(1, Ordering::Relaxed);
