@@ -199,7 +199,8 @@ enum Task {
     /// controller-core (each feature alone and all together) and hil-bridge.
     Test,
     /// Processor in the loop: build the firmware, boot it on QEMU
-    /// (mps2-an386, or netduinoplus2: an STM32F405), run the scenario over its UART, and write
+    /// (mps2-an386, or netduinoplus2: an STM32F405), run the scenario over its UART (or
+    /// semihosting, `--link`), and write
     /// the outputs of `sil` plus the step cost counted on the target, the
     /// firmware's size and stack, and the agreement with `sil --scalar f32`.
     /// Needs qemu-system-arm and binutils-arm-none-eabi.

@@ -231,13 +231,37 @@ pub fn main() -> Result<(), String> {
                 "==> PIL on {} (the paper scenario cut to {SHORT_PIL_S} s)",
                 board.machine()
             );
-            crate::pil::main(&crate::pil::Options {
-                board,
-                link: crate::pil::Link::Uart,
-                scenario: scenario.clone(),
-                controllers: vec!["ofastsmc-digital".into()],
-                out: out.join(board.machine()),
-            })?;
+            // Both links; the semihosting link must count every step as
+            // the UART does (the same firmware, the same steps).
+            let mut counts = Vec::new();
+            for (link, dir) in [
+                (crate::pil::Link::Uart, board.machine().to_string()),
+                (
+                    crate::pil::Link::Semihosting,
+                    format!("{}-semihosting", board.machine()),
+                ),
+            ] {
+                crate::pil::main(&crate::pil::Options {
+                    board,
+                    link,
+                    scenario: scenario.clone(),
+                    controllers: vec!["ofastsmc-digital".into()],
+                    out: out.join(&dir),
+                })?;
+                let path = out
+                    .join(&dir)
+                    .join("pil/ofastsmc-digital_ts1000us/step_instructions.txt");
+                counts.push(
+                    std::fs::read_to_string(&path)
+                        .map_err(|e| format!("{}: {e}", path.display()))?,
+                );
+            }
+            if counts.first() != counts.last() {
+                return Err(format!(
+                    "PIL on {}: the semihosting link's step counts differ from the UART's",
+                    board.machine()
+                ));
+            }
         }
     } else {
         println!(
