@@ -5,7 +5,8 @@
 //! feature ([`board`]).
 //!
 //! The main loop moves the bytes that the UART receive interrupt buffered
-//! into [`Device::receive`], applies the device's torque to the actuator
+//! (or, with `link=semihosting` under QEMU, what one semihosting read
+//! returned: [`link`]) into [`Device::receive`], applies the device's torque to the actuator
 //! output, writes each answer frame back, calls [`Device::poll`] (watchdog)
 //! on every wake-up, and sleeps with WFI when no byte is waiting (a real
 //! board would also wake every millisecond for the watchdog poll; see
@@ -14,7 +15,8 @@
 //! The controller is chosen at boot from the semihosting command line (the
 //! first argument that is a run id, `ofastsmc-digital` when none is;
 //! `ts_us=N` for the sample time, 1000 by default; `watchdog=N` for the
-//! watchdog in sample periods, 3 by default), see [`controllers`]. The panic handler and the HardFault handler set the
+//! watchdog in sample periods, 3 by default; `link=semihosting` for the
+//! semihosting link), see [`controllers`]. The panic handler and the HardFault handler set the
 //! torque output to zero and end the emulation with a non-zero exit code
 //! (101 and 102); a boot failure exits with 2 or 3. `defmt` logs go to the
 //! semihosting console ([`log`]).
