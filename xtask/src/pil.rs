@@ -42,8 +42,10 @@ const STEP_BUDGET: f64 = 2500.0;
 const STRESS_STATES: usize = 2000;
 /// Seed of the stress states.
 const STRESS_SEED: u64 = 0x0FA5_75AC;
-/// Longest wait for QEMU to connect to the host's socket.
-const CONNECT_TIMEOUT: Duration = Duration::from_secs(20);
+/// Longest wait for QEMU to connect to the host's socket (or open its
+/// named pipes): 60 s, because a QEMU pinned to a CPU that other jobs
+/// saturated was seen not to get there within 20 s (load average 15).
+const CONNECT_TIMEOUT: Duration = Duration::from_secs(60);
 /// How long one step waits for its `Command` before the bridge re-sends the
 /// same `Sample` (lockstep, below): far above the round trip (median 1-5 ms,
 /// up to 886 ms measured while five other sessions built on this 2-core

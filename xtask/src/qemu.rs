@@ -16,7 +16,8 @@
 //! QEMU's main-loop thread (the socket) and its vCPU thread (the guest's
 //! read of the data register); on one CPU a hand-off is a plain context
 //! switch, across two it is a cross-CPU wake-up (measured in
-//! docs/performance.md).
+//! docs/performance.md). Not for the semihosting link
+//! ([`Serial::Semihosting`]), which hands nothing off per byte.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -171,7 +172,11 @@ impl Launch {
     /// The program and its arguments, exactly as started.
     pub fn argv(&self) -> Vec<String> {
         let mut v: Vec<String> = Vec::new();
-        if let Some(cpu) = pin_cpu() {
+        // Pinning pays off only for the UART's per-byte hand-offs; the
+        // semihosting link has none, and a pinned QEMU cannot move off a
+        // CPU that other jobs saturate.
+        let pin = !matches!(self.serial, Serial::Semihosting);
+        if let Some(cpu) = pin_cpu().filter(|_| pin) {
             v.extend(["taskset".into(), "-c".into(), cpu.to_string()]);
         }
         v.push("qemu-system-arm".into());
