@@ -5,7 +5,8 @@
 //! feature ([`board`]).
 //!
 //! The main loop moves the bytes that the UART receive interrupt buffered
-//! into [`Device::receive`], applies the device's torque to the actuator
+//! (or, with `link=semihosting` under QEMU, what one semihosting read
+//! returned: [`link`]) into [`Device::receive`], applies the device's torque to the actuator
 //! output, writes each answer frame back, calls [`Device::poll`] (watchdog)
 //! on every wake-up, and sleeps with WFI when no byte is waiting (a real
 //! board would also wake every millisecond for the watchdog poll; see
@@ -16,8 +17,9 @@
 //! `ts_us=N` for the sample time, 1000 by default; `watchdog=N` for the
 //! watchdog in sample periods, 3 by default; the board the controller is
 //! told, `torque_limit=`, `q_resolution=`, `delay=`, `velocity=`, see
-//! [`controllers::board_arg`]; the paper's ideal board by default), see
-//! [`controllers`]. The panic handler and the HardFault handler set the
+//! [`controllers::board_arg`]; the paper's ideal board by default;
+//! `link=semihosting` for the semihosting link), see [`controllers`]. The
+//! panic handler and the HardFault handler set the
 //! torque output to zero and end the emulation with a non-zero exit code
 //! (101 and 102); a boot failure exits with 2 or 3. `defmt` logs go to the
 //! semihosting console ([`log`]).
@@ -31,6 +33,7 @@
 
 mod board;
 mod controllers;
+mod link;
 mod log;
 mod report;
 mod semihost;
@@ -46,6 +49,7 @@ use nalgebra::Vector2;
 
 use board::{ActiveBoard, Board};
 use controllers::FirmwareController;
+use link::Link;
 
 /// The run id used when the command line names none.
 const DEFAULT_RUN_ID: &str = "ofastsmc-digital";
@@ -55,6 +59,9 @@ const DEFAULT_RUN_ID: &str = "ofastsmc-digital";
 const EXIT_BAD_CONTROLLER: i32 = 2;
 /// Exit code: the core or device peripherals were taken twice.
 const EXIT_NO_PERIPHERALS: i32 = 3;
+/// Exit code: `link=semihosting` and the host's named pipes cannot be
+/// opened.
+const EXIT_NO_LINK: i32 = 4;
 /// Exit code of the panic handler.
 #[cfg(not(feature = "no-panic-proof"))]
 const EXIT_PANIC: i32 = 101;
@@ -77,6 +84,9 @@ struct BootArgs {
     watchdog: NonZeroU32,
     /// The board the controller is told ([`controllers::board_arg`]).
     board: controller_core::Board<f32, 2>,
+    /// `link=semihosting`: frames over semihosting ([`link`]), not the
+    /// UART.
+    semihosting_link: bool,
 }
 
 /// Parses the semihosting command line.
@@ -85,6 +95,7 @@ fn boot_args() -> BootArgs {
     let mut ts_us = controllers::PAPER_TS_US;
     let mut watchdog = DeviceConfig::DEFAULT_WATCHDOG_PERIODS;
     let mut board = controller_core::Board::ideal();
+    let mut semihosting_link = false;
     let mut buf = [0u8; 256];
     let line = semihost::cmdline(&mut buf).unwrap_or_default();
     for arg in line
@@ -93,6 +104,8 @@ fn boot_args() -> BootArgs {
     {
         if let Some(v) = arg.strip_prefix("ts_us=") {
             ts_us = v.parse().unwrap_or(0);
+        } else if arg == "link=semihosting" {
+            semihosting_link = true;
         } else if let Some(v) = arg.strip_prefix("watchdog=") {
             watchdog = v.parse().unwrap_or(watchdog);
         } else if controllers::board_arg(&mut board, arg).unwrap_or_else(|key| {
@@ -109,6 +122,7 @@ fn boot_args() -> BootArgs {
         ts_us,
         watchdog,
         board,
+        semihosting_link,
     }
 }
 
@@ -139,6 +153,7 @@ fn main() -> ! {
         ts_us,
         watchdog,
         board: arm_board,
+        semihosting_link,
     } = boot_args();
     let run_id = controllers::run_id(id);
     let Some(param_set) = controllers::param_set(ts_us) else {
@@ -179,6 +194,16 @@ fn main() -> ! {
         cycles_read_overhead
     );
 
+    let link = if semihosting_link {
+        let Some(link) = Link::semihosting() else {
+            defmt::error!("link=semihosting: the host's named pipes cannot be opened");
+            fatal(EXIT_NO_LINK)
+        };
+        link
+    } else {
+        Link::Uart
+    };
+
     let config = DeviceConfig {
         watchdog_periods: watchdog,
         ..DeviceConfig::new(id, param_set)
@@ -189,17 +214,17 @@ fn main() -> ! {
     let mut out = [0u8; MAX_FRAME_LEN];
     let mut was_armed = false;
     loop {
-        let n = board.read(&mut rx);
+        let n = link.read(&mut board, &mut rx);
         let mut rest = rx.get(..n).unwrap_or_default();
         while !rest.is_empty() {
             let r = interrupt::free(|_| device.receive(rest, &mut out));
             board.set_torque(device.torque());
-            board.write(out.get(..r.written).unwrap_or_default());
+            link.write(&mut board, out.get(..r.written).unwrap_or_default());
             rest = r.remaining;
         }
         let w = device.poll(&mut out);
         board.set_torque(device.torque());
-        board.write(out.get(..w).unwrap_or_default());
+        link.write(&mut board, out.get(..w).unwrap_or_default());
 
         let armed = device.state() == DeviceState::Armed;
         if was_armed && !armed {
@@ -223,8 +248,10 @@ fn main() -> ! {
             );
         }
         was_armed = armed;
-        if n == 0 {
-            board.wait_for_input();
+        if n == 0 && link.idle(&mut board) {
+            // The host closed the semihosting link: the run is over.
+            ActiveBoard::emergency_stop();
+            semihost::exit(0);
         }
     }
 }

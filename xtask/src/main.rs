@@ -191,7 +191,8 @@ enum Task {
     Test,
     /// Processor in the loop: build the firmware, boot it on QEMU
     /// (mps2-an386; netduinoplus2: an STM32F405; mps2-an385: a Cortex-M3
-    /// without FPU), run the scenario over its UART, and write
+    /// without FPU), run the scenario over its UART (or semihosting,
+    /// `--link`), and write
     /// the outputs of `sil` plus the step cost counted on the target, the
     /// firmware's size and stack, and the agreement with `sil --scalar f32`.
     /// Needs qemu-system-arm and binutils-arm-none-eabi.
@@ -220,6 +221,13 @@ enum Task {
         /// Output directory, created if missing [default: <workspace>/runs/pil].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// The firmware's link to the host: uart (the board's UART driver,
+        /// as on a board; one QEMU thread hand-off per byte) or
+        /// semihosting (whole frames through two named pipes, several
+        /// times faster; exercises everything but the UART driver; see
+        /// docs/performance.md).
+        #[arg(long, value_enum, default_value = "uart")]
+        link: pil::Link,
     },
     /// Boot the firmware on QEMU with its UART on a local TCP port
     /// (QEMU listens; the firmware boots when a host connects), print the
@@ -301,8 +309,10 @@ fn main() -> ExitCode {
             scenario,
             controllers,
             out,
+            link,
         } => pil::main(&pil::Options {
             board,
+            link,
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
             controllers: controllers.0,
             out: sil::resolve(out, "runs/pil"),

@@ -22,7 +22,9 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use controller_core::{AgitsmcParams, Controller, OfastsmcParams, Planar2Dof, StepInput};
-use hil_bridge::host::{BridgeConfig, BridgeController, LinkStats, TcpTransport};
+use hil_bridge::host::{
+    BridgeConfig, BridgeController, FifoTransport, LinkStats, TcpTransport, Transport,
+};
 use hil_bridge::ControllerId;
 use nalgebra::Vector2;
 use plant_sim::{run, Log, RunId, Scenario};
@@ -46,8 +48,10 @@ fn step_budget(board: Board) -> f64 {
 const STRESS_STATES: usize = 2000;
 /// Seed of the stress states.
 const STRESS_SEED: u64 = 0x0FA5_75AC;
-/// Longest wait for QEMU to connect to the host's socket.
-const CONNECT_TIMEOUT: Duration = Duration::from_secs(20);
+/// Longest wait for QEMU to connect to the host's socket (or open its
+/// named pipes): 60 s, because a QEMU pinned to a CPU that other jobs
+/// saturated was seen not to get there within 20 s (load average 15).
+const CONNECT_TIMEOUT: Duration = Duration::from_secs(60);
 /// How long one step waits for its `Command` before the bridge re-sends the
 /// same `Sample` (lockstep, below): far above the round trip (median 1-5 ms,
 /// up to 886 ms measured while five other sessions built on this 2-core
@@ -55,9 +59,22 @@ const CONNECT_TIMEOUT: Duration = Duration::from_secs(20);
 /// result: a missing reply is re-asked for, never held.
 const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
 
+/// The firmware's link to the host in a PIL run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Link {
+    /// The board's UART: its interrupt-driven driver, as on a board; QEMU
+    /// hands each byte from one thread to the other.
+    Uart,
+    /// Whole frames through two named pipes over semihosting
+    /// (`firmware/src/link.rs`): the same device and step code, not the UART
+    /// driver; QEMU stands still while the firmware waits.
+    Semihosting,
+}
+
 /// Options of `cargo xtask pil`.
 pub struct Options {
     pub board: Board,
+    pub link: Link,
     pub scenario: PathBuf,
     pub controllers: Vec<RunId>,
     pub out: PathBuf,
@@ -458,6 +475,7 @@ fn stress_states(n: usize) -> Vec<StepInput<f64, 2>> {
 /// The `cargo xtask pil` runner.
 struct Pil {
     board: Board,
+    link: Link,
     elf: PathBuf,
     out: PathBuf,
     records: Vec<RunRecord>,
@@ -538,6 +556,66 @@ fn controller_id(id: RunId) -> Result<ControllerId, String> {
 }
 
 impl Pil {
+    /// Starts QEMU in `dir` with the firmware for run `id` at `ts_us`, told
+    /// the board by `board_args` ([`board_args`]), and opens the link to it.
+    fn boot(
+        &self,
+        dir: &Path,
+        id: RunId,
+        ts_us: u32,
+        board_args: &[String],
+    ) -> Result<(Qemu, Box<dyn Transport>), String> {
+        let launch = |serial| Launch {
+            board: self.board,
+            elf: self.elf.clone(),
+            args: [
+                id.as_str().into(),
+                format!("ts_us={ts_us}"),
+                WATCHDOG_OFF.into(),
+            ]
+            .into_iter()
+            .chain(board_args.iter().cloned())
+            .collect(),
+            serial,
+        };
+        match self.link {
+            Link::Uart => {
+                let listener = TcpListener::bind("127.0.0.1:0")
+                    .map_err(|e| format!("bind 127.0.0.1:0: {e}"))?;
+                let port = listener
+                    .local_addr()
+                    .map_err(|e| format!("socket: {e}"))?
+                    .port();
+                let mut qemu = launch(Serial::Connect(port)).spawn(dir)?;
+                let stream = accept(&listener, &mut qemu)?;
+                let transport = TcpTransport::new(stream).map_err(|e| format!("socket: {e}"))?;
+                Ok((qemu, Box::new(transport)))
+            }
+            Link::Semihosting => {
+                let to = dir.join("link-to-device");
+                let from = dir.join("link-from-device");
+                for p in [&to, &from] {
+                    let _ = fs::remove_file(p);
+                    let ok = Command::new("mkfifo")
+                        .arg(p)
+                        .status()
+                        .is_ok_and(|s| s.success());
+                    if !ok {
+                        return Err(format!("mkfifo {}: failed", p.display()));
+                    }
+                }
+                let mut qemu = launch(Serial::Semihosting).spawn(dir)?;
+                match FifoTransport::open(&to, &from, CONNECT_TIMEOUT) {
+                    Ok(t) => Ok((qemu, Box::new(t))),
+                    Err(e) => Err(match qemu.exited() {
+                        Some(status) => format!("QEMU exited with {status}: {}", qemu.stderr()),
+                        None => format!("{}: {e}", dir.display()),
+                    }),
+                }
+            }
+        }
+    }
+
     fn run_one(&mut self, sc: &Scenario, id: RunId) -> Result<(Log, Option<String>), String> {
         let cid = controller_id(id)?;
         check_firmware_params(sc, id)?;
@@ -548,28 +626,8 @@ impl Pil {
         let _ = fs::remove_file(dir.join("pil-target.txt"));
 
         let started = Instant::now();
-        let listener =
-            TcpListener::bind("127.0.0.1:0").map_err(|e| format!("bind 127.0.0.1:0: {e}"))?;
-        let port = listener
-            .local_addr()
-            .map_err(|e| format!("socket: {e}"))?
-            .port();
-        let launch = Launch {
-            board: self.board,
-            elf: self.elf.clone(),
-            args: [
-                id.as_str().into(),
-                format!("ts_us={ts_us}"),
-                WATCHDOG_OFF.into(),
-            ]
-            .into_iter()
-            .chain(board_args(&sc.board.board::<f32>()))
-            .collect(),
-            serial: Serial::Connect(port),
-        };
-        let mut qemu = launch.spawn(&dir)?;
-        let stream = accept(&listener, &mut qemu)?;
-        let transport = TcpTransport::new(stream).map_err(|e| format!("socket: {e}"))?;
+        let board = board_args(&sc.board.board::<f32>());
+        let (mut qemu, transport) = self.boot(&dir, id, ts_us, &board)?;
         let mut config = BridgeConfig::new(cid, set, ts_us);
         config.reply_timeout = REPLY_TIMEOUT;
         config.request_timeout = Duration::from_millis(500);
@@ -928,6 +986,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
     }
     let mut pil = Pil {
         board: opts.board,
+        link: opts.link,
         elf: elf.clone(),
         out: opts.out.clone(),
         records: Vec::new(),

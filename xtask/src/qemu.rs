@@ -16,7 +16,8 @@
 //! QEMU's main-loop thread (the socket) and its vCPU thread (the guest's
 //! read of the data register); on one CPU a hand-off is a plain context
 //! switch, across two it is a cross-CPU wake-up (measured in
-//! docs/performance.md).
+//! docs/performance.md). Not for the semihosting link
+//! ([`Serial::Semihosting`]), which hands nothing off per byte.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -188,6 +189,10 @@ pub enum Serial {
     /// QEMU listens on `127.0.0.1:port` and waits for one host to connect
     /// before the firmware boots (`cargo xtask qemu`).
     Listen(u16),
+    /// No UART: the firmware's frames go over semihosting to two named
+    /// pipes in QEMU's working directory (`firmware/src/link.rs`; PIL
+    /// only, `cargo xtask pil --link semihosting`).
+    Semihosting,
 }
 
 /// One QEMU invocation.
@@ -221,7 +226,11 @@ impl Launch {
     /// The program and its arguments, exactly as started.
     pub fn argv(&self) -> Vec<String> {
         let mut v: Vec<String> = Vec::new();
-        if let Some(cpu) = pin_cpu() {
+        // Pinning pays off only for the UART's per-byte hand-offs; the
+        // semihosting link has none, and a pinned QEMU cannot move off a
+        // CPU that other jobs saturate.
+        let pin = !matches!(self.serial, Serial::Semihosting);
+        if let Some(cpu) = pin_cpu().filter(|_| pin) {
             v.extend(["taskset".into(), "-c".into(), cpu.to_string()]);
         }
         v.push("qemu-system-arm".into());
@@ -234,6 +243,9 @@ impl Launch {
         for a in &self.args {
             semi.push_str(",arg=");
             semi.push_str(a);
+        }
+        if matches!(self.serial, Serial::Semihosting) {
+            semi.push_str(",arg=link=semihosting");
         }
         v.extend(["-semihosting-config".into(), semi]);
         v.extend([
@@ -259,6 +271,7 @@ impl Launch {
                     "chardev:uart".into(),
                 ]);
             }
+            Serial::Semihosting => v.extend(["-serial".into(), "null".into()]),
         }
         v.extend(["-kernel".into(), self.elf.display().to_string()]);
         v
