@@ -2,7 +2,9 @@
 //! of the paper.
 //!
 //! Every controller is written once against [`Real`] and instantiated for
-//! `f32` (a Cortex-M4F's FPU) and `f64` (the host). The transcendental
+//! `f32` (a Cortex-M4F's FPU), `f64` (the host) and [`Q32`] (Q32.32 fixed
+//! point with saturating integer arithmetic and its own integer kernels in
+//! [`q32_math`], for cores without an FPU). The transcendental
 //! functions of the control step go through [`Real::exp2_r`],
 //! [`Real::sin_cos_r`] and [`Real::sqrt_r`]: for `f64` they are `libm`'s
 //! (through nalgebra's `libm-force` feature, as before), for `f32` the
@@ -15,17 +17,30 @@
 use nalgebra::{ComplexField, RealField};
 
 pub mod f32_math;
+pub mod q32;
+pub mod q32_math;
 
-/// A real scalar: `f32` or `f64`.
+pub use q32::Q32;
+
+/// A real scalar: `f32`, `f64` or the fixed-point [`Q32`].
 ///
 /// [`RealField`] supplies the arithmetic and the `libm` functions; this trait
 /// adds lossless-enough conversions from and to `f64` for constants and
 /// reporting.
 pub trait Real: RealField + Copy {
+    /// The type's name in reports and messages (`f32`, `f64`, `Q32.32`).
+    const NAME: &'static str;
+    /// The smallest positive value the type holds at full relative precision
+    /// (`f32`, `f64`: the smallest normal number; [`Q32`]: its resolution
+    /// `2^-32`, below which a value becomes 0).
+    const SMALLEST: f64;
+    /// The largest finite value.
+    const LARGEST: f64;
     /// Converts an `f64` constant (a parameter default, a literal) to `Self`,
     /// rounding to nearest.
     fn c(x: f64) -> Self;
-    /// Widens `self` to `f64` (exact for both implementations).
+    /// Widens `self` to `f64` (exact for `f32` and `f64`, and for a [`Q32`]
+    /// below `2^21` in magnitude).
     fn to_f64(self) -> f64;
     /// `2^self`; `libm`'s `exp2` unless the implementation provides its own
     /// (`f32`: [`f32_math::exp2`], at most 2 ulp).
@@ -61,6 +76,9 @@ pub trait Real: RealField + Copy {
 }
 
 impl Real for f32 {
+    const NAME: &'static str = "f32";
+    const SMALLEST: f64 = f32::MIN_POSITIVE as f64;
+    const LARGEST: f64 = f32::MAX as f64;
     #[inline(always)]
     fn c(x: f64) -> Self {
         x as f32
@@ -84,6 +102,9 @@ impl Real for f32 {
 }
 
 impl Real for f64 {
+    const NAME: &'static str = "f64";
+    const SMALLEST: f64 = f64::MIN_POSITIVE;
+    const LARGEST: f64 = f64::MAX;
     #[inline(always)]
     fn c(x: f64) -> Self {
         x

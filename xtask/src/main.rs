@@ -51,14 +51,19 @@ pub enum Scalar {
     F64,
     /// Single precision (what a Cortex-M4F's FPU runs).
     F32,
+    /// Q32.32 fixed point, integer arithmetic only (for cores without an
+    /// FPU): `controller_core::real::Q32`.
+    Fixed,
 }
 
 impl Scalar {
-    /// The name in file names and on the command line (`f64`, `f32`).
+    /// The name in file names and on the command line (`f64`, `f32`,
+    /// `fixed`).
     pub fn as_str(self) -> &'static str {
         match self {
             Scalar::F64 => "f64",
             Scalar::F32 => "f32",
+            Scalar::Fixed => "fixed",
         }
     }
 }

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use controller_core::real::Q32;
 use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
 use plant_sim::{run, Log, RunId, Scenario};
 use serde::Serialize;
@@ -151,6 +152,11 @@ pub fn simulate(sc: &Scenario, id: RunId, scalar: Scalar) -> Result<(Log, Option
             &mut sc.controller::<f32>(id).map_err(param_err)?,
             id.as_str(),
         ),
+        Scalar::Fixed => run(
+            &setup,
+            &mut sc.controller::<Q32>(id).map_err(param_err)?,
+            id.as_str(),
+        ),
     };
     Ok(match result {
         Ok(log) => (log, None),
@@ -249,6 +255,7 @@ fn check_controllers(sc: &Scenario, ids: &[RunId], scalar: Scalar) -> Result<(),
         match scalar {
             Scalar::F64 => sc.controller::<f64>(id).map(drop),
             Scalar::F32 => sc.controller::<f32>(id).map(drop),
+            Scalar::Fixed => sc.controller::<Q32>(id).map(drop),
         }
         .map_err(|e| e.to_string())?;
     }

@@ -193,11 +193,7 @@ impl<T: Real> Controller<T, 2> for RunController<T> {
 /// The range of a scalar type's parameters: its smallest positive normal
 /// and its largest finite value, and its name.
 fn scalar_range<T: Real>() -> (&'static str, f64, f64) {
-    if core::any::type_name::<T>() == "f32" {
-        ("f32", f64::from(f32::MIN_POSITIVE), f64::from(f32::MAX))
-    } else {
-        ("f64", f64::MIN_POSITIVE, f64::MAX)
-    }
+    (T::NAME, T::SMALLEST, T::LARGEST)
 }
 
 /// A limit of `T` as `T` prints it (`1.1754944e-38`, not its f64 digits).
