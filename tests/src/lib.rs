@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use controller_core::Real;
 use plant_sim::{run, Log, RunId, Scenario};
 
 /// The workspace root (this crate lives in `<root>/tests`).
@@ -22,6 +23,33 @@ pub fn scenario(name: &str) -> Scenario {
 
 /// Runs `id` on `sc` in f64 and returns its log; panics if the plant diverged.
 pub fn run_f64(sc: &Scenario, id: RunId) -> Log {
-    let mut c = sc.controller::<f64>(id).unwrap_or_else(|e| panic!("{e}"));
-    run(&sc.plant_setup(), &mut c, id.as_str()).unwrap_or_else(|(_, e)| panic!("{id}: {e}"))
+    run_in::<f64>(sc, id)
+}
+
+/// Runs `id` on `sc` with the controller in `T` (the plant in f64) and
+/// returns its log; panics if the plant diverged.
+pub fn run_in<T: Real>(sc: &Scenario, id: RunId) -> Log {
+    let mut c = sc.controller::<T>(id).unwrap_or_else(|e| panic!("{e}"));
+    run(&sc.plant_setup(), &mut c, id.as_str())
+        .unwrap_or_else(|(_, e)| panic!("{id} in {}: {e}", T::NAME))
+}
+
+/// Every shipped scenario (`scenarios/*.toml`), with its file stem.
+pub fn shipped_scenarios() -> Vec<(String, Scenario)> {
+    let dir = workspace_root().join("scenarios");
+    let mut out: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|entry| entry.expect("directory entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| {
+            let name = p
+                .file_stem()
+                .expect("a file name")
+                .to_string_lossy()
+                .into_owned();
+            (name, Scenario::load(&p).unwrap_or_else(|e| panic!("{e}")))
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
 }

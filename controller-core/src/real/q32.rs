@@ -22,7 +22,9 @@
 //!   as such.
 
 use core::fmt;
-use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign};
+use core::ops::{
+    Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign,
+};
 
 use fixed::types::I32F32;
 use nalgebra::{ComplexField, Field, RealField, SimdValue};
@@ -271,7 +273,11 @@ impl FromPrimitive for Q32 {
         Some(Q32::from_bits(n.saturating_mul(ONE_BITS)))
     }
     fn from_u64(n: u64) -> Option<Q32> {
-        Some(Q32::from_bits(i64::try_from(n).unwrap_or(i64::MAX).saturating_mul(ONE_BITS)))
+        Some(Q32::from_bits(
+            i64::try_from(n)
+                .unwrap_or(i64::MAX)
+                .saturating_mul(ONE_BITS),
+        ))
     }
     fn from_f64(x: f64) -> Option<Q32> {
         Some(Q32::c(x))
@@ -325,7 +331,10 @@ impl SimdValue for Q32 {
         *self
     }
     #[inline(always)]
-    #[allow(unsafe_code, reason = "the trait's signature; the body does nothing unsafe")]
+    #[allow(
+        unsafe_code,
+        reason = "the trait's signature; the body does nothing unsafe"
+    )]
     unsafe fn extract_unchecked(&self, _: usize) -> Q32 {
         *self
     }
@@ -334,7 +343,10 @@ impl SimdValue for Q32 {
         *self = val;
     }
     #[inline(always)]
-    #[allow(unsafe_code, reason = "the trait's signature; the body does nothing unsafe")]
+    #[allow(
+        unsafe_code,
+        reason = "the trait's signature; the body does nothing unsafe"
+    )]
     unsafe fn replace_unchecked(&mut self, _: usize, val: Q32) {
         *self = val;
     }

@@ -244,7 +244,9 @@ pub fn div(a: i64, b: i64) -> i64 {
     }
     // |a 2^32| < 2^95: no i128 overflow; checked_div cannot fail (b != 0,
     // the numerator is not i128::MIN) and keeps the step free of a panic path.
-    let q = (i128::from(a) << 32).checked_div(i128::from(b)).unwrap_or(0);
+    let q = (i128::from(a) << 32)
+        .checked_div(i128::from(b))
+        .unwrap_or(0);
     q.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64
 }
 
@@ -295,7 +297,10 @@ mod tests {
             let want = sgn / fact(2 * k as u32 + 2);
             assert_eq!(c, libm::round(want * p2(31)) as i32);
         }
-        assert_eq!(LN2_Q32, libm::round(core::f64::consts::LN_2 * p2(32)) as u64);
+        assert_eq!(
+            LN2_Q32,
+            libm::round(core::f64::consts::LN_2 * p2(32)) as u64
+        );
         for (k, &c) in EXP_SERIES.iter().enumerate() {
             assert_eq!(c, libm::round(p2(32) / fact(k as u32 + 2)) as u64);
         }
@@ -303,7 +308,10 @@ mod tests {
         // and the product (pi/2 * 2/pi = 1 to 2^-60).
         let prod = (TWO_OVER_PI_Q62 * HALF_PI_Q62) >> 62;
         assert!((prod - (1 << 62)).abs() < 8, "{prod}");
-        assert_eq!(HALF_PI_Q62 >> 11, (core::f64::consts::FRAC_PI_2 * p2(51)) as i128);
+        assert_eq!(
+            HALF_PI_Q62 >> 11,
+            (core::f64::consts::FRAC_PI_2 * p2(51)) as i128
+        );
     }
 
     /// 5 LSB: see [`log2`].
@@ -334,7 +342,11 @@ mod tests {
         let (s, c) = sin_cos(x);
         let es = (v(s) - libm::sin(v(x))).abs();
         let ec = (v(c) - libm::cos(v(x))).abs();
-        assert!(es <= 2.5e-9 && ec <= 2.5e-9, "sin_cos({}): {es:e} {ec:e}", v(x));
+        assert!(
+            es <= 2.5e-9 && ec <= 2.5e-9,
+            "sin_cos({}): {es:e} {ec:e}",
+            v(x)
+        );
     }
 
     #[test]
