@@ -1,6 +1,6 @@
 //! Criterion benchmarks of one controller step (`Controller::step`) on the
 //! host: OFASTSMC with the printed (`Paper`) and the `Corrected` control law,
-//! and AGITSMC, each in `f64` and `f32`, with the paper's default parameters
+//! and AGITSMC, each in `f64`, `f32` and the fixed-point `Q32`, with the paper's default parameters
 //! and the paper's arm (`Planar2Dof::default()`) as the nominal model.
 //!
 //! The input is a fixed, varied stream of 1 024 `StepInput`s: the paper
@@ -23,6 +23,7 @@
 
 use std::hint::black_box;
 
+use controller_core::real::Q32;
 use controller_core::{
     Agitsmc, AgitsmcParams, Board, ControlLaw, Controller, ObserverKind, Ofastsmc, OfastsmcParams,
     Planar2Dof, Real, StepInput, VelocitySource,
@@ -153,6 +154,11 @@ fn step(c: &mut Criterion) {
             BenchmarkId::new(name, "f32"),
             ofastsmc::<f32>(law, observer),
         );
+        bench_step(
+            &mut g,
+            BenchmarkId::new(name, "fixed"),
+            ofastsmc::<Q32>(law, observer),
+        );
     }
     // The digital law on board.toml's board: the state estimator and the
     // one-sample delay predictor (the most work a step does).
@@ -172,6 +178,11 @@ fn step(c: &mut Criterion) {
     );
     bench_step(&mut g, BenchmarkId::new("agitsmc", "f64"), agitsmc::<f64>());
     bench_step(&mut g, BenchmarkId::new("agitsmc", "f32"), agitsmc::<f32>());
+    bench_step(
+        &mut g,
+        BenchmarkId::new("agitsmc", "fixed"),
+        agitsmc::<Q32>(),
+    );
     g.finish();
 }
 

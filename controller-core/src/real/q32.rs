@@ -153,7 +153,7 @@ impl Mul for Q32 {
     type Output = Q32;
     #[inline(always)]
     fn mul(self, rhs: Q32) -> Q32 {
-        Q32(self.0.saturating_mul(rhs.0))
+        Q32::from_bits(q32_math::mul(self.to_bits(), rhs.to_bits()))
     }
 }
 

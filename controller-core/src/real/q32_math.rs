@@ -233,6 +233,22 @@ pub fn sin_cos(x: i64) -> (i64, i64) {
     }
 }
 
+/// `a b` of Q32.32 numbers (bits), rounded to nearest (ties up) and
+/// saturated to the range. Four products of the 32-bit halves (`umull`,
+/// `smull` and `mla` on a Cortex-M3, no 128-bit multiplication call) summed
+/// in `i128` (additions with carry): exact up to the final rounding
+/// (0.5 LSB).
+#[inline(always)]
+pub fn mul(a: i64, b: i64) -> i64 {
+    let (ah, al) = (a >> 32, a & 0xFFFF_FFFF);
+    let (bh, bl) = (b >> 32, b & 0xFFFF_FFFF);
+    // al bl < 2^64 - 2^33: the rounding term cannot overflow.
+    let lo = ((al as u64) * (bl as u64) + (1 << 31)) >> 32;
+    let mid = i128::from(ah * bl) + i128::from(al * bh);
+    let sum = (i128::from(ah * bh) << 32) + mid + i128::from(lo);
+    sum.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64
+}
+
 /// `a / b` of Q32.32 numbers (bits), truncated toward zero and saturated to
 /// the range; `b = 0` gives [`POS_OVERFLOW`] for `a > 0` and
 /// [`NEG_OVERFLOW`] otherwise (`0/0` is the analogue of NaN). Exact up to
@@ -414,6 +430,16 @@ mod tests {
     }
 
     #[test]
+    fn mul_rounds_and_saturates() {
+        assert_eq!(mul(q(1.5), q(-2.0)), q(-3.0));
+        assert_eq!(mul(q(1e5), q(1e5)), POS_OVERFLOW);
+        assert_eq!(mul(q(-1e5), q(1e5)), NEG_OVERFLOW);
+        assert_eq!(mul(i64::MIN, i64::MIN), POS_OVERFLOW);
+        assert_eq!(mul(1, q(0.5)), 1); // 0.5 LSB rounds up
+        assert_eq!(mul(-1, q(0.5)), 0); // -0.5 LSB rounds up
+    }
+
+    #[test]
     fn div_truncates_and_saturates() {
         assert_eq!(div(q(1.0), q(4.0)), q(0.25));
         assert_eq!(div(q(-3.0), q(2.0)), q(-1.5));
@@ -446,6 +472,13 @@ mod tests {
         #[test]
         fn sin_cos_random(x in -q(1e4)..q(1e4)) {
             check_sin_cos(x);
+        }
+
+        #[test]
+        fn mul_random(a in any::<i64>(), b in any::<i64>()) {
+            let exact = (i128::from(a) * i128::from(b) + (1 << 31)) >> 32;
+            let want = exact.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64;
+            prop_assert_eq!(mul(a, b), want);
         }
 
         #[test]
