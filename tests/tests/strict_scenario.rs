@@ -161,6 +161,21 @@ fn values_that_do_not_survive_f32_name_the_key_and_the_type() {
 }
 
 #[test]
+fn values_that_do_not_survive_q32_name_the_key_and_the_type() {
+    use controller_core::real::Q32;
+    let e = controller_error::<Q32>("[ofastsmc]\neps = 1e-12\n", RunId::OfastsmcPaper);
+    assert_eq!(e.key.as_deref(), Some("ofastsmc.eps"));
+    assert!(e.message.contains("underflows to 0 in Q32.32"), "{e}");
+    let e = controller_error::<Q32>("[pid]\nkp = 3e9\n", RunId::Pid);
+    assert_eq!(e.key.as_deref(), Some("pid.kp"));
+    assert!(
+        e.message
+            .contains("overflows Q32.32; largest allowed 2.147483647e9"),
+        "{e}"
+    );
+}
+
+#[test]
 fn controller_lists_refuse_duplicates() {
     assert_eq!(
         RunId::parse_list("pid, sta").unwrap(),

@@ -98,8 +98,10 @@ impl Q32 {
 impl Real for Q32 {
     const NAME: &'static str = "Q32.32";
     const SMALLEST: f64 = 1.0 / 4_294_967_296.0;
-    /// `2^31 - 2^-31`, the largest value below the overflow value.
-    const LARGEST: f64 = 2_147_483_647.999_999_999;
+    /// `2^31 - 1`: the largest `f64` that converts below the overflow value
+    /// (`f64`'s spacing at `2^31` is `2^-22`, so `2^31 - 2^-32` itself
+    /// rounds to `2^31`).
+    const LARGEST: f64 = 2_147_483_647.0;
     /// Rounds to nearest (ties away from zero) and saturates; NaN gives
     /// [`Q32::MIN`]. Plain `f64` arithmetic and a saturating `as` cast, so
     /// that a literal folds to a constant (the `fixed` crate's conversion
