@@ -65,6 +65,29 @@ fn tolerance(u: f64, dq: &[f64; 2]) -> f64 {
 }
 
 #[test]
+fn f32_conversions_at_the_edges() {
+    for x in [
+        0.0f32,
+        -0.0,
+        1.0,
+        -1.5,
+        2.3e-10,
+        1.1e-10,
+        2.0e9,
+        2.2e9,
+        -2.2e9,
+        f32::MAX,
+        f32::MIN_POSITIVE,
+        1e-45,
+    ] {
+        assert_eq!(Q32::from_f32(x), Q32::c(f64::from(x)), "{x:e}");
+    }
+    for q in [Q32::MAX, Q32::MIN, Q32::DELTA, -Q32::DELTA, Q32::ONE] {
+        assert_eq!(q.to_f32(), q.to_f64() as f32, "{q}");
+    }
+}
+
+#[test]
 fn overflow_values_are_not_finite_and_swap_under_negation() {
     assert!(!Q32::MAX.is_finite() && !Q32::MIN.is_finite());
     assert_eq!(-Q32::MAX, Q32::MIN);
@@ -96,6 +119,18 @@ fn a_non_finite_measurement_gives_the_safe_torque_in_q32() {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(5_000))]
+
+    /// The integer-only `f32` conversions equal the `f64` ones, for every
+    /// `f32` bit pattern (NaN, infinities, subnormals and overflow included)
+    /// and every Q32 below `2^53` LSB (where `to_f64` is exact, so
+    /// `to_f64() as f32` rounds once).
+    #[test]
+    fn f32_conversions_equal_the_f64_ones(xb in any::<u32>(), qb in -(1i64 << 53)..(1i64 << 53)) {
+        let x = f32::from_bits(xb);
+        prop_assert_eq!(Q32::from_f32(x), Q32::c(f64::from(x)), "{:e}", x);
+        let q = Q32::from_bits(qb);
+        prop_assert_eq!(q.to_f32().to_bits(), (q.to_f64() as f32).to_bits(), "{}", q);
+    }
 
     /// Saturation instead of wrap over the whole format.
     #[test]

@@ -83,6 +83,77 @@ impl Q32 {
         self.0
     }
 
+    /// `x` rounded to nearest (ties away from zero) and saturated, by
+    /// integer operations on its bits only (no soft-float call on a core
+    /// without an FPU: the conversion of a wire format's `f32`); equal to
+    /// `Q32::c(f64::from(x))` for every `x`. NaN gives [`Q32::MIN`].
+    #[inline]
+    pub fn from_f32(x: f32) -> Q32 {
+        let bits = x.to_bits();
+        let neg = bits >> 31 == 1;
+        let exp = ((bits >> 23) & 0xff) as i32;
+        let frac = u64::from(bits & 0x7f_ffff);
+        let mag = match exp {
+            0xff if frac != 0 => return Q32::MIN,
+            0xff => q32_math::POS_OVERFLOW as u64,
+            // Subnormals are below 2^-126: 0 in Q32.32.
+            0 => 0,
+            _ => {
+                let m = frac | 0x80_0000;
+                // x = m 2^(exp - 150); bits = m 2^(exp - 118).
+                let sh = exp - 118;
+                if sh >= 40 {
+                    q32_math::POS_OVERFLOW as u64
+                } else if sh >= 0 {
+                    m << sh
+                } else if sh > -40 {
+                    let s = (-sh) as u32;
+                    (m + (1 << (s - 1))) >> s
+                } else {
+                    0
+                }
+            }
+        };
+        // mag <= POS_OVERFLOW (m < 2^24, shifted by at most 39).
+        let q = Q32::from_bits(mag as i64);
+        if neg {
+            -q
+        } else {
+            q
+        }
+    }
+
+    /// `self` rounded to the nearest `f32` (ties to even), by integer
+    /// operations only; equal to `self.to_f64() as f32` (the overflow values
+    /// give `-2^31` and `2^31`).
+    #[inline]
+    pub fn to_f32(self) -> f32 {
+        let b = self.to_bits();
+        let a = b.unsigned_abs();
+        if a == 0 {
+            return 0.0;
+        }
+        let n = 63 - a.leading_zeros(); // 0..=63
+        let m = if n > 23 {
+            let sh = n - 23;
+            let m = a >> sh;
+            let rem = a & ((1 << sh) - 1);
+            let half = 1u64 << (sh - 1);
+            if rem > half || (rem == half && m & 1 == 1) {
+                m + 1
+            } else {
+                m
+            }
+        } else {
+            a << (23 - n)
+        };
+        // Biased exponent n - 32 + 127; adding m (hidden bit included) to
+        // (e - 1) << 23 carries a rounded-up mantissa into the exponent.
+        let e = n + 95;
+        let mag = ((e - 1) << 23) + m as u32;
+        f32::from_bits(mag | if b < 0 { 1 << 31 } else { 0 })
+    }
+
     #[inline(always)]
     fn map_bits(self, f: impl FnOnce(i64) -> i64) -> Q32 {
         Q32::from_bits(f(self.to_bits()))
