@@ -16,10 +16,12 @@
 
 use nalgebra::{ComplexField, RealField};
 
+pub mod f32_boundary;
 pub mod f32_math;
 pub mod q32;
 pub mod q32_math;
 
+pub use f32_boundary::F32Boundary;
 pub use q32::Q32;
 
 /// A real scalar: `f32`, `f64` or the fixed-point [`Q32`].

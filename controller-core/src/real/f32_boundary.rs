@@ -1,0 +1,90 @@
+//! [`F32Boundary`]: a controller in [`Q32`] behind an `f32` interface, for a
+//! link or a firmware whose samples and commands are `f32` (the
+//! `hil-bridge` protocol) on a core without an FPU.
+//!
+//! The conversions are [`Q32::from_f32`] and [`Q32::to_f32`], integer
+//! operations only, so the step stays free of floating-point arithmetic; the
+//! host runs the same type for the SIL run a PIL run is compared with, so
+//! both evaluate the same integer arithmetic on the same `f32` inputs.
+
+use nalgebra::SVector;
+
+use super::Q32;
+use crate::controller::{Controller, StepInput, StepOutput, Terms};
+
+/// `C` (a controller in [`Q32`]) stepped on `f32` samples, answering `f32`
+/// outputs.
+///
+/// ```
+/// use controller_core::real::{F32Boundary, Q32};
+/// use controller_core::{Controller, Ofastsmc, OfastsmcParams, Planar2Dof, StepInput};
+/// use nalgebra::Vector2;
+/// let c = Ofastsmc::new(OfastsmcParams::<Q32>::default(), Planar2Dof::default()).unwrap();
+/// let mut c = F32Boundary::new(c);
+/// let z = Vector2::<f32>::zeros();
+/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z });
+/// assert!(!out.status.is_fault());
+/// ```
+#[derive(Debug, Clone)]
+pub struct F32Boundary<C> {
+    inner: C,
+}
+
+impl<C> F32Boundary<C> {
+    /// Wraps `inner`.
+    pub fn new(inner: C) -> Self {
+        Self { inner }
+    }
+
+    /// The controller in [`Q32`].
+    pub fn inner(&self) -> &C {
+        &self.inner
+    }
+}
+
+fn to_q<const N: usize>(v: &SVector<f32, N>) -> SVector<Q32, N> {
+    v.map(Q32::from_f32)
+}
+
+fn to_f<const N: usize>(v: &SVector<Q32, N>) -> SVector<f32, N> {
+    v.map(Q32::to_f32)
+}
+
+impl<C: Controller<Q32, N>, const N: usize> Controller<f32, N> for F32Boundary<C> {
+    fn step(&mut self, input: &StepInput<f32, N>) -> StepOutput<f32, N> {
+        let out = self.inner.step(&StepInput {
+            t: Q32::from_f32(input.t),
+            q: to_q(&input.q),
+            dq: to_q(&input.dq),
+            qd: to_q(&input.qd),
+            dqd: to_q(&input.dqd),
+            ddqd: to_q(&input.ddqd),
+        });
+        StepOutput {
+            torque: to_f(&out.torque),
+            terms: Terms {
+                equivalent: to_f(&out.terms.equivalent),
+                linear: to_f(&out.terms.linear),
+                switching: to_f(&out.terms.switching),
+                observer: to_f(&out.terms.observer),
+            },
+            e1: to_f(&out.e1),
+            e2: to_f(&out.e2),
+            s: to_f(&out.s),
+            gain1: to_f(&out.gain1),
+            gain2: to_f(&out.gain2),
+            tau_hat: to_f(&out.tau_hat),
+            p1: to_f(&out.p1),
+            p2: to_f(&out.p2),
+            status: out.status,
+        }
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    fn sample_time(&self) -> f32 {
+        self.inner.sample_time().to_f32()
+    }
+}
