@@ -10,7 +10,10 @@
 //!   mode with `sat(s/phi)`) and [`SuperTwisting`] (Levant's STA).
 //! - [`Manipulator`]: the dynamics (1), with [`Planar2Dof`], the paper's arm
 //!   (35)-(37), used both as the controllers' nominal model and by the plant
-//!   simulator.
+//!   simulator; [`SerialChain`], any serial arm of revolute joints from a
+//!   Denavit-Hartenberg link table (composite-rigid-body inertia,
+//!   Christoffel Coriolis matrix, Newton-Euler gravity and inverse
+//!   dynamics), with the PUMA 560 of the Robotics Toolbox ([`puma560()`]).
 //!
 //! Everything is generic over the scalar ([`Real`]: `f32` and `f64`) and the
 //! number of joints `N` (a const generic). Each controller implements
@@ -31,22 +34,30 @@ pub mod controller;
 pub mod differentiator;
 pub mod error;
 pub mod eso;
+pub mod fallback;
 pub mod model;
 pub mod ofastsmc;
+mod params;
 pub mod pid;
 pub mod predictor;
+pub mod puma560;
 pub mod real;
+pub mod serial_chain;
+mod spatial;
 pub mod super_twisting;
 
 pub use agitsmc::{Agitsmc, AgitsmcParams, AgitsmcState};
 pub use board::{Board, VelocitySource};
 pub use boundary_smc::{BoundarySmc, BoundarySmcParams};
 pub use computed_torque::{ComputedTorque, ComputedTorqueParams};
-pub use controller::{Controller, Status, StepInput, StepOutput, Terms};
+pub use controller::{Controller, Status, StepInput, StepOutput, Telemetry, Terms};
 pub use error::ParamError;
 pub use eso::{EsoParams, EsoState};
+pub use fallback::{FaultPolicy, WithFallback};
 pub use model::{Dynamics, Manipulator, Planar2Dof};
-pub use ofastsmc::{ControlLaw, ObserverKind, Ofastsmc, OfastsmcParams, OfastsmcState};
+pub use ofastsmc::{ControlLaw, ObserverKind, Ofastsmc, OfastsmcParams, OfastsmcState, Takeover};
 pub use pid::{Pid, PidParams, PidState};
+pub use puma560::puma560;
 pub use real::Real;
+pub use serial_chain::{Link, SerialChain};
 pub use super_twisting::{SuperTwisting, SuperTwistingParams, SuperTwistingState};
