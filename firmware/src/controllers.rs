@@ -25,22 +25,57 @@ use hil_bridge::ControllerId;
 
 /// The scalar the controllers compute in; the one place that selects it.
 ///
-/// `f32`: on the Cortex-M4F boards in the FPU, on the Cortex-M3
+/// `f32` (default): on the Cortex-M4F boards in the FPU, on the Cortex-M3
 /// (`board-mps2-an385`, `thumbv7m-none-eabi`) in software (the compiler's
 /// IEEE single-precision routines), in both cases the operations `cargo
-/// xtask sil --scalar f32` performs on the host. The feature
-/// `scalar-fixed` is reserved for the fixed-point scalar of issue 15 and
-/// stops the build until `controller-core` has one: then it is this alias,
-/// plus the conversion of the wire's `f32` (`StepInput` in, `StepOutput`
-/// out) in [`FirmwareController`]'s `Controller<f32, 2>`, which forwards
-/// unchanged while `Scalar` is `f32`.
+/// xtask sil --scalar f32` performs on the host. With the feature
+/// `scalar-fixed`: `controller_core::real::Q32` (Q32.32 fixed point,
+/// integer arithmetic only), the wire's `f32` converted at the boundary of
+/// [`FirmwareController`]'s `Controller<f32, 2>` by integer operations
+/// ([`wire_in`], [`wire_out`]), as `cargo xtask sil --scalar fixed`'s
+/// `F32Boundary` does on the host.
 #[cfg(not(feature = "scalar-fixed"))]
 pub type Scalar = f32;
+/// See the `f32` alias.
 #[cfg(feature = "scalar-fixed")]
-compile_error!(
-    "scalar-fixed: controller-core has no fixed-point scalar yet (issue 15); \
-     set `Scalar` in src/controllers.rs to it once it exists"
-);
+pub type Scalar = controller_core::real::Q32;
+
+/// The wire's sample in [`Scalar`] (unchanged for `f32`).
+#[cfg(not(feature = "scalar-fixed"))]
+#[inline(always)]
+fn wire_in(input: &StepInput<f32, 2>) -> StepInput<Scalar, 2> {
+    *input
+}
+/// The output in the wire's `f32` (unchanged for `f32`).
+#[cfg(not(feature = "scalar-fixed"))]
+#[inline(always)]
+fn wire_out(out: StepOutput<Scalar, 2>) -> StepOutput<f32, 2> {
+    out
+}
+/// A value in the wire's `f32` (unchanged for `f32`).
+#[cfg(not(feature = "scalar-fixed"))]
+#[inline(always)]
+fn wire_scalar(x: Scalar) -> f32 {
+    x
+}
+/// A value in the wire's `f32` (integer-only conversion).
+#[cfg(feature = "scalar-fixed")]
+#[inline(always)]
+fn wire_scalar(x: Scalar) -> f32 {
+    x.to_f32()
+}
+/// The wire's sample in [`Scalar`] (integer-only conversion).
+#[cfg(feature = "scalar-fixed")]
+#[inline(always)]
+fn wire_in(input: &StepInput<f32, 2>) -> StepInput<Scalar, 2> {
+    controller_core::real::f32_boundary::input_from_f32(input)
+}
+/// The output in the wire's `f32` (integer-only conversion).
+#[cfg(feature = "scalar-fixed")]
+#[inline(always)]
+fn wire_out(out: StepOutput<Scalar, 2>) -> StepOutput<f32, 2> {
+    controller_core::real::f32_boundary::output_to_f32(&out)
+}
 
 /// Run ids and their protocol ids (`docs/protocol.md` section 7.3).
 pub const RUN_IDS: [(&str, ControllerId); 5] = [
@@ -135,10 +170,11 @@ impl FirmwareController {
 impl Controller<f32, 2> for FirmwareController {
     #[inline]
     fn step(&mut self, input: &StepInput<f32, 2>) -> StepOutput<f32, 2> {
-        match self {
-            Self::Ofastsmc(c) => c.step(input),
-            Self::Agitsmc(c) => c.step(input),
-        }
+        let input = wire_in(input);
+        wire_out(match self {
+            Self::Ofastsmc(c) => c.step(&input),
+            Self::Agitsmc(c) => c.step(&input),
+        })
     }
 
     fn reset(&mut self) {
@@ -149,10 +185,11 @@ impl Controller<f32, 2> for FirmwareController {
     }
 
     fn sample_time(&self) -> f32 {
-        match self {
+        let ts = match self {
             Self::Ofastsmc(c) => c.sample_time(),
             Self::Agitsmc(c) => c.sample_time(),
-        }
+        };
+        wire_scalar(ts)
     }
 
     fn telemetry(&self) -> Telemetry {

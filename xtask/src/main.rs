@@ -228,6 +228,11 @@ enum Task {
             default_value = "ofastsmc-paper,ofastsmc-corrected,ofastsmc-eso,ofastsmc-digital,agitsmc"
         )]
         controllers: RunList,
+        /// Scalar of the firmware's controllers: f32, or fixed (Q32.32, the
+        /// firmware's `scalar-fixed` feature; compared with the host's Q32
+        /// controller behind the same f32 boundary).
+        #[arg(long, value_enum, default_value_t = Scalar::F32)]
+        scalar: Scalar,
         /// Output directory, created if missing [default: <workspace>/runs/pil].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -311,9 +316,11 @@ fn main() -> ExitCode {
             board,
             scenario,
             controllers,
+            scalar,
             out,
         } => pil::main(&pil::Options {
             board,
+            scalar,
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
             controllers: controllers.strings(),
             out: sil::resolve(out, "runs/pil"),

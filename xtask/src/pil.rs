@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use controller_core::real::{F32Boundary, Q32};
 use controller_core::{AgitsmcParams, Controller, OfastsmcParams, Planar2Dof, StepInput};
 use hil_bridge::host::{BridgeConfig, BridgeController, LinkStats, TcpTransport};
 use hil_bridge::ControllerId;
@@ -58,6 +59,8 @@ const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
 /// Options of `cargo xtask pil`.
 pub struct Options {
     pub board: Board,
+    /// `f32` or `fixed` (the firmware's `scalar-fixed`).
+    pub scalar: Scalar,
     pub scenario: PathBuf,
     pub controllers: Vec<String>,
     pub out: PathBuf,
@@ -103,8 +106,13 @@ fn firmware_cargo_in(
 }
 
 /// Builds the firmware for `board` in release for the target, warnings
-/// denied; returns the ELF path.
-pub fn build_firmware(board: Board) -> Result<PathBuf, String> {
+/// denied, with the controllers in `scalar` (`f32`, or `Q32` with the
+/// firmware's `scalar-fixed` feature); returns the ELF path.
+pub fn build_firmware(board: Board, scalar: Scalar) -> Result<PathBuf, String> {
+    let features = match scalar {
+        Scalar::Fixed => format!("{},scalar-fixed", board.feature()),
+        _ => board.feature().to_string(),
+    };
     firmware_cargo_in(
         board,
         &format!(
@@ -117,7 +125,7 @@ pub fn build_firmware(board: Board) -> Result<PathBuf, String> {
             "--release",
             "--no-default-features",
             "--features",
-            board.feature(),
+            &features,
             "--bin",
             "ofastsmc-firmware",
         ],
@@ -162,7 +170,7 @@ pub fn check_firmware() -> Result<(), String> {
             ],
             board.target_dir(),
         )?;
-        build_firmware(board)?;
+        build_firmware(board, Scalar::F32)?;
         // The proofs build into their own directory, so that the firmware
         // built above (normal panic handler) is not rebuilt for the PIL run.
         for (what, bin) in [
@@ -445,9 +453,26 @@ fn stress_states(n: usize) -> Vec<StepInput<f64, 2>> {
         .collect()
 }
 
+/// The host run a PIL run must equal bit for bit: `cargo xtask sil
+/// --scalar f32`, or for `fixed` the `Q32` controller behind the same `f32`
+/// boundary as the firmware's (`F32Boundary`: the wire's `f32` samples and
+/// torques, converted by integer operations).
+fn host_reference(sc: &Scenario, id: RunId, scalar: Scalar) -> Result<Log, String> {
+    if scalar != Scalar::Fixed {
+        return sil::simulate(sc, id, Scalar::F32).map(|(log, _)| log);
+    }
+    let c = sc.controller::<Q32>(id).map_err(|e| e.to_string())?;
+    let mut c = F32Boundary::new(c);
+    Ok(match run(&sc.plant_setup(), &mut c, id.as_str()) {
+        Ok(log) => log,
+        Err((log, _)) => log,
+    })
+}
+
 /// The `cargo xtask pil` runner.
 struct Pil {
     board: Board,
+    scalar: Scalar,
     elf: PathBuf,
     out: PathBuf,
     records: Vec<RunRecord>,
@@ -646,7 +671,7 @@ impl Pil {
             Ok(log) => (log, None),
             Err((log, e)) => (log, Some(e.to_string())),
         };
-        let (sil_log, _) = sil::simulate(sc, id, Scalar::F32)?;
+        let sil_log = host_reference(sc, id, self.scalar)?;
         let record = RunRecord {
             id,
             ts: sc.timing.ts,
@@ -699,7 +724,7 @@ fn decode_log(elf: &Path, dir: &Path) {
 
 fn print_record(r: &RunRecord) {
     println!(
-        "pil {} (Ts {} ms): {} steps, instructions min/median/max {:.0}/{:.0}/{:.0}; q bit-identical to the f32 SIL run in {}/{} samples (max |dq| {:.3e} rad); {:.1} s",
+        "pil {} (Ts {} ms): {} steps, instructions min/median/max {:.0}/{:.0}/{:.0}; q bit-identical to the host's SIL run in {}/{} samples (max |dq| {:.3e} rad); {:.1} s",
         r.id,
         r.ts * 1e3,
         r.steps.n,
@@ -736,8 +761,12 @@ impl Runner for Pil {
         id: RunId,
         scalar: Scalar,
     ) -> Result<(Log, Option<String>), String> {
-        if scalar != Scalar::F32 {
-            return Err("the firmware runs the controllers in f32 only".into());
+        if scalar != self.scalar {
+            return Err(format!(
+                "the firmware was built for {}, not {}",
+                self.scalar.as_str(),
+                scalar.as_str()
+            ));
         }
         self.run_one(sc, id)
     }
@@ -802,7 +831,12 @@ impl Runner for Pil {
                 if worst <= budget { "yes" } else { "**no**" },
             ));
         }
-        md.push_str("\n## PIL against the host f32 run\n\nPer sample, the PIL log against `cargo xtask sil --scalar f32` (same scenario, same controller, stepped directly on the host).\n\n| run id | Ts (ms) | samples | q bit-identical | max abs q difference (rad) | max abs torque difference (N m) | replies missing | round trip median / p99 / max (ms) | wall time (s) |\n|---|---|---|---|---|---|---|---|---|\n");
+        md.push_str(if self.scalar == Scalar::Fixed {
+            "\n## PIL against the host Q32 run\n\nPer sample, the PIL log against the host's `Q32` controller behind the firmware's `f32` boundary (`controller_core::real::F32Boundary`; same scenario, same controller, stepped directly on the host).\n"
+        } else {
+            "\n## PIL against the host f32 run\n\nPer sample, the PIL log against `cargo xtask sil --scalar f32` (same scenario, same controller, stepped directly on the host).\n"
+        });
+        md.push_str("\n\n| run id | Ts (ms) | samples | q bit-identical | max abs q difference (rad) | max abs torque difference (N m) | replies missing | round trip median / p99 / max (ms) | wall time (s) |\n|---|---|---|---|---|---|---|---|---|\n");
         for r in &self.records {
             let rtt = r.stats.latency.map_or("-".into(), |l| {
                 let ms = |d: Duration| d.as_secs_f64() * 1e3;
@@ -895,7 +929,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
     if !qemu_available() {
         return Err(QEMU_MISSING.into());
     }
-    let elf = build_firmware(opts.board)?;
+    let elf = build_firmware(opts.board, opts.scalar)?;
     // `f32_math::sqrt`'s `vsqrt.f32` is for hard-float targets only; on a
     // core without an FPU it would fault.
     let vsqrt = vsqrt_count(&elf);
@@ -907,6 +941,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
     }
     let mut pil = Pil {
         board: opts.board,
+        scalar: opts.scalar,
         elf: elf.clone(),
         out: opts.out.clone(),
         records: Vec::new(),
@@ -916,7 +951,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
         &sil::Options {
             scenario: opts.scenario.clone(),
             controllers: opts.controllers.clone(),
-            scalar: Scalar::F32,
+            scalar: opts.scalar,
             out: opts.out.clone(),
         },
         &mut pil,
@@ -959,7 +994,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
     let differ = names(&|r| r.agreement.identical != r.agreement.samples);
     if !differ.is_empty() {
         return Err(format!(
-            "the PIL run differs from `cargo xtask sil --scalar f32`: {}",
+            "the PIL run differs from the host's SIL run: {}",
             differ.join(", ")
         ));
     }

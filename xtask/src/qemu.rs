@@ -352,7 +352,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
         return Err(QEMU_MISSING.into());
     }
     crate::pil::controller_id_of(&opts.controller)?;
-    let elf = crate::pil::build_firmware(opts.board)?;
+    let elf = crate::pil::build_firmware(opts.board, crate::Scalar::F32)?;
     fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
     let launch = Launch {
         board: opts.board,

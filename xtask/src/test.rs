@@ -238,11 +238,26 @@ pub fn main() -> Result<(), String> {
             );
             crate::pil::main(&crate::pil::Options {
                 board,
+                scalar: crate::Scalar::F32,
                 scenario: scenario.clone(),
                 controllers: vec!["ofastsmc-digital".into()],
                 out: out.join(board.machine()),
             })?;
         }
+        // Issue 15: the fixed-point controllers on the Cortex-M3 (no FPU),
+        // bit-identical to the host's Q32 run.
+        let board = crate::qemu::Board::Mps2An385;
+        println!(
+            "==> PIL on {} in fixed point (the paper scenario cut to {SHORT_PIL_S} s)",
+            board.machine()
+        );
+        crate::pil::main(&crate::pil::Options {
+            board,
+            scalar: crate::Scalar::Fixed,
+            scenario: scenario.clone(),
+            controllers: vec!["ofastsmc-digital".into()],
+            out: out.join(format!("{}-fixed", board.machine())),
+        })?;
     } else {
         println!(
             "PIL test skipped: qemu-system-arm not found (install: apt-get install -y qemu-system-arm)"
