@@ -779,7 +779,13 @@ impl Runner for Pil {
         let mut md = String::from("\n## Target timing (PIL)\n\n");
         let (clock_hz, clock) = self.board.target_clock();
         let budget = step_budget(self.board);
-        let (scalar, slow) = if self.board.has_fpu() {
+        let (scalar, slow) = if self.scalar == Scalar::Fixed {
+            (
+                "Q32.32 fixed point, integer arithmetic only (`--scalar fixed`)",
+                "A Cortex-M needs at least one cycle per instruction, more for loads, taken \
+                 branches, long multiplies and flash wait states",
+            )
+        } else if self.board.has_fpu() {
             (
                 "f32 in the FPU",
                 "A Cortex-M4F needs at least one cycle per instruction, more for loads, taken \
