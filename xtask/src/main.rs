@@ -62,14 +62,19 @@ pub enum Scalar {
     F64,
     /// Single precision (what a Cortex-M4F's FPU runs).
     F32,
+    /// Q32.32 fixed point, integer arithmetic only (for cores without an
+    /// FPU): `controller_core::real::Q32`.
+    Fixed,
 }
 
 impl Scalar {
-    /// The name in file names and on the command line (`f64`, `f32`).
+    /// The name in file names and on the command line (`f64`, `f32`,
+    /// `fixed`).
     pub fn as_str(self) -> &'static str {
         match self {
             Scalar::F64 => "f64",
             Scalar::F32 => "f32",
+            Scalar::Fixed => "fixed",
         }
     }
 }
@@ -218,6 +223,11 @@ enum Task {
             )
         )]
         controllers: RunList,
+        /// Scalar of the firmware's controllers: f32, or fixed (Q32.32, the
+        /// firmware's `scalar-fixed` feature; compared with the host's Q32
+        /// controller behind the same f32 boundary).
+        #[arg(long, value_enum, default_value_t = Scalar::F32)]
+        scalar: Scalar,
         /// Output directory, created if missing [default: <workspace>/runs/pil].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -308,11 +318,13 @@ fn main() -> ExitCode {
             board,
             scenario,
             controllers,
+            scalar,
             out,
             link,
         } => pil::main(&pil::Options {
             board,
             link,
+            scalar,
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
             controllers: controllers.0,
             out: sil::resolve(out, "runs/pil"),
