@@ -22,7 +22,7 @@ use crate::controller::{Controller, StepInput, StepOutput, Telemetry, Terms};
 /// let c = Ofastsmc::new(OfastsmcParams::<Q32>::default(), Planar2Dof::default()).unwrap();
 /// let mut c = F32Boundary::new(c);
 /// let z = Vector2::<f32>::zeros();
-/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z });
+/// let out = c.step(&StepInput { t: 0.0, q: z, dq: z, qd: z, dqd: z, ddqd: z, tau_applied: None });
 /// assert!(!out.status.is_fault());
 /// ```
 #[derive(Debug, Clone)]
