@@ -14,7 +14,7 @@
 //!   a fault flag, as `f32`/`f64` do for a non-finite torque. Saturation is
 //!   not sticky (`MAX - 1` is finite again); it is the bound of the range.
 //! - `log2`, `exp2`, `sqrt`, `sin_cos` and the division are the integer
-//!   kernels of [`q32_math`](super::q32_math), with their error bounds.
+//!   kernels of [`q32_math`], with their error bounds.
 //! - Conversions from and to `f64` ([`Real::c`], [`Real::to_f64`]) are the
 //!   only floating-point code; `c` of a literal folds to a constant.
 //!   Functions no controller step uses (`atan2`, `asin`, `sinh`, ...) go
