@@ -99,8 +99,11 @@ fn run_over(host: impl Transport, device: impl Transport + Send + 'static) -> us
     let end = bridge.disarm().expect("disarm");
     assert_eq!(end.state, DeviceState::Disarmed);
     let stats = bridge.stats();
-    drop(bridge);
+    // The device is stopped while the link is still open: closing the host's
+    // end first races the device's last flush (a pty answers it with an
+    // error, which is the peer hanging up, not a fault of the run).
     let report = server.stop().expect("device thread");
+    drop(bridge);
 
     let want = direct(&sc);
     let n = want.rows.len() as u64;
