@@ -19,7 +19,6 @@
 //!   `no_std` target build and feature combinations).
 
 mod command;
-mod figures;
 // The firmware's table of controllers (which run ids it carries), compiled
 // on the host: `pil` and `qemu` ask it, its tests extend the registry.
 // The firmware's step and build are unused here; its cargo features
@@ -28,14 +27,11 @@ mod figures;
 #[path = "../../firmware/src/controllers.rs"]
 mod firmware;
 mod hil;
-mod output;
 mod pil;
 mod python;
 mod qemu;
-mod report;
 mod report_all;
 mod run_ids;
-mod runs;
 mod sil;
 mod sweep;
 mod test;
@@ -43,7 +39,7 @@ mod test;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 use plant_sim::limits;
 use plant_sim::RunId;
 use run_ids::RunList;
@@ -55,29 +51,8 @@ struct Cli {
     task: Task,
 }
 
-/// Scalar type the controllers run in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Scalar {
-    /// Double precision (the host default).
-    F64,
-    /// Single precision (what a Cortex-M4F's FPU runs).
-    F32,
-    /// Q32.32 fixed point, integer arithmetic only (for cores without an
-    /// FPU): `controller_core::real::Q32`.
-    Fixed,
-}
-
-impl Scalar {
-    /// The name in file names and on the command line (`f64`, `f32`,
-    /// `fixed`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Scalar::F64 => "f64",
-            Scalar::F32 => "f32",
-            Scalar::Fixed => "fixed",
-        }
-    }
-}
+/// Scalar type the controllers run in (the library's, a clap `ValueEnum`).
+pub use repro::Scalar;
 
 /// `--runs` of the sweep: in `[1, limits::MAX_SWEEP_RUNS]`.
 fn sweep_runs(s: &str) -> Result<usize, String> {

@@ -19,34 +19,28 @@
 //! probability `differenced`; the plant's `[sensor]` gets them and the
 //! controllers are told them in `[board]`.
 //!
-//! A run counts as diverged when the plant diverged (non-finite state), any
-//! metric is not finite, or `max |e1|` over `[1 s, T]` exceeds
-//! `divergence_bound`. Statistics (median, 95th percentile, worst) are over
-//! the runs that did not diverge, per controller, of the larger of the two
-//! joints' values; percentiles by the nearest-rank rule (the value of rank
-//! `ceil(p n)` in ascending order).
+//! The divergence rule, the statistics, `runs.csv`, `report.md` and the box
+//! plots are the library's ([`repro::sweep`], [`repro::figures::boxes`]).
 
-use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use plant_sim::effects::VelocitySource;
 use plant_sim::limits::{self, shown};
-use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
+use plant_sim::metrics::log_metrics;
 use plant_sim::scenario::{Document, Origin};
 use plant_sim::{
     ActuatorFault, BoardSection, DisturbanceTerm, RunId, Scenario, ScenarioError, SensorModel,
 };
-use plotters::prelude::*;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Deserialize;
 
-use crate::figures;
-use crate::output::Staging;
-use crate::report::num;
+use repro::figures::boxes::box_plots;
+use repro::output::Staging;
+use repro::sweep::{report, runs_csv, windows, BoardSetup, Outcome, Setup, Statistics};
 
 /// Options of `cargo xtask sweep`.
 pub struct Options {
@@ -122,6 +116,22 @@ struct Ranges {
 }
 
 impl Ranges {
+    /// What the report says of this sweep.
+    fn setup(&self, opts: &Options) -> Setup<'_> {
+        Setup {
+            runs: opts.runs,
+            seed: opts.seed,
+            base: &self.base,
+            duration: self.duration,
+            divergence_bound: self.divergence_bound,
+            board: self.board.map(|b| BoardSetup {
+                encoder_bits: b.encoder_bits,
+                delay: b.delay,
+                differenced: b.differenced,
+            }),
+        }
+    }
+
     /// Reads the ranges file (a regular file within the scenario file size
     /// limit) and its base scenario; every error names the key and its line.
     fn load(path: &Path) -> Result<(Ranges, Scenario), String> {
@@ -389,61 +399,13 @@ impl Draw {
     }
 }
 
-/// The metrics of the sweep, in CSV and report order.
-type Getter = fn(&JointMetrics) -> f64;
-const METRICS: [(&str, &str, Getter); 8] = [
-    ("e_max_1s", "rad", |m| m.e_max_1s),
-    ("e_max_fault", "rad", |m| m.e_max_fault),
-    ("e_rms", "rad", |m| m.e_rms),
-    ("t_settle", "s", |m| m.t_settle),
-    ("u_max", "N m", |m| m.u_max),
-    ("u_rms", "N m", |m| m.u_rms),
-    ("tv", "N m/s", |m| m.tv),
-    ("tv_1s", "N m/s", |m| m.tv_1s),
-];
-
-/// One controller on one scenario: the metrics of both joints, and why the
-/// run counts as diverged, if it does.
-#[derive(Debug, Clone)]
-pub struct Outcome {
-    /// Per-joint metrics (SPEC section 6).
-    pub metrics: [JointMetrics; 2],
-    /// `Some(reason)` when the run diverged (see the module docs).
-    pub diverged: Option<String>,
-}
-
 /// Runs `id` on `sc` (f64) and computes its metrics in memory, with the
 /// windows of `cargo xtask sil`; `bound` is the divergence bound on
-/// `max |e1|` over `[1 s, T]` (rad).
+/// `max |e1|` over `[1 s, T]` (rad) ([`Outcome::of`]).
 pub fn outcome(sc: &Scenario, id: RunId, bound: f64) -> Result<Outcome, String> {
     let (log, plant) = crate::sil::simulate(sc, id, crate::Scalar::F64)?;
-    let windows = windows(sc);
-    let metrics = log_metrics(&log, sc.phi(id), &windows, id.has_observer());
-    let diverged = plant.or_else(|| {
-        let finite = metrics
-            .iter()
-            .all(|m| METRICS.iter().all(|(_, _, get)| get(m).is_finite()));
-        let e = metrics[0].e_max_1s.max(metrics[1].e_max_1s);
-        if !finite {
-            Some("a metric is not finite".into())
-        } else if e > bound {
-            Some(format!(
-                "max |e1| over [1 s, T] = {} rad > {bound} rad",
-                num(e)
-            ))
-        } else {
-            None
-        }
-    });
-    Ok(Outcome { metrics, diverged })
-}
-
-/// The metric windows of a scenario, as `cargo xtask sil` uses them.
-pub fn windows(sc: &Scenario) -> Windows {
-    Windows {
-        fault_onset: sc.fault.first().map_or(3.0, |f| f.window().0),
-        ..Windows::paper(sc.timing.duration)
-    }
+    let metrics = log_metrics(&log, sc.phi(id), &windows(sc), id.has_observer());
+    Ok(Outcome::of(metrics, plant, bound))
 }
 
 /// Everything `cargo xtask sweep` writes, as text, so that the determinism
@@ -490,238 +452,20 @@ fn sweep(
         .collect::<Result<_, _>>()?;
     bar.finish_and_clear();
 
-    let mut csv = format!("run,controller,{},diverged", Draw::CSV_HEADER);
-    for (name, _, _) in METRICS {
-        let _ = write!(csv, ",{name}_1,{name}_2");
-    }
-    csv.push('\n');
-    for (&(i, id), o) in jobs.iter().zip(&outcomes) {
-        let _ = write!(
-            csv,
-            "{i},{id},{},{}",
-            draws[i].csv(),
-            u8::from(o.diverged.is_some())
-        );
-        for (_, _, get) in METRICS {
-            let _ = write!(csv, ",{},{}", get(&o.metrics[0]), get(&o.metrics[1]));
-        }
-        csv.push('\n');
-    }
-
-    let values: Vec<(RunId, Vec<Vec<f64>>)> = ids
-        .iter()
-        .map(|&id| {
-            let ok: Vec<&Outcome> = jobs
-                .iter()
-                .zip(&outcomes)
-                .filter(|((_, j), o)| *j == id && o.diverged.is_none())
-                .map(|(_, o)| o)
-                .collect();
-            let per_metric = METRICS
-                .iter()
-                .map(|(_, _, get)| {
-                    ok.iter()
-                        .map(|o| get(&o.metrics[0]).max(get(&o.metrics[1])))
-                        .collect()
-                })
-                .collect();
-            (id, per_metric)
-        })
-        .collect();
-    let diverged: Vec<usize> = ids
-        .iter()
-        .map(|&id| {
-            jobs.iter()
-                .zip(&outcomes)
-                .filter(|((_, j), o)| *j == id && o.diverged.is_some())
-                .count()
-        })
-        .collect();
-    let report = report(ranges, opts, &values, &diverged);
+    let csv = runs_csv(
+        Draw::CSV_HEADER,
+        jobs.iter()
+            .zip(&outcomes)
+            .map(|(&(i, id), o)| (i, id, draws[i].csv(), o)),
+    );
+    let runs: Vec<RunId> = jobs.iter().map(|&(_, id)| id).collect();
+    let stats = Statistics::of(ids, &runs, &outcomes);
+    let report = report(&ranges.setup(opts), &stats);
     Ok(SweepOutput {
         csv,
         report,
-        values,
+        values: stats.values,
     })
-}
-
-/// The value of nearest rank `ceil(p n)` of `sorted` (ascending), `NaN` if empty.
-fn rank(sorted: &[f64], p: f64) -> f64 {
-    let n = sorted.len();
-    if n == 0 {
-        return f64::NAN;
-    }
-    let k = ((p * n as f64).ceil() as usize).clamp(1, n);
-    sorted[k - 1]
-}
-
-fn sorted(v: &[f64]) -> Vec<f64> {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    s
-}
-
-fn report(
-    ranges: &Ranges,
-    opts: &Options,
-    values: &[(RunId, Vec<Vec<f64>>)],
-    diverged: &[usize],
-) -> String {
-    let mut md = String::new();
-    let ids: Vec<&str> = values.iter().map(|(id, _)| id.as_str()).collect();
-    let _ = writeln!(md, "# Monte-Carlo sweep\n");
-    let _ = writeln!(
-        md,
-        "Reproduce with `cargo xtask sweep --runs {} --seed {} --controllers {}` \
-         (ranges: `scenarios/sweep/sweep.toml`, base `{}`, {} s per run). \
-         Per-run metrics of both joints in `runs.csv`.\n",
-        opts.runs,
-        opts.seed,
-        ids.join(","),
-        ranges.base.display(),
-        ranges.duration
-    );
-    let _ = writeln!(
-        md,
-        "A run diverged when the plant state became non-finite, a metric is not finite, \
-         or max |e1| over [1 s, T] > {} rad. Statistics are over the runs that did not \
-         diverge, of the larger of the two joints' values; percentiles by nearest rank.\n",
-        ranges.divergence_bound
-    );
-    if let Some(b) = &ranges.board {
-        let _ = writeln!(
-            md,
-            "Each run's board, in the plant's sensor and told to the controllers: encoders of \
-             {}-{} bits, a delay of {}-{} samples, a differenced velocity with probability {}.\n",
-            b.encoder_bits[0], b.encoder_bits[1], b.delay[0], b.delay[1], b.differenced
-        );
-    }
-    md.push_str("| controller | diverged |\n|---|---:|\n");
-    for ((id, _), d) in values.iter().zip(diverged) {
-        let _ = writeln!(
-            md,
-            "| {id} | {d} of {} ({:.1} %) |",
-            opts.runs,
-            100.0 * *d as f64 / opts.runs.max(1) as f64
-        );
-    }
-    for (m, (name, unit, _)) in METRICS.iter().enumerate() {
-        let _ = writeln!(
-            md,
-            "\n## {name} ({unit})\n\n| controller | median | 95th percentile | worst |\n|---|---:|---:|---:|"
-        );
-        for (id, per_metric) in values {
-            let s = sorted(&per_metric[m]);
-            let _ = writeln!(
-                md,
-                "| {id} | {} | {} | {} |",
-                num(rank(&s, 0.5)),
-                num(rank(&s, 0.95)),
-                num(s.last().copied().unwrap_or(f64::NAN))
-            );
-        }
-        let _ = writeln!(md, "\n![{name}](box_{name}.png)");
-    }
-    md
-}
-
-/// One box plot per metric: quartiles (box), median (bar), min and max
-/// (whiskers) of the non-diverged runs, on a log10 axis (so values of
-/// exactly 0, which it cannot show, are left out of the plot; the report's
-/// tables keep them).
-fn box_plots(dir: &Path, values: &[(RunId, Vec<Vec<f64>>)]) -> Result<Vec<PathBuf>, String> {
-    figures::ensure_font().map_err(|e| e.to_string())?;
-    let mut files = Vec::new();
-    for (m, (name, unit, _)) in METRICS.iter().enumerate() {
-        let path = dir.join(format!("box_{name}.png"));
-        let stats: Vec<Option<[f64; 5]>> = values
-            .iter()
-            .map(|(_, v)| {
-                let s: Vec<f64> = sorted(&v[m])
-                    .into_iter()
-                    .filter(|x| *x > 0.0)
-                    .map(f64::log10)
-                    .collect();
-                (!s.is_empty()).then(|| {
-                    [
-                        s[0],
-                        rank(&s, 0.25),
-                        rank(&s, 0.5),
-                        rank(&s, 0.75),
-                        s[s.len() - 1],
-                    ]
-                })
-            })
-            .collect();
-        let lo = stats
-            .iter()
-            .flatten()
-            .map(|s| s[0])
-            .fold(f64::INFINITY, f64::min);
-        let hi = stats
-            .iter()
-            .flatten()
-            .map(|s| s[4])
-            .fold(f64::NEG_INFINITY, f64::max);
-        let (lo, hi) = if lo.is_finite() && hi > lo {
-            (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
-        } else {
-            (lo - 1.0, lo + 1.0)
-        };
-        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
-        let draw = || -> Result<(), Box<dyn std::error::Error>> {
-            let root = BitMapBackend::new(&path, (900, 500)).into_drawing_area();
-            root.fill(&WHITE)?;
-            let n = values.len();
-            let mut chart = ChartBuilder::on(&root)
-                .caption(
-                    format!("{name}: min, quartiles, max over the runs that did not diverge"),
-                    (figures::FAMILY, 20),
-                )
-                .margin(15)
-                .x_label_area_size(40)
-                .y_label_area_size(70)
-                .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), lo..hi)?;
-            let labels: Vec<String> = values.iter().map(|(id, _)| id.to_string()).collect();
-            chart
-                .configure_mesh()
-                .disable_x_mesh()
-                .x_labels(n)
-                .x_label_formatter(&|x| {
-                    let i = x.round();
-                    if (x - i).abs() < 1e-6 && i >= 0.0 {
-                        labels.get(i as usize).cloned().unwrap_or_default()
-                    } else {
-                        String::new()
-                    }
-                })
-                .y_desc(format!("log10({name} / {unit})"))
-                .label_style((figures::FAMILY, 14))
-                .draw()?;
-            for (i, s) in stats.iter().enumerate() {
-                let Some([mn, q1, med, q3, mx]) = *s else {
-                    continue;
-                };
-                let x = i as f64;
-                let black = BLACK.stroke_width(1);
-                chart.draw_series([
-                    Rectangle::new([(x - 0.25, q1), (x + 0.25, q3)], black),
-                    Rectangle::new([(x - 0.25, med), (x + 0.25, med)], BLACK.stroke_width(3)),
-                ])?;
-                chart.draw_series([
-                    PathElement::new(vec![(x, q3), (x, mx)], black),
-                    PathElement::new(vec![(x, q1), (x, mn)], black),
-                    PathElement::new(vec![(x - 0.1, mx), (x + 0.1, mx)], black),
-                    PathElement::new(vec![(x - 0.1, mn), (x + 0.1, mn)], black),
-                ])?;
-            }
-            root.present()?;
-            Ok(())
-        };
-        draw().map_err(|e| format!("{}: {e}", path.display()))?;
-        files.push(path);
-    }
-    Ok(files)
 }
 
 /// `cargo xtask sweep`: everything checked first, the outputs staged and
@@ -879,15 +623,5 @@ mod tests {
             1000 - e_max_1s.len()
         );
         assert!(worst <= ranges.divergence_bound, "{worst}");
-    }
-
-    #[test]
-    fn nearest_rank_percentiles() {
-        let s = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0];
-        // ceil(0.5 * 10) = 5th, ceil(0.95 * 10) = 10th.
-        assert_eq!(rank(&s, 0.5), 5.0);
-        assert_eq!(rank(&s, 0.95), 10.0);
-        assert_eq!(rank(&s[..3], 0.5), 2.0);
-        assert!(rank(&[], 0.5).is_nan());
     }
 }

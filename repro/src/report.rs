@@ -10,7 +10,7 @@ use plant_sim::{RunId, Scenario};
 use crate::runs::{Options, RunResult, Runner, SampleTimeRuns};
 
 /// A number in 4 significant digits, fixed or scientific by magnitude.
-pub(crate) fn num(x: f64) -> String {
+pub fn num(x: f64) -> String {
     if !x.is_finite() {
         return format!("{x}");
     }
@@ -180,8 +180,8 @@ const CLAIMS: [Claim; 5] = [
 
 /// Every claim of the paper checked for `run` against `base` (AGITSMC):
 /// the claim's text, the verdict word and the numbers (for `cargo xtask
-/// report`).
-pub(crate) fn claim_verdicts(
+/// report`), in the order of the report's claims.
+pub fn claim_verdicts(
     run: &RunResult,
     base: Option<&RunResult>,
     t_end: f64,
@@ -209,7 +209,7 @@ fn verdict_word(v: &Verdict) -> &'static str {
 /// gives a meaning inside a line (emphasis, links, images, code, table
 /// cells) are escaped with a backslash, and so is a leading
 /// block marker (heading, list, quote).
-pub(crate) fn markdown_text(s: &str) -> String {
+pub fn markdown_text(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for (i, c) in s.chars().enumerate() {
         match c {

@@ -9,15 +9,20 @@ use plant_sim::{Log, RunId, Scenario};
 
 use crate::Scalar;
 
-/// Options of `cargo xtask sil`.
+/// Options of a run set (`cargo xtask sil`, `hil`, `pil`).
 pub struct Options {
+    /// The scenario file.
     pub scenario: PathBuf,
+    /// The run ids, in report order.
     pub controllers: Vec<RunId>,
+    /// The scalar type of the controllers.
     pub scalar: Scalar,
+    /// The output directory (replaced whole, see [`crate::output`]).
     pub out: PathBuf,
 }
 
-/// The workspace root (xtask lives in `<root>/xtask`).
+/// The workspace root (this crate lives in `<root>/repro`): paths in the
+/// reports are shown relative to it.
 pub fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
@@ -37,8 +42,11 @@ pub fn resolve(given: Option<PathBuf>, default: &str) -> PathBuf {
 
 /// One controller's run, as read back from its CSV.
 pub struct RunResult {
+    /// The run id.
     pub id: RunId,
+    /// The log as read back from the CSV.
     pub log: Log,
+    /// The metrics of joints 1 and 2 (SPEC section 6), from `log`.
     pub metrics: [JointMetrics; 2],
     /// Set when the plant diverged before `T`: the time and the reason.
     pub diverged: Option<String>,
@@ -47,7 +55,7 @@ pub struct RunResult {
 /// How the controllers of a run are executed: directly on the host (`sil`),
 /// over the bridge (`hil`), on the emulated target (`pil`). The logs,
 /// metrics, report and figures are written the same way for all of them
-/// by [`crate::sil::run_and_report`].
+/// by [`crate::pipeline::run_and_report`].
 pub trait Runner {
     /// Runs controller `id` (in `scalar`) on scenario `sc` (which may be a
     /// sample-time variant of the one given): the log, and the reason if
@@ -87,6 +95,8 @@ pub trait Runner {
 
 /// The runs of one sample time of the study.
 pub struct SampleTimeRuns {
+    /// The sample time (s).
     pub ts: f64,
+    /// The runs at it, in the study's order.
     pub runs: Vec<RunResult>,
 }

@@ -12,6 +12,8 @@
 //! chattering torque of the paper law) is clipped to the 0.5-99.5 percentile
 //! range, which the panel's caption then says.
 
+pub mod boxes;
+
 use std::error::Error;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -36,9 +38,9 @@ const ZOOM_FROM: f64 = 1.0;
 /// Percentiles kept by [`Fit::Robust`].
 const ROBUST: (f64, f64) = (0.005, 0.995);
 /// The bundled font, registered as plotters' `sans-serif` family.
-const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 /// Font family used for all text.
-pub(crate) const FAMILY: &str = "sans-serif";
+pub const FAMILY: &str = "sans-serif";
 /// Controller colours (from Tableau 10), by position of the log in the run set.
 const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
@@ -96,12 +98,15 @@ pub fn write_figures(dir: &Path, logs: &[Log]) -> Result<Vec<PathBuf>, Box<dyn E
 
 /// Registers the bundled font once per process (also for the sweep's box
 /// plots).
-pub(crate) fn ensure_font() -> Res<()> {
+///
+/// # Errors
+/// If the bundled font is not usable.
+pub fn ensure_font() -> Res<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     if *REGISTERED.get_or_init(|| register_font(FAMILY, FontStyle::Normal, FONT).is_ok()) {
         Ok(())
     } else {
-        Err("xtask/assets/DejaVuSans.ttf is not a usable font".into())
+        Err("repro/assets/DejaVuSans.ttf is not a usable font".into())
     }
 }
 
