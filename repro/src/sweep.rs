@@ -245,4 +245,3 @@ pub fn report(setup: &Setup<'_>, stats: &Statistics) -> String {
     }
     md
 }
-

@@ -68,4 +68,3 @@ pub fn main(opts: &Options) -> Result<(), String> {
     );
     Ok(())
 }
-

@@ -12,7 +12,7 @@ use crate::sweep::{rank, sorted, METRICS};
 /// exactly 0, which it cannot show, are left out of the plot; the report's
 /// tables keep them).
 pub fn box_plots(dir: &Path, values: &[(RunId, Vec<Vec<f64>>)]) -> Result<Vec<PathBuf>, String> {
-    super::ensure_font().map_err(|e| e.to_string())?;
+    super::font::ensure_font().map_err(|e| e.to_string())?;
     let mut files = Vec::new();
     for (m, (name, unit, _)) in METRICS.iter().enumerate() {
         let path = dir.join(format!("box_{name}.png"));
@@ -58,7 +58,7 @@ pub fn box_plots(dir: &Path, values: &[(RunId, Vec<Vec<f64>>)]) -> Result<Vec<Pa
             let mut chart = ChartBuilder::on(&root)
                 .caption(
                     format!("{name}: min, quartiles, max over the runs that did not diverge"),
-                    (super::FAMILY, 20),
+                    (super::font::FAMILY, 20),
                 )
                 .margin(15)
                 .x_label_area_size(40)
@@ -78,7 +78,7 @@ pub fn box_plots(dir: &Path, values: &[(RunId, Vec<Vec<f64>>)]) -> Result<Vec<Pa
                     }
                 })
                 .y_desc(format!("log10({name} / {unit})"))
-                .label_style((super::FAMILY, 14))
+                .label_style((super::font::FAMILY, 14))
                 .draw()?;
             for (i, s) in stats.iter().enumerate() {
                 let Some([mn, q1, med, q3, mx]) = *s else {
@@ -105,4 +105,3 @@ pub fn box_plots(dir: &Path, values: &[(RunId, Vec<Vec<f64>>)]) -> Result<Vec<Pa
     }
     Ok(files)
 }
-
