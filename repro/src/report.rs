@@ -514,7 +514,160 @@ fn digital_sections(
 
 #[cfg(test)]
 mod tests {
-    use super::markdown_text;
+    use super::*;
+    use plant_sim::Log;
+
+    /// AGITSMC-like metrics of one joint: round numbers, so that the
+    /// reductions below are exact in binary (1 - 0.5 = 0.5, 1 - 0.75 = 0.25).
+    fn base_joint() -> JointMetrics {
+        JointMetrics {
+            e_max: 1.0,
+            e_max_1s: 0.1,
+            e_max_fault: 0.2,
+            e_rms: 0.05,
+            t_settle: 2.0,
+            t_reach: 1.5,
+            u_max: 100.0,
+            u_rms: 20.0,
+            tv: 400.0,
+            tv_1s: 200.0,
+            obs_nrmse_total: None,
+            obs_nrmse: None,
+        }
+    }
+
+    fn run(id: RunId, metrics: [JointMetrics; 2]) -> RunResult {
+        RunResult {
+            id,
+            log: Log::default(),
+            metrics,
+            diverged: None,
+        }
+    }
+
+    /// An OFASTSMC run built from the base by `f` on both joints.
+    fn ofastsmc(f: impl Fn(&mut JointMetrics)) -> RunResult {
+        let mut m = base_joint();
+        f(&mut m);
+        run(RunId::OFASTSMC_DIGITAL, [m, m])
+    }
+
+    fn agitsmc() -> RunResult {
+        run(RunId::AGITSMC, [base_joint(), base_joint()])
+    }
+
+    /// The verdict words of the five claims, for `run` against `base`,
+    /// `T = 10 s`.
+    fn words(run: &RunResult, base: Option<&RunResult>) -> Vec<&'static str> {
+        claim_verdicts(run, base, 10.0)
+            .into_iter()
+            .map(|(_, word, _)| word)
+            .collect()
+    }
+
+    /// Errors halved, settling 30 % shorter, torque smoother, observer
+    /// within 5 %, `s` reached at 1 s: every claim holds.
+    fn winner() -> RunResult {
+        ofastsmc(|m| {
+            m.e_max_1s *= 0.5;
+            m.e_max_fault *= 0.5;
+            m.t_settle *= 0.7;
+            m.tv *= 0.9;
+            m.tv_1s *= 0.9;
+            m.obs_nrmse = Some(0.05);
+            m.t_reach = 1.0;
+        })
+    }
+
+    #[test]
+    fn every_claim_holds_for_a_run_that_beats_agitsmc_on_every_criterion() {
+        let v = claim_verdicts(&winner(), Some(&agitsmc()), 10.0);
+        assert_eq!(v.len(), CLAIMS.len());
+        assert!(v.iter().all(|(_, w, _)| *w == "holds"), "{v:?}");
+        // The evidence gives both numbers and the reduction, per joint.
+        assert_eq!(
+            v[0].2,
+            "e_max_1s: 0.05000 vs 0.1000 (j1, 50.0 %), 0.05000 vs 0.1000 (j2, 50.0 %); \
+             e_max_fault: 0.1000 vs 0.2000 (j1, 50.0 %), 0.1000 vs 0.2000 (j2, 50.0 %)"
+        );
+    }
+
+    #[test]
+    fn each_claim_fails_on_its_own_criterion() {
+        let base = agitsmc();
+        let failing = |f: &dyn Fn(&mut JointMetrics)| {
+            let mut r = winner();
+            f(&mut r.metrics[1]);
+            words(&r, Some(&base))
+        };
+        let holds = "holds";
+        let fails = "does not hold";
+        // Claim 1: more than 40 % lower on both joints; 39 % on one fails.
+        assert_eq!(failing(&|m| m.e_max_fault = 0.61 * 0.2)[0], fails);
+        assert_eq!(failing(&|m| m.e_max_fault = 0.59 * 0.2)[0], holds);
+        // Claim 2 is inclusive: exactly 25 % shorter holds, 20 % does not.
+        assert_eq!(failing(&|m| m.t_settle = 1.5)[1], holds);
+        assert_eq!(failing(&|m| m.t_settle = 1.6)[1], fails);
+        // Claim 3: no higher than AGITSMC's; equal holds, higher fails.
+        assert_eq!(failing(&|m| m.tv_1s = 200.0)[2], holds);
+        assert_eq!(failing(&|m| m.tv_1s = 201.0)[2], fails);
+        // Claim 4: the observer just above 10 %.
+        assert_eq!(failing(&|m| m.obs_nrmse = Some(0.1001))[3], fails);
+        // Claim 5: s not reached before T.
+        assert_eq!(failing(&|m| m.t_reach = 10.0)[4], fails);
+        // An error larger than AGITSMC's fails claim 1, whatever the others.
+        assert_eq!(
+            failing(&|m| m.e_max_1s = 0.2),
+            [fails, holds, holds, holds, holds]
+        );
+    }
+
+    #[test]
+    fn a_missing_metric_or_baseline_is_not_evaluated_rather_than_passed() {
+        // No observer on joint 2: claim 4 cannot be checked.
+        let mut r = winner();
+        r.metrics[1].obs_nrmse = None;
+        let v = claim_verdicts(&r, Some(&agitsmc()), 10.0);
+        assert_eq!(v[3].1, "not evaluated");
+        assert_eq!(v[3].2, "obs_nrmse 0.05000 (j1), - (j2)");
+        // Without AGITSMC the three comparisons are not evaluated; the two
+        // absolute claims still are.
+        let v = claim_verdicts(&winner(), None, 10.0);
+        let words: Vec<&str> = v.iter().map(|(_, w, _)| *w).collect();
+        assert_eq!(
+            words,
+            [
+                "not evaluated",
+                "not evaluated",
+                "not evaluated",
+                "holds",
+                "holds"
+            ]
+        );
+        assert!(v[..3].iter().all(|(_, _, e)| e == "agitsmc was not run"));
+    }
+
+    #[test]
+    fn a_nan_metric_does_not_pass_a_claim() {
+        // A NaN error compares false both ways: the reduction claim fails.
+        let base = agitsmc();
+        let mut r = winner();
+        r.metrics[0].e_max_1s = f64::NAN;
+        r.metrics[0].t_reach = f64::NAN;
+        let w = words(&r, Some(&base));
+        assert_eq!((w[0], w[4]), ("does not hold", "does not hold"));
+    }
+
+    #[test]
+    fn numbers_have_four_significant_digits() {
+        assert_eq!(num(0.0), "0");
+        assert_eq!(num(1.0), "1.000");
+        assert_eq!(num(-12.345_67), "-12.35");
+        assert_eq!(num(0.012_345), "0.01235");
+        assert_eq!(num(1.234_5e-3), "1.234e-3");
+        assert_eq!(num(12_345.0), "1.234e4");
+        assert_eq!(num(f64::INFINITY), "inf");
+    }
 
     #[test]
     fn scenario_text_cannot_inject_markdown_or_html() {

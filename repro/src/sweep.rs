@@ -245,3 +245,142 @@ pub fn report(setup: &Setup<'_>, stats: &Statistics) -> String {
     }
     md
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Metrics of one joint with every sweep metric equal to `x`.
+    fn joint(x: f64) -> JointMetrics {
+        JointMetrics {
+            e_max: x,
+            e_max_1s: x,
+            e_max_fault: x,
+            e_rms: x,
+            t_settle: x,
+            t_reach: x,
+            u_max: x,
+            u_rms: x,
+            tv: x,
+            tv_1s: x,
+            obs_nrmse_total: None,
+            obs_nrmse: None,
+        }
+    }
+
+    fn ok(j1: f64, j2: f64) -> Outcome {
+        Outcome::of([joint(j1), joint(j2)], None, 1.0)
+    }
+
+    #[test]
+    fn nearest_rank_percentiles() {
+        let s = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0];
+        // ceil(0.5 * 10) = 5th, ceil(0.95 * 10) = 10th.
+        assert_eq!(rank(&s, 0.5), 5.0);
+        assert_eq!(rank(&s, 0.95), 10.0);
+        assert_eq!(rank(&s[..3], 0.5), 2.0);
+        assert!(rank(&[], 0.5).is_nan());
+        assert_eq!(sorted(&[3.0, f64::NAN, -1.0])[..2], [-1.0, 3.0]);
+    }
+
+    #[test]
+    fn divergence_rule_plant_first_then_non_finite_then_the_bound() {
+        // The plant's reason wins over everything else.
+        let o = Outcome::of([joint(f64::NAN), joint(5.0)], Some("plant".into()), 1.0);
+        assert_eq!(o.diverged.as_deref(), Some("plant"));
+        // One non-finite metric on one joint.
+        let mut m = [joint(0.1), joint(0.1)];
+        m[1].tv_1s = f64::INFINITY;
+        let o = Outcome::of(m, None, 1.0);
+        assert_eq!(o.diverged.as_deref(), Some("a metric is not finite"));
+        // The bound is on e_max_1s of the larger joint, strictly above.
+        assert_eq!(ok(0.1, 1.0).diverged, None);
+        assert_eq!(
+            ok(0.1, 1.5).diverged.as_deref(),
+            Some("max |e1| over [1 s, T] = 1.500 rad > 1 rad")
+        );
+    }
+
+    #[test]
+    fn statistics_group_by_controller_and_keep_the_larger_joint() {
+        let (a, b) = (RunId::OFASTSMC_DIGITAL, RunId::AGITSMC);
+        let runs = [a, b, a, b, a];
+        let outcomes = [
+            ok(0.1, 0.3),
+            ok(0.2, 0.1),
+            ok(0.5, 0.4),
+            ok(0.1, 2.0), // diverged: above the bound
+            ok(0.25, 0.05),
+        ];
+        let stats = Statistics::of(&[b, a], &runs, &outcomes);
+        assert_eq!(stats.diverged, [1, 0]);
+        assert_eq!(stats.values[0].0, b);
+        assert_eq!(stats.values[1].0, a);
+        // Every metric of the sweep, in run order, larger joint.
+        assert_eq!(stats.values[0].1.len(), METRICS.len());
+        assert!(stats.values[0].1.iter().all(|v| v == &[0.2]));
+        assert!(stats.values[1].1.iter().all(|v| v == &[0.3, 0.5, 0.25]));
+    }
+
+    #[test]
+    fn report_states_median_95th_percentile_worst_and_divergence_share() {
+        let id = RunId::OFASTSMC_DIGITAL;
+        let mut outcomes: Vec<Outcome> = (1..=10).map(|k| ok(f64::from(k) * 0.05, 0.0)).collect();
+        outcomes.push(Outcome::of(
+            [joint(0.1), joint(0.1)],
+            Some("plant".into()),
+            1.0,
+        ));
+        let runs = vec![id; outcomes.len()];
+        let stats = Statistics::of(&[id], &runs, &outcomes);
+        let md = report(
+            &Setup {
+                runs: 11,
+                seed: 3,
+                base: Path::new("scenarios/paper.toml"),
+                duration: 10.0,
+                divergence_bound: 1.0,
+                board: None,
+            },
+            &stats,
+        );
+        assert!(
+            md.contains("`cargo xtask sweep --runs 11 --seed 3 --controllers ofastsmc-digital`")
+        );
+        assert!(
+            md.contains("| ofastsmc-digital | 1 of 11 (9.1 %) |"),
+            "{md}"
+        );
+        // Values 0.05 ... 0.50: median the 5th (0.25), 95th percentile and
+        // worst the 10th; the diverged run is left out.
+        assert!(md.contains("## e_max_1s (rad)"));
+        assert!(
+            md.contains("| ofastsmc-digital | 0.2500 | 0.5000 | 0.5000 |"),
+            "{md}"
+        );
+        assert!(md.contains("![tv_1s](box_tv_1s.png)"));
+        assert!(!md.contains("board"));
+    }
+
+    #[test]
+    fn runs_csv_has_one_header_and_one_line_per_run() {
+        let o = [ok(0.1, 0.2), ok(0.3, 2.0)];
+        let csv = runs_csv(
+            "m1,m2",
+            [
+                (0, RunId::PID, "1,2".to_string(), &o[0]),
+                (1, RunId::PID, "3,4".to_string(), &o[1]),
+            ],
+        );
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 3);
+        assert!(lines[0].starts_with("run,controller,m1,m2,diverged,e_max_1s_1,e_max_1s_2,"));
+        let columns = 5 + 2 * METRICS.len();
+        assert!(
+            lines.iter().all(|l| l.split(',').count() == columns),
+            "{csv}"
+        );
+        assert!(lines[1].starts_with("0,pid,1,2,0,0.1,0.2,"));
+        assert!(lines[2].starts_with("1,pid,3,4,1,0.3,2,"));
+    }
+}
