@@ -20,7 +20,9 @@
 //! runs give the same bytes.
 
 pub mod figures;
+pub mod hil;
 pub mod output;
+pub mod pil;
 pub mod pipeline;
 pub mod report;
 pub mod runs;

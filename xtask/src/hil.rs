@@ -14,9 +14,9 @@ use hil_bridge::host::{
     Loopback, SerialTransport, TcpTransport, Transport,
 };
 use hil_bridge::{ControllerId, DeviceConfig, StatusReport};
-use plant_sim::metrics::{log_metrics, JointMetrics};
+use plant_sim::metrics::log_metrics;
 use plant_sim::{Log, RunId, Scenario};
-use serde_json::json;
+use repro::hil::{self, DeviceKind, LinkRecord, LinkSetup};
 
 use crate::sil::{self, Runner};
 use crate::Scalar;
@@ -160,22 +160,6 @@ pub const REALTIME_REPLY_TIMEOUT: Duration = Duration::from_millis(50);
 /// per direction).
 pub const DEFAULT_MAX_MISSING: f64 = 0.10;
 
-/// One run over the link.
-struct LinkRecord {
-    id: RunId,
-    ts: f64,
-    /// The device's watchdog in sample periods (in-process devices).
-    watchdog_periods: Option<NonZeroU32>,
-    /// Why the link failed, if it did.
-    failure: Option<String>,
-    stats: LinkStats,
-    to_device: Option<FaultCounts>,
-    to_host: Option<FaultCounts>,
-    device: Option<StatusReport>,
-    direct: [JointMetrics; 2],
-    bridged: [JointMetrics; 2],
-}
-
 /// What a run's link ends counted.
 #[derive(Default)]
 struct LinkEnd {
@@ -253,6 +237,23 @@ impl Bridge {
             self.transport,
             TransportSpec::Mem | TransportSpec::Tcp(None) | TransportSpec::Pty
         )
+    }
+
+    /// The link as the report states it.
+    fn setup(&self) -> LinkSetup {
+        LinkSetup {
+            transport: self.transport.to_string(),
+            device: match self.transport {
+                TransportSpec::Mem => DeviceKind::InMemory,
+                TransportSpec::Tcp(None) | TransportSpec::Pty => DeviceKind::InProcessRealTime,
+                TransportSpec::Tcp(Some(_)) | TransportSpec::Serial { .. } => DeviceKind::External,
+            },
+            watchdog_periods: self.watchdog_periods,
+            fault_rate: self.fault_rate,
+            seed: self.seed,
+            realtime_watchdog: REALTIME_WATCHDOG,
+            realtime_reply_timeout: REALTIME_REPLY_TIMEOUT,
+        }
     }
 
     /// The faults of one direction (`stream` 0: host to device, 1: back),
@@ -446,253 +447,12 @@ impl Runner for Bridge {
     }
 
     fn report_sections(&self) -> String {
-        let mut md = String::new();
-        let _ = writeln!(md, "\n## The link\n");
-        let _ = writeln!(
-            md,
-            "Transport `{}`; controllers in `f32` on the device side{}; watchdog: {}. \
-             Faults: {}. \
-             Missing replies (none within {}, or refused): the host holds the last torque for \
-             2 samples, then applies zero (docs/protocol.md 8.5). Round-trip time: send of a \
-             `Sample` to receipt of its `Command`, wall clock{}.\n",
-            self.transport,
-            if self.transport == TransportSpec::Mem {
-                " (in-process, on simulated time)"
-            } else {
-                ", samples sent in real time, one per period"
-            },
-            if self.in_process_device() {
-                match self.watchdog_periods {
-                    Some(n) => format!("{n} sample periods (`--watchdog-periods`)"),
-                    None if self.transport == TransportSpec::Mem => "3 sample periods".to_string(),
-                    None => format!(
-                        "{} ms or 3 sample periods, whichever is longer (the default for a \
-                         host that is not real-time; per run below)",
-                        REALTIME_WATCHDOG.as_millis()
-                    ),
-                }
-            } else {
-                "the device's own".to_string()
-            },
-            if self.fault_rate > 0.0 {
-                format!(
-                    "each frame, {dir}, dropped with probability {r}, else \
-                     corrupted (1-3 bits) with probability {r}; seed {s}",
-                    dir = if self.in_process_device() {
-                        "in each direction"
-                    } else {
-                        "from the host to the device (the device's own frames are not faulted)"
-                    },
-                    r = self.fault_rate,
-                    s = self.seed
-                )
-            } else {
-                "none injected".to_string()
-            },
-            match self.transport {
-                TransportSpec::Mem => "the step (the device answers at once or never)".to_string(),
-                TransportSpec::Tcp(None) | TransportSpec::Pty => format!(
-                    "{} ms (this host is not real-time; the plant is simulated)",
-                    REALTIME_REPLY_TIMEOUT.as_millis()
-                ),
-                _ => "one sample period".to_string(),
-            },
-            if self.transport == TransportSpec::Mem {
-                " (the device runs in the host's thread: this is codec and controller time)"
-            } else {
-                ""
-            }
-        );
-        let _ = writeln!(
-            md,
-            "| run | Ts (ms) | sent | received | corrupt (host) | dropped (device) | \
-             injected damaged / dropped | replies missing | held | zeroed | refused | late | \
-             duplicates | device safe | watchdog (periods) | watchdog trips | \
-             RTT min / median / p99 / max (us) | send gap median / p99 / max (us) |"
-        );
-        let _ = writeln!(
-            md,
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-        );
-        for r in &self.records {
-            let s = &r.stats;
-            let injected = match (r.to_device, r.to_host) {
-                (Some(a), Some(b)) => format!(
-                    "{} / {}",
-                    a.delivered_damaged + b.delivered_damaged,
-                    a.dropped + b.dropped
-                ),
-                _ => "-".to_string(),
-            };
-            let us = |d: Duration| format!("{:.1}", d.as_secs_f64() * 1e6);
-            let rtt = s.latency.map_or("-".to_string(), |l| {
-                format!(
-                    "{} / {} / {} / {}",
-                    us(l.min),
-                    us(l.median),
-                    us(l.p99),
-                    us(l.max)
-                )
-            });
-            let gap = s.send_gap.map_or("-".to_string(), |l| {
-                format!("{} / {} / {}", us(l.median), us(l.p99), us(l.max))
-            });
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                r.id,
-                r.ts * 1e3,
-                s.frames_sent,
-                s.frames_received,
-                s.corrupt.total(),
-                r.device
-                    .map_or("-".to_string(), |d| d.dropped.total().to_string()),
-                injected,
-                s.replies_missing,
-                s.held,
-                s.zeroed,
-                s.refused.total(),
-                s.late,
-                s.duplicates,
-                s.device_safe,
-                r.watchdog_periods
-                    .map_or("own".to_string(), |n| n.to_string()),
-                r.device
-                    .map_or("-".to_string(), |d| d.watchdog_trips.to_string()),
-                rtt,
-                gap
-            );
-        }
-        let tripped: Vec<String> = self
-            .records
-            .iter()
-            .filter(|r| r.stats.device_safe > 0)
-            .map(|r| {
-                format!(
-                    "{} at Ts = {} ms ({} samples)",
-                    r.id,
-                    r.ts * 1e3,
-                    r.stats.device_safe
-                )
-            })
-            .collect();
-        if !tripped.is_empty() {
-            let _ = writeln!(
-                md,
-                "\n**The device's watchdog tripped** in {}: no valid `Sample` for its timeout \
-                 (frames lost in a row, or, over a real-time link, the host stalled); \
-                 the device then holds zero torque until an \
-                 explicit `Arm`, which this runner never sends on its own, so the arm is \
-                 unactuated from then on and the metrics below show it.",
-                tripped.join(", "),
-            );
-        }
-        let _ = writeln!(
-            md,
-            "\n### Against the direct run\n\nEach metric over the link against the same \
-             controller run directly in `f32` (`cargo xtask sil --scalar f32`), joint 1 / joint 2; \
-             change in % of the direct value.\n"
-        );
-        let _ = writeln!(
-            md,
-            "| run | Ts (ms) | metric | direct f32 | over the link | change % |"
-        );
-        let _ = writeln!(md, "|---|---|---|---|---|---|");
-        type Get = fn(&JointMetrics) -> f64;
-        let metrics: [(&str, Get); 5] = [
-            ("e_max_1s", |m| m.e_max_1s),
-            ("e_max_fault", |m| m.e_max_fault),
-            ("t_settle", |m| m.t_settle),
-            ("tv", |m| m.tv),
-            ("u_rms", |m| m.u_rms),
-        ];
-        for r in &self.records {
-            for (name, get) in metrics {
-                let pair =
-                    |m: &[JointMetrics; 2]| format!("{:.3e} / {:.3e}", get(&m[0]), get(&m[1]));
-                let change = |j: usize| {
-                    let d = get(&r.direct[j]);
-                    let b = get(&r.bridged[j]);
-                    if d == 0.0 {
-                        if b == 0.0 {
-                            "0".into()
-                        } else {
-                            "inf".into()
-                        }
-                    } else {
-                        format!("{:+.2}", 100.0 * (b - d) / d)
-                    }
-                };
-                let _ = writeln!(
-                    md,
-                    "| {} | {} | {name} | {} | {} | {} / {} |",
-                    r.id,
-                    r.ts * 1e3,
-                    pair(&r.direct),
-                    pair(&r.bridged),
-                    change(0),
-                    change(1)
-                );
-            }
-        }
-        md
+        hil::report_sections(&self.setup(), &self.records)
     }
 
     fn json(&self) -> Option<serde_json::Value> {
-        let runs: Vec<_> = self
-            .records
-            .iter()
-            .map(|r| {
-                let s = &r.stats;
-                let us = |d: Duration| d.as_secs_f64() * 1e6;
-                json!({
-                    "controller": r.id.as_str(),
-                    "ts": r.ts,
-                    "frames_sent": s.frames_sent,
-                    "frames_received": s.frames_received,
-                    "corrupt_host": s.corrupt.total(),
-                    "dropped_device": r.device.map(|d| d.dropped.total()),
-                    "injected_damaged": r.to_device.zip(r.to_host)
-                        .map(|(a, b)| a.delivered_damaged + b.delivered_damaged),
-                    "injected_dropped": r.to_device.zip(r.to_host).map(|(a, b)| a.dropped + b.dropped),
-                    "commands": s.commands,
-                    "replies_missing": s.replies_missing,
-                    "held": s.held,
-                    "zeroed": s.zeroed,
-                    "late": s.late,
-                    "duplicates": s.duplicates,
-                    "device_safe": s.device_safe,
-                    "refused": s.refused.total(),
-                    "steps": s.steps,
-                    "link_failure": r.failure,
-                    "watchdog_periods": r.watchdog_periods.map(NonZeroU32::get),
-                    "send_gap_us": s.send_gap.map(|l| json!({
-                        "median": us(l.median), "p99": us(l.p99), "max": us(l.max),
-                    })),
-                    "rtt_us": s.latency.map(|l| json!({
-                        "min": us(l.min), "median": us(l.median), "p99": us(l.p99), "max": us(l.max),
-                    })),
-                })
-            })
-            .collect();
-        Some(json!({
-            "transport": self.transport.to_string(),
-            "fault_rate": self.fault_rate,
-            "seed": self.seed,
-            "links": runs,
-        }))
+        Some(hil::json(&self.setup(), &self.records))
     }
-}
-
-/// The failed links of `records`, one line each (`run @ Ts: reason`).
-fn failures(records: &[LinkRecord]) -> Vec<String> {
-    records
-        .iter()
-        .filter_map(|r| {
-            let f = r.failure.as_ref()?;
-            Some(format!("{} @ {} ms: {f}", r.id, r.ts * 1e3))
-        })
-        .collect()
 }
 
 /// `cargo xtask hil`: the runs and their report; `Err` with a one-line
@@ -718,7 +478,7 @@ pub fn main(opts: &sil::Options, runner: &mut Bridge) -> Result<(), String> {
             ))
         );
     }
-    let failed = failures(&runner.records);
+    let failed = hil::failures(&runner.records);
     let Some(first) = failed.first() else {
         return Ok(());
     };

@@ -18,6 +18,7 @@
 //! - `cargo xtask test`: every check CI runs (format, clippy, tests, the
 //!   `no_std` target build and feature combinations).
 
+mod board;
 mod command;
 // The firmware's table of controllers (which run ids it carries), compiled
 // on the host: `pil` and `qemu` ask it, its tests extend the registry.
@@ -26,8 +27,11 @@ mod command;
 #[allow(dead_code, unexpected_cfgs)]
 #[path = "../../firmware/src/controllers.rs"]
 mod firmware;
+mod firmware_build;
 mod hil;
 mod pil;
+mod pil_boot;
+mod pil_counts;
 mod python;
 mod qemu;
 mod report_all;
