@@ -2,7 +2,7 @@
 //! sampled loop, with the finite-time ESO) against the AGITSMC
 //! reconstruction in the paper scenario. The thresholds are the targets of
 //! the digital design that `cargo xtask sil`'s report.md checks too (its
-//! table "Targets of the digital design", written by `xtask/src/report.rs`);
+//! table "Targets of the digital design", written by `repro/src/report.rs`);
 //! docs/math.md section 4c argues for the design but states no thresholds.
 
 use e2e_tests::{run_f64, scenario};

@@ -164,6 +164,8 @@ pub fn main() -> Result<(), String> {
                 "-p",
                 "hil-bridge",
                 "-p",
+                "repro",
+                "-p",
                 "e2e-tests",
             ])
             .env("RUSTDOCFLAGS", "-D warnings"),
