@@ -324,3 +324,80 @@ pub fn failures(records: &[LinkRecord]) -> Vec<String> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn joint(x: f64) -> JointMetrics {
+        JointMetrics {
+            e_max: x,
+            e_max_1s: x,
+            e_max_fault: x,
+            e_rms: x,
+            t_settle: x,
+            t_reach: x,
+            u_max: x,
+            u_rms: x,
+            tv: x,
+            tv_1s: x,
+            obs_nrmse_total: None,
+            obs_nrmse: None,
+        }
+    }
+
+    fn record(id: RunId, direct: f64, bridged: f64, failure: Option<&str>) -> LinkRecord {
+        LinkRecord {
+            id,
+            ts: 1e-3,
+            watchdog_periods: NonZeroU32::new(3),
+            failure: failure.map(Into::into),
+            stats: LinkStats::default(),
+            to_device: None,
+            to_host: None,
+            device: None,
+            direct: [joint(direct), joint(0.0)],
+            bridged: [joint(bridged), joint(0.0)],
+        }
+    }
+
+    fn setup() -> LinkSetup {
+        LinkSetup {
+            transport: "mem".into(),
+            device: DeviceKind::InMemory,
+            watchdog_periods: None,
+            fault_rate: 0.0,
+            seed: 1,
+            realtime_watchdog: Duration::from_secs(2),
+            realtime_reply_timeout: Duration::from_millis(50),
+        }
+    }
+
+    #[test]
+    fn failures_name_the_run_its_sample_time_and_the_reason() {
+        let records = [
+            record(RunId::AGITSMC, 1.0, 1.0, None),
+            record(RunId::PID, 1.0, 1.0, Some("no reply")),
+        ];
+        assert_eq!(failures(&records), ["pid @ 1 ms: no reply"]);
+    }
+
+    #[test]
+    fn the_change_against_the_direct_run_is_in_percent_of_the_direct_value() {
+        let md = report_sections(
+            &setup(),
+            &[record(RunId::OFASTSMC_DIGITAL, 0.5, 0.55, None)],
+        );
+        // +10 % on joint 1; joint 2 is 0 in both runs (no change, not NaN).
+        assert!(
+            md.contains("| ofastsmc-digital | 1 | e_max_1s | 5.000e-1 / 0.000e0 | 5.500e-1 / 0.000e0 | +10.00 / 0 |"),
+            "{md}"
+        );
+        assert!(md.contains("Transport `mem`"));
+        assert!(md.contains("(in-process, on simulated time)"));
+        assert!(!md.contains("watchdog tripped"));
+        // From zero to non-zero is an infinite change, said so.
+        let md = report_sections(&setup(), &[record(RunId::PID, 0.0, 0.1, None)]);
+        assert!(md.contains("| inf / 0 |"), "{md}");
+    }
+}

@@ -418,3 +418,72 @@ fn firmware_section(target: &Target<'_>, firmware: &Firmware, records: &[RunReco
     }
     md
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plant_sim::log::Sample;
+
+    #[test]
+    fn sizes_are_read_from_size_dash_a_and_sum_to_flash_and_ram() {
+        // The shape of `arm-none-eabi-size -A` (header, sections, total).
+        let text = "ofastsmc-firmware  :\n\
+                    section            size        addr\n\
+                    .vector_table      1024           0\n\
+                    .text             60000        1024\n\
+                    .rodata            9000       61024\n\
+                    .data                16   536870912\n\
+                    .bss                200   536870928\n\
+                    .uninit              88   536871128\n\
+                    .defmt                5           0\n\
+                    Total             70333\n";
+        let s = Sizes::parse(text);
+        assert_eq!(s.flash(), 1024 + 60000 + 9000 + 16);
+        assert_eq!(s.ram(), 16 + 200 + 88);
+        assert_eq!(Sizes::parse("no sizes here").flash(), 0);
+    }
+
+    #[test]
+    fn target_facts_read_known_keys_and_ignore_the_rest() {
+        let f = TargetFacts::parse(
+            "ticks_per_second=25000000\nstep_counter=systick\ncycles_read_overhead=12\n\
+             step_stack_bytes=432\nunknown=7\nnot a pair\nrx_overruns=x\n",
+        );
+        assert_eq!(f.ticks_per_second, 25_000_000);
+        assert_eq!(f.step_counter, "systick");
+        assert_eq!(f.cycles_read_overhead, 12);
+        assert_eq!(f.step_stack_bytes, 432);
+        assert_eq!(f.rx_overruns, 0);
+    }
+
+    #[test]
+    fn spread_gives_min_upper_median_and_max() {
+        let s = spread(&[5.0, 1.0, 4.0, 2.0]);
+        assert_eq!((s.n, s.min, s.median, s.max), (4, 1.0, 4.0, 5.0));
+        let e = spread(&[]);
+        assert_eq!((e.n, e.min, e.median, e.max), (0, 0.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn agreement_counts_bit_identical_samples_and_the_largest_differences() {
+        let log = |q: [f64; 2], u: f64| Log {
+            controller: "c".into(),
+            rows: vec![
+                Sample::default(),
+                Sample {
+                    q,
+                    u: [u, 0.0],
+                    ..Sample::default()
+                },
+            ],
+        };
+        let a = agreement(&log([1.0, 2.0], 3.0), &log([1.0, 2.0], 3.0));
+        assert_eq!((a.samples, a.identical), (2, 2));
+        let a = agreement(&log([1.0, 2.5], 3.25), &log([1.0, 2.0], 3.0));
+        assert_eq!((a.samples, a.identical), (2, 1));
+        assert_eq!((a.max_abs_q, a.max_abs_u), (0.5, 0.25));
+        // -0.0 equals 0.0 but is not the same bits.
+        let a = agreement(&log([-0.0, 0.0], 0.0), &log([0.0, 0.0], 0.0));
+        assert_eq!((a.identical, a.max_abs_q), (1, 0.0));
+    }
+}
