@@ -11,8 +11,12 @@
 //! advances virtual time by `2^ICOUNT_SHIFT` ns, and SysTick counts the
 //! board's processor clock (25 or 168 MHz) on that time, so a SysTick
 //! difference is `instructions * 2^ICOUNT_SHIFT * f / 1e9` ticks. The firmware puts the
-//! SysTick difference around each step into `Command.step_cycles`; this
-//! module converts it back to instructions.
+//! SysTick difference around each step into `Command.step_cycles`;
+//! [`crate::pil_counts`] converts it back to instructions.
+//!
+//! This module is the runner; the firmware's build is
+//! [`crate::firmware_build`], QEMU's boot and the link [`crate::pil_boot`],
+//! and the report's sections [`repro::pil`].
 
 use std::fs;
 use std::path::{Path, PathBuf};
