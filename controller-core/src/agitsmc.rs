@@ -169,7 +169,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Agitsmc
         let sigma = e2 + st.integral;
         let s = sigma - sigma0 * decay;
 
-        let d = self.model.dynamics(&inp.q, &inp.dq);
+        let d = self.model.terms(&inp.q, &inp.dq);
         let accel = inp.ddqd - w - sigma0 * (p.beta * decay);
         let terms = Terms {
             equivalent: d.bias(&inp.dq) + d.h * accel,

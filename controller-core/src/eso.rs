@@ -45,7 +45,7 @@
 use nalgebra::SVector;
 
 use crate::error::{check, ParamError};
-use crate::model::Dynamics;
+use crate::model::ModelTerms;
 use crate::real::sign;
 use crate::Real;
 
@@ -122,11 +122,11 @@ impl<T: Real, const N: usize> Default for EsoState<T, N> {
 /// The momentum `p = H q'` and `beta = C^T q' - G - Fv q'` of the observer,
 /// from the model terms at the measured state.
 pub fn momentum_terms<T: Real, const N: usize>(
-    d: &Dynamics<T, N>,
+    d: &ModelTerms<T, N>,
     dq: &SVector<T, N>,
 ) -> (SVector<T, N>, SVector<T, N>) {
     let p = d.h * dq;
-    let beta = d.c.tr_mul(dq) - d.g - d.fv.component_mul(dq);
+    let beta = d.ct_dq - d.g - d.fv.component_mul(dq);
     (p, beta)
 }
 

@@ -55,7 +55,7 @@ pub use controller::{Controller, Status, StepInput, StepOutput, Telemetry, Terms
 pub use error::ParamError;
 pub use eso::{EsoParams, EsoState};
 pub use fallback::{FaultPolicy, WithFallback};
-pub use model::{Dynamics, Manipulator, Planar2Dof};
+pub use model::{Dynamics, Manipulator, ModelTerms, Planar2Dof};
 pub use ofastsmc::{ControlLaw, ObserverKind, Ofastsmc, OfastsmcParams, OfastsmcState, Takeover};
 pub use pid::{Pid, PidParams, PidState};
 pub use puma560::puma560;

@@ -37,10 +37,65 @@ impl<T: Real, const N: usize> Dynamics<T, N> {
     }
 }
 
+impl<T: Real, const N: usize> Dynamics<T, N> {
+    /// The [`ModelTerms`] at the velocity `dq` the matrix `C` was evaluated
+    /// at: `C q'` and `C^T q'` as products with the full matrix.
+    #[inline]
+    pub fn terms(&self, dq: &SVector<T, N>) -> ModelTerms<T, N> {
+        ModelTerms {
+            h: self.h,
+            c_dq: self.c * dq,
+            ct_dq: self.c.tr_mul(dq),
+            g: self.g,
+            fv: self.fv,
+        }
+    }
+}
+
+/// The terms of (1) that the controllers and the simulator use, without the
+/// matrix `C`: `H`, the velocity torque `C q'`, the momentum observer's
+/// `C^T q'` (with `p = H q'`, `p' = H q'' + (C + C^T) q'`: [`crate::eso`]),
+/// `G` and `Fv`, all at one joint state `(q, q')`.
+///
+/// A serial chain computes `C q'` and `C^T q'` in `O(N)` without forming
+/// `C` ([`crate::SerialChain`]); any other model gets them from its
+/// [`Dynamics`] ([`Manipulator::terms`]'s default).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ModelTerms<T: Real, const N: usize> {
+    /// Inertia matrix `H(q)`.
+    pub h: SMatrix<T, N, N>,
+    /// `C(q, q') q'`, the Coriolis and centrifugal torque.
+    pub c_dq: SVector<T, N>,
+    /// `C(q, q')^T q'`.
+    pub ct_dq: SVector<T, N>,
+    /// Gravity torque `G(q)`.
+    pub g: SVector<T, N>,
+    /// Diagonal of the viscous friction matrix `Fv`.
+    pub fv: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> ModelTerms<T, N> {
+    /// `C q' + G + Fv q'`, as [`Dynamics::bias`]; `dq` must be the velocity
+    /// the terms were evaluated at.
+    #[inline]
+    pub fn bias(&self, dq: &SVector<T, N>) -> SVector<T, N> {
+        self.c_dq + self.g + self.fv.component_mul(dq)
+    }
+}
+
 /// A serial manipulator with `N` joints in the form (1).
 pub trait Manipulator<T: Real, const N: usize> {
     /// `H`, `C`, `G` and `Fv` at the joint state `(q, dq)`.
     fn dynamics(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> Dynamics<T, N>;
+
+    /// `H`, `C q'`, `C^T q'`, `G` and `Fv` at the joint state `(q, dq)`:
+    /// what the controllers need. By default from [`Self::dynamics`]
+    /// ([`Dynamics::terms`]: the same numbers as multiplying by `C`); a
+    /// model with a cheaper form overrides it.
+    fn terms(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> ModelTerms<T, N> {
+        self.dynamics(q, dq).terms(dq)
+    }
 
     /// The potential energy `P(q)` whose gradient is `G(q)`; used by the
     /// physics tests and for energy bookkeeping.
@@ -56,7 +111,7 @@ pub trait Manipulator<T: Real, const N: usize> {
 
     /// The kinetic energy `q'^T H(q) q' / 2`.
     fn kinetic_energy(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> T {
-        let h = self.dynamics(q, dq).h;
+        let h = self.terms(q, dq).h;
         dq.dot(&(h * dq)) * T::c(0.5)
     }
 
@@ -70,7 +125,7 @@ pub trait Manipulator<T: Real, const N: usize> {
         dq: &SVector<T, N>,
         tau: &SVector<T, N>,
     ) -> Option<SVector<T, N>> {
-        let d = self.dynamics(q, dq);
+        let d = self.terms(q, dq);
         let rhs = tau - d.bias(dq);
         d.h.cholesky().map(|ch| ch.solve(&rhs))
     }

@@ -58,20 +58,31 @@
 //!   at `q' = q'' = 0` with the base accelerating at `a_0 = (0, -g)`: every
 //!   body has `a_i = a_0`, so `G_j = s_j . I^c_j a_0`, from the same
 //!   composites.
+//! - **`C q'` and `C^T q'` without `C`** ([`Manipulator::terms`], what the
+//!   controllers use): the momentum is `p = H q'` with `p_j = s_j . P_j`,
+//!   `P_j = sum_{i >= j} I_i v_i`. At `q'' = 0` its rate is
+//!   `p' = (C + C^T) q'` (property P2: `H' = C + C^T`) and, term by term,
+//!   `p'_j = s'_j . P_j + s_j . F_j` with `F_j = sum_{i >= j} f_i`,
+//!   `f_i = (I_i v_i)' = I_i a_i + v_i x* I_i v_i` and
+//!   `a_i = sum_{k <= i} s'_k q'_k`. The second part is the recursive
+//!   Newton-Euler algorithm at `q'' = 0` without gravity, `C q'`; so
+//!   `(C^T q')_j = s'_j . P_j`. Two passes and `O(N)` work (plus the
+//!   entries of `H`), against the `O(N^2)` spatial products of `C`.
 //! - **Inverse dynamics** ([`SerialChain::inverse_dynamics`]), the full
 //!   recursive Newton-Euler algorithm, `a_i = a_{i-1} + s_i q''_i + s'_i q'_i`,
 //!   `f_i = I_i a_i + v_i x* I_i v_i`, `tau_j = s_j . sum_{i >= j} f_i`
 //!   (plus armature and viscous friction): an independent evaluation of
 //!   `H q'' + C q' + G + Fv q'` for the tests and the simulator.
 //!
-//! Each evaluation is two passes over the links, `N` `sin_cos` calls and
-//! `O(N^2)` arithmetic: loops of fixed length `N`, no data-dependent
+//! Each evaluation is two or three passes over the links, `N` `sin_cos`
+//! calls and `O(N^2)` arithmetic (`O(N)` but for `H` in
+//! [`Manipulator::terms`]): loops of fixed length `N`, no data-dependent
 //! branches outside `sin_cos`.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use crate::error::{check, ParamError};
-use crate::model::{Dynamics, Manipulator, Planar2Dof};
+use crate::model::{Dynamics, Manipulator, ModelTerms, Planar2Dof};
 use crate::spatial::{RigidInertia, Spatial};
 use crate::Real;
 
@@ -397,6 +408,33 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
         Spatial::new(Vector3::zeros(), -self.gravity)
     }
 
+    /// `H_jk = (I^c_j s_j) . s_k` for `k <= j`, mirrored (21 of the 36
+    /// entries for `N = 6`), plus the armature on the diagonal; `axes[j]` is
+    /// `I^c_j s_j`.
+    fn inertia_matrix(&self, ks: &[LinkState<T>; N], axes: &[Spatial<T>; N]) -> SMatrix<T, N, N> {
+        let mut h = SMatrix::<T, N, N>::zeros();
+        for (j, ((aj, sj), link)) in axes.iter().zip(ks).zip(&self.links).enumerate() {
+            for (k, sk) in ks.iter().take(j).enumerate() {
+                let x = aj.dot(&sk.s);
+                h[(j, k)] = x;
+                h[(k, j)] = x;
+            }
+            h[(j, j)] = aj.dot(&sj.s) + link.armature;
+        }
+        h
+    }
+
+    /// `G_j = (I^c_j s_j) . a_0` (module docs); `axes[j]` is `I^c_j s_j`.
+    fn gravity_torque(&self, axes: &[Spatial<T>; N]) -> SVector<T, N> {
+        let a0 = self.base_acceleration();
+        SVector::from(axes.map(|a| a.dot(&a0)))
+    }
+
+    /// The diagonal of `Fv`.
+    fn viscous(&self) -> SVector<T, N> {
+        SVector::from(self.links.map(|l| l.viscous))
+    }
+
     /// The joint torques `H q'' + C q' + G + Fv q'` by the recursive
     /// Newton-Euler algorithm (independent of [`Manipulator::dynamics`]'s
     /// composite form; see the module docs).
@@ -492,17 +530,6 @@ impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
                 b: (sym - skew) * half,
             };
         }
-        // H_jk = (I^c_j s_j) . s_k for k <= j, mirrored (21 of the 36
-        // entries for N = 6).
-        let mut h = SMatrix::<T, N, N>::zeros();
-        for (j, (cj, link)) in comp.iter().zip(&self.links).enumerate() {
-            for (k, sk) in ks.iter().take(j).enumerate() {
-                let x = cj.a.dot(&sk.s);
-                h[(j, k)] = x;
-                h[(k, j)] = x;
-            }
-            h[(j, j)] = cj.a.dot(&ks[j].s) + link.armature;
-        }
         let c = SMatrix::from_fn(|j, k| {
             if j <= k {
                 ks[j].s.dot(&comp[k].g)
@@ -510,12 +537,60 @@ impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
                 comp[j].a.dot(&ks[k].s_dot) + comp[j].b.dot(&ks[k].s)
             }
         });
-        let a0 = self.base_acceleration();
+        let axes = comp.map(|cm| cm.a);
         Dynamics {
-            h,
+            h: self.inertia_matrix(&ks, &axes),
             c,
-            g: SVector::from(comp.map(|cm| cm.a.dot(&a0))),
-            fv: SVector::from(self.links.map(|l| l.viscous)),
+            g: self.gravity_torque(&axes),
+            fv: self.viscous(),
+        }
+    }
+
+    /// `H` by the composite-rigid-body algorithm as in [`Self::dynamics`];
+    /// `C q'` by the recursive Newton-Euler algorithm at `q'' = 0` without
+    /// gravity and `C^T q'_j = s'_j . P_j` (module docs), without forming
+    /// `C`: `O(N)` work besides the `N (N + 1) / 2` entries of `H`.
+    fn terms(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> ModelTerms<T, N> {
+        let ks = self.kinematics(q, dq);
+        // Forward: each link's momentum I_i v_i and its rate at q'' = 0,
+        // f_i = I_i a_i + v_i x* I_i v_i with a_i = sum_{k <= i} s'_k q'_k.
+        let mut a = Spatial::zeros();
+        let mut link_terms = [(Spatial::zeros(), Spatial::zeros()); N];
+        for ((lt, st), &dqi) in link_terms.iter_mut().zip(&ks).zip(dq.iter()) {
+            a += st.s_dot * dqi;
+            let momentum = st.inertia.apply(&st.v);
+            *lt = (momentum, st.inertia.apply(&a) + st.v.cross_force(&momentum));
+        }
+        // Backward: composites I^c_j, P_j = sum_{i >= j} I_i v_i and
+        // F_j = sum_{i >= j} f_i; (C q')_j = s_j . F_j.
+        let mut inertia = RigidInertia::zeros();
+        let mut momentum = Spatial::zeros();
+        let mut force = Spatial::zeros();
+        let mut axes = [Spatial::zeros(); N];
+        let zero = T::zero();
+        let mut c_dq = [zero; N];
+        let mut ct_dq = [zero; N];
+        for ((((axis, c), ct), st), (p, f)) in axes
+            .iter_mut()
+            .zip(c_dq.iter_mut())
+            .zip(ct_dq.iter_mut())
+            .zip(&ks)
+            .zip(&link_terms)
+            .rev()
+        {
+            inertia += st.inertia;
+            momentum += *p;
+            force += *f;
+            *axis = inertia.apply(&st.s);
+            *c = st.s.dot(&force);
+            *ct = st.s_dot.dot(&momentum);
+        }
+        ModelTerms {
+            h: self.inertia_matrix(&ks, &axes),
+            c_dq: SVector::from(c_dq),
+            ct_dq: SVector::from(ct_dq),
+            g: self.gravity_torque(&axes),
+            fv: self.viscous(),
         }
     }
 
@@ -545,38 +620,5 @@ impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
     /// The bound given to [`SerialChain::new`].
     fn inertia_lower_bound(&self) -> T {
         self.inertia_lower_bound
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// `(C^T q')_j = s'_j . P_j` with the composite momentum
-    /// `P_j = sum_{i >= j} I_i v_i` (from `p = H q'`, `p_j = s_j . P_j` and
-    /// `H' = C + C^T`): the `O(N)` form of what the momentum observer needs,
-    /// quoted in `docs/performance.md`. Tolerance: 1e-12 of the largest
-    /// entry (both are f64 sums of a few hundred terms of size < 100).
-    #[test]
-    fn coriolis_transpose_times_velocity_is_axis_rate_dot_composite_momentum() {
-        let arm = crate::puma560::<f64>();
-        for k in 0..100 {
-            let x = |i: usize| (0.5 + (k * 6 + i) as f64 * core::f64::consts::SQRT_2).fract();
-            let q = SVector::<f64, 6>::from_fn(|i, _| 6.0 * x(i) - 3.0);
-            let dq = SVector::<f64, 6>::from_fn(|i, _| 4.0 * x(i + 3) - 2.0);
-            let ks = arm.kinematics(&q, &dq);
-            let mut momentum = Spatial::zeros();
-            let mut ctdq = [0.0; 6];
-            for (c, st) in ctdq.iter_mut().zip(&ks).rev() {
-                momentum += st.inertia.apply(&st.v);
-                *c = st.s_dot.dot(&momentum);
-            }
-            let reference = arm.dynamics(&q, &dq).c.tr_mul(&dq);
-            let err = (SVector::from(ctdq) - reference).amax();
-            assert!(
-                err <= 1e-12 * reference.amax().max(1.0),
-                "state {k}: {err:e}"
-            );
-        }
     }
 }

@@ -2,9 +2,11 @@
 //! `Planar2Dof`, and its physics on the PUMA 560: the composite `H q'' +
 //! C q' + G + Fv q'` against the recursive Newton-Euler inverse dynamics,
 //! `C` against the Christoffel symbols of finite-difference `dH/dq`, `G`
-//! against the gradient of the potential energy, the inertia bound, `f32`
-//! against `f64`, and the validation errors; and every controller built and
-//! stepped with the PUMA 560 (`N = 6`) as its nominal model.
+//! against the gradient of the potential energy, the recursive `C q'` and
+//! `C^T q'` of `Manipulator::terms` against the products with `C`, the
+//! inertia bound, `f32` against `f64`, and the validation errors; and every
+//! controller built and stepped with the PUMA 560 (`N = 6`) as its nominal
+//! model.
 //!
 //! States are quasi-random (a Weyl sequence per coordinate), so every run
 //! checks the same states and the worst error found is printed.
@@ -54,16 +56,19 @@ const PLANAR_TOL: f64 = 1e-12;
 fn planar_chain_equals_planar2dof_at_5000_states() {
     let closed = Planar2Dof::<f64>::default();
     let chain = SerialChain::from_planar(&closed).expect("valid arm");
-    let mut worst = [0.0_f64; 6];
+    let mut worst = [0.0_f64; 8];
     for k in 0..5000 {
         let [q, dq, tau] = state::<2>(k);
         let tau = tau * 5.0;
         let a = closed.dynamics(&q, &dq);
         let b = chain.dynamics(&q, &dq);
+        let (ta, tb) = (closed.terms(&q, &dq), chain.terms(&q, &dq));
         let errors = [
             mixed(&b.h, &a.h),
             mixed(&b.c, &a.c),
             mixed(&(b.c * dq), &(a.c * dq)),
+            mixed(&tb.c_dq, &ta.c_dq),
+            mixed(&tb.ct_dq, &ta.ct_dq),
             mixed(&b.g, &a.g),
             mixed(&b.fv, &a.fv),
             mixed(
@@ -79,9 +84,9 @@ fn planar_chain_equals_planar2dof_at_5000_states() {
         assert!(p.abs() <= PLANAR_TOL * 30.0, "state {k}: potential {p:e}");
     }
     println!(
-        "planar chain vs Planar2Dof, max error: H {:.1e}, C {:.1e}, C q' {:.1e}, G {:.1e}, \
-         Fv {:.1e}, q'' {:.1e}",
-        worst[0], worst[1], worst[2], worst[3], worst[4], worst[5]
+        "planar chain vs Planar2Dof, max error: H {:.1e}, C {:.1e}, C q' {:.1e}, \
+         terms' C q' {:.1e}, terms' C^T q' {:.1e}, G {:.1e}, Fv {:.1e}, q'' {:.1e}",
+        worst[0], worst[1], worst[2], worst[3], worst[4], worst[5], worst[6], worst[7]
     );
 }
 
@@ -99,6 +104,34 @@ fn puma560_composite_terms_equal_newton_euler_inverse_dynamics() {
         );
         assert!(e <= 1e-12, "state {k}: {e:e}");
     }
+}
+
+// Tolerance: 1e-12 mixed: the recursive form and the matrix products are
+// the same sums of f64 terms (|C q'| < 300 N m here) in different orders
+// and groupings, a few hundred terms each.
+#[test]
+fn puma560_recursive_velocity_terms_equal_the_products_with_the_coriolis_matrix() {
+    let arm = puma560::<f64>();
+    let mut worst = [0.0_f64; 2];
+    for k in 0..1000 {
+        let [q, dq, _] = state::<6>(k);
+        let d = arm.dynamics(&q, &dq);
+        let t = arm.terms(&q, &dq);
+        // H, G and Fv come from the same code in both.
+        assert_eq!((t.h, t.g, t.fv), (d.h, d.g, d.fv), "state {k}");
+        let errors = [
+            mixed(&t.c_dq, &(d.c * dq)),
+            mixed(&t.ct_dq, &d.c.tr_mul(&dq)),
+        ];
+        for (w, e) in worst.iter_mut().zip(errors) {
+            assert!(e <= 1e-12, "state {k}: C q', C^T q' errors {errors:?}");
+            *w = w.max(e);
+        }
+    }
+    println!(
+        "PUMA 560 terms vs C products, max error: C q' {:.1e}, C^T q' {:.1e}",
+        worst[0], worst[1]
+    );
 }
 
 /// `dH/dq_l` by central differences.
@@ -191,6 +224,14 @@ fn puma560_f32_agrees_with_f64() {
         assert!(mixed(&up(&d32.h), &d64.h) <= 1e-4, "state {k}: H");
         assert!(mixed(&up(&d32.c), &d64.c) <= 1e-4, "state {k}: C");
         assert!(mixed(&d32.g.map(f64::from), &d64.g) <= 1e-4, "state {k}: G");
+        let t64 = a64.terms(&q, &dq);
+        let t32 = a32.terms(&to32(&q), &to32(&dq));
+        let up = |v: &SVector<f32, 6>| v.map(f64::from);
+        assert!(mixed(&up(&t32.c_dq), &t64.c_dq) <= 1e-4, "state {k}: C q'");
+        assert!(
+            mixed(&up(&t32.ct_dq), &t64.ct_dq) <= 1e-4,
+            "state {k}: C^T q'"
+        );
     }
 }
 

@@ -44,8 +44,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         let log2_e = e1.map(log2_abs);
         let sign_e = e1.map(sign);
         let d = match &est {
-            Some(e) if self.board.delay == 0 => e.dm,
-            _ => self.model.dynamics(&q, &dq),
+            Some(e) if self.board.delay == 0 => e.dm.terms(&dq),
+            _ => self.model.terms(&q, &dq),
         };
         let (s, accel) = if p.law == ControlLaw::Digital {
             // Smoothed surface and its slope, and Psi on it.
