@@ -10,6 +10,8 @@
 //! - `cargo xtask pil`: processor in the loop: the firmware on QEMU
 //!   (`mps2-an386`), the same outputs as `sil` plus the target's step cost,
 //!   size and stack.
+//! - `cargo xtask pil-chain`: the instructions of one `ofastsmc-digital`
+//!   step with the 6-joint PUMA 560 model on QEMU's `mps2-an386`.
 //! - `cargo xtask qemu`: boots the firmware on QEMU with its UART on a
 //!   local TCP port, for a host in any language.
 //! - `cargo xtask hil`: the same, each controller step run over the
@@ -18,6 +20,7 @@
 //! - `cargo xtask test`: every check CI runs (format, clippy, tests, the
 //!   `no_std` target build and feature combinations).
 
+mod chain_count;
 mod command;
 mod figures;
 // The firmware's table of controllers (which run ids it carries), compiled
@@ -239,6 +242,16 @@ enum Task {
         #[arg(long, value_enum, default_value = "uart")]
         link: pil::Link,
     },
+    /// Count the instructions of one ofastsmc-digital step with the 6-joint
+    /// PUMA 560 as its model on QEMU's mps2-an386 (the firmware's
+    /// chain-count binary): min, median and max over seeded stress states
+    /// and a short trajectory, the model's share, against the budget of
+    /// 15 000 instructions (fails above it).
+    PilChain {
+        /// Output directory, created if missing [default: <workspace>/runs/pil-chain].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Boot the firmware on QEMU with its UART on a local TCP port
     /// (QEMU listens; the firmware boots when a host connects), print the
     /// exact QEMU command line, and run it until it exits (Ctrl-C).
@@ -328,6 +341,9 @@ fn main() -> ExitCode {
             scenario: sil::resolve(scenario, "scenarios/paper.toml"),
             controllers: controllers.0,
             out: sil::resolve(out, "runs/pil"),
+        }),
+        Task::PilChain { out } => chain_count::main(&chain_count::Options {
+            out: sil::resolve(out, "runs/pil-chain"),
         }),
         Task::Qemu {
             board,

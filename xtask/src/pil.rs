@@ -87,7 +87,7 @@ use qemu::{firmware_dir, qemu_available, QEMU_MISSING};
 
 /// Runs cargo in `firmware/` for `board`'s target triple and CPU, warnings
 /// denied, with the target directory `firmware/<target_dir>`.
-fn firmware_cargo_in(
+pub(crate) fn firmware_cargo_in(
     board: Board,
     what: &str,
     args: &[&str],
@@ -298,20 +298,20 @@ fn ticks_to_instructions(ticks: u32, hz: f64) -> i64 {
 /// Instructions of a step from its `step_cycles` (SysTick ticks at `hz`),
 /// less those of reading the counter (`overhead`, back-to-back reads, in
 /// ticks).
-fn instructions(ticks: u32, overhead: u32, hz: f64) -> i64 {
+pub(crate) fn instructions(ticks: u32, overhead: u32, hz: f64) -> i64 {
     ticks_to_instructions(ticks, hz) - ticks_to_instructions(overhead, hz)
 }
 
 /// Min, median and max.
 #[derive(Debug, Clone, Copy, Default)]
-struct Spread {
-    n: usize,
-    min: f64,
-    median: f64,
-    max: f64,
+pub(crate) struct Spread {
+    pub(crate) n: usize,
+    pub(crate) min: f64,
+    pub(crate) median: f64,
+    pub(crate) max: f64,
 }
 
-fn spread(values: &[f64]) -> Spread {
+pub(crate) fn spread(values: &[f64]) -> Spread {
     let mut v = values.to_vec();
     v.sort_by(f64::total_cmp);
     Spread {

@@ -269,7 +269,7 @@ fn main() -> ! {
     r.value("model", "puma560");
     r.value("scalar", "f32");
     r.value("joints", N);
-    r.value("read_overhead_ticks", read_overhead);
+    r.value("tick_read_overhead", read_overhead);
     r.value("stress_states", STRESS_STATES);
     r.value("stress_faults", first.faults);
     r.list("stress_step_ticks", &first.step);
