@@ -1,8 +1,11 @@
 //! Criterion benchmarks of the serial-chain model on the host: one model
-//! evaluation (`dynamics`, i.e. `H` and `C`, then `bias`, i.e.
-//! `C q' + G + Fv q'`) of the PUMA 560 (`SerialChain<_, 6>`) in `f64` and
-//! `f32`, of the paper's arm as a chain (`SerialChain<f64, 2>`) and in closed
-//! form (`Planar2Dof`), the PUMA's recursive Newton-Euler inverse dynamics,
+//! evaluation as the controllers make it (`terms`: `H`, `C q'`, `C^T q'`,
+//! `G`; then `bias`, i.e. `C q' + G + Fv q'`) of the PUMA 560
+//! (`SerialChain<_, 6>`) in `f64` and `f32`, and for comparison in the same
+//! run the same through the full matrix (`dynamics`, `H` and `C`, then `C q'`
+//! and `C^T q'` as products: `model-full-c`), of the paper's arm as a chain
+//! (`SerialChain<f64, 2>`) and in closed form (`Planar2Dof`), the PUMA's
+//! recursive Newton-Euler inverse dynamics,
 //! and one `ofastsmc-digital` step (digital law, extended state observer,
 //! default parameters) with the PUMA 560 and, for comparison in the same
 //! run, the paper's arm as the nominal model.
@@ -19,11 +22,13 @@
 //! cargo bench -p controller-core --bench chain
 //! ```
 
+mod common;
+
 use std::hint::black_box;
 
 use controller_core::{
-    puma560, ControlLaw, Controller, Manipulator, ObserverKind, Ofastsmc, OfastsmcParams,
-    Planar2Dof, Real, SerialChain, StepInput,
+    puma560, ControlLaw, Manipulator, ObserverKind, Ofastsmc, OfastsmcParams, Planar2Dof, Real,
+    SerialChain, StepInput,
 };
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::SVector;
@@ -71,11 +76,13 @@ fn inputs<T: Real, const N: usize>() -> Vec<StepInput<T, N>> {
         .collect()
 }
 
-/// Benchmarks `dynamics` + `bias` of `model` over the state stream.
+/// Benchmarks `terms` + `bias` of `model` over the state stream, or with
+/// `full_c` `dynamics` with `bias` and `C^T q'`.
 fn bench_model<T: Real, M: Manipulator<T, N>, const N: usize>(
     c: &mut Criterion,
     id: &str,
     model: M,
+    full_c: bool,
 ) {
     let states = states::<T, N>();
     let mut k = 0;
@@ -83,8 +90,13 @@ fn bench_model<T: Real, M: Manipulator<T, N>, const N: usize>(
         b.iter(|| {
             let (q, dq) = black_box(&states[k]);
             k = (k + 1) % SAMPLES;
-            let d = model.dynamics(q, dq);
-            (d.h, d.bias(dq))
+            if full_c {
+                let d = model.dynamics(q, dq);
+                (d.h, d.bias(dq), d.c.tr_mul(dq))
+            } else {
+                let d = model.terms(q, dq);
+                (d.h, d.bias(dq), d.ct_dq)
+            }
         })
     });
 }
@@ -100,31 +112,18 @@ fn bench_digital_step<T: Real, M: Manipulator<T, N>, const N: usize>(
         observer: ObserverKind::Eso,
         ..Default::default()
     };
-    let mut controller = Ofastsmc::new(params, model).expect("default parameters are valid");
-    let inputs = inputs::<T, N>();
-    for input in &inputs {
-        let out = controller.step(input);
-        assert!(!out.status.is_fault(), "fault {:?}", out.status);
-    }
-    let mut k = 0;
-    c.bench_function(id, |b| {
-        b.iter(|| {
-            if k == 0 {
-                controller.reset();
-            }
-            let out = controller.step(black_box(&inputs[k]));
-            k = (k + 1) % SAMPLES;
-            out
-        })
-    });
+    let controller = Ofastsmc::new(params, model).expect("default parameters are valid");
+    c.bench_function(id, common::step_routine(controller, inputs::<T, N>()));
 }
 
 fn chain(c: &mut Criterion) {
-    bench_model::<f64, _, 2>(c, "model/planar2dof/f64", Planar2Dof::default());
+    bench_model::<f64, _, 2>(c, "model/planar2dof/f64", Planar2Dof::default(), false);
     let chain = SerialChain::from_planar(&Planar2Dof::default()).expect("valid arm");
-    bench_model::<f64, _, 2>(c, "model/planar-chain/f64", chain);
-    bench_model::<f64, _, 6>(c, "model/puma560/f64", puma560::<f64>());
-    bench_model::<f32, _, 6>(c, "model/puma560/f32", puma560::<f32>());
+    bench_model::<f64, _, 2>(c, "model/planar-chain/f64", chain, false);
+    bench_model::<f64, _, 6>(c, "model/puma560/f64", puma560::<f64>(), false);
+    bench_model::<f64, _, 6>(c, "model-full-c/puma560/f64", puma560::<f64>(), true);
+    bench_model::<f32, _, 6>(c, "model/puma560/f32", puma560::<f32>(), false);
+    bench_model::<f32, _, 6>(c, "model-full-c/puma560/f32", puma560::<f32>(), true);
     let arm = puma560::<f64>();
     let states = states::<f64, 6>();
     let mut k = 0;

@@ -9,11 +9,8 @@
 //! (position 1e-6..1 rad, velocity 1e-5..1 rad/s, which covers both the
 //! `eps` floor of the corrected law and the start-up transient). The
 //! benchmark cycles through the stream, so the branches and the `powf`/`exp`
-//! code paths see data as in a run; the controller is `reset()` at the start
-//! of each cycle so its adaptive gains and integrals stay in the range of a
-//! run instead of drifting to `K_max` (one reset per 1 024 steps). The input
-//! goes through `std::hint::black_box` and the output is returned to
-//! criterion, which black-boxes it.
+//! code paths see data as in a run (`common::step_routine`: one reset per
+//! pass over the stream).
 //!
 //! Run with (results in `docs/performance.md`):
 //!
@@ -21,7 +18,7 @@
 //! cargo bench -p controller-core --bench step
 //! ```
 
-use std::hint::black_box;
+mod common;
 
 use controller_core::real::Q32;
 use controller_core::{
@@ -94,29 +91,9 @@ fn inputs<T: Real>() -> Vec<StepInput<T, 2>> {
 fn bench_step<T: Real, C: Controller<T, 2>>(
     group: &mut BenchmarkGroup<'_, WallTime>,
     id: BenchmarkId,
-    mut controller: C,
+    controller: C,
 ) {
-    let inputs = inputs::<T>();
-    // Make sure the stream exercises the control law, not the safe path.
-    for input in &inputs {
-        let out = controller.step(input);
-        assert!(
-            !out.status.is_fault(),
-            "fault {:?} on {input:?}",
-            out.status
-        );
-    }
-    let mut k = 0;
-    group.bench_function(id, |b| {
-        b.iter(|| {
-            if k == 0 {
-                controller.reset();
-            }
-            let out = controller.step(black_box(&inputs[k]));
-            k = (k + 1) % SAMPLES;
-            out
-        })
-    });
+    group.bench_function(id, common::step_routine(controller, inputs::<T>()));
 }
 
 fn ofastsmc<T: Real>(law: ControlLaw, observer: ObserverKind) -> Ofastsmc<T, Planar2Dof<T>, 2> {
