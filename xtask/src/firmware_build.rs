@@ -13,7 +13,7 @@ use crate::board::{firmware_dir, Board};
 
 /// Runs cargo in `firmware/` for `board`'s target triple and CPU, warnings
 /// denied, with the target directory `firmware/<target_dir>`.
-fn firmware_cargo_in(
+pub(crate) fn firmware_cargo_in(
     board: Board,
     what: &str,
     args: &[&str],
