@@ -12,7 +12,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sc = Scenario::default();
     let params = sc.ofastsmc_params(ControlLaw::Corrected, ObserverKind::Paper);
     let mut ctrl = Ofastsmc::new(params, sc.nominal_model())?;
-    let log = plant_sim::run::<f64, _, _>(&sc.plant_setup(), &mut ctrl, "ofastsmc")
+    let log = plant_sim::run::<f64, _, _, 2>(&sc.plant_setup(), &mut ctrl, "ofastsmc")
         .map_err(|(_, e)| format!("the plant diverged: {e:?}"))?;
     let last = log.rows.last().ok_or("empty log")?;
     let peak = |j: usize| {

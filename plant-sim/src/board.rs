@@ -21,20 +21,39 @@ use nalgebra::SVector;
 use serde::Deserialize;
 
 /// `[board]`, see the [module docs](self).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Default)]
-#[serde(deny_unknown_fields, default)]
-pub struct BoardSection {
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoardSection<const N: usize = 2> {
     /// Per-joint torque limit (N m), each > 0; `None`: unlimited.
-    pub torque_limit: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "crate::per_joint::option_array")]
+    pub torque_limit: Option<[f64; N]>,
     /// Per-joint encoder resolution (rad), each >= 0.
-    pub q_resolution: [f64; 2],
+    #[serde(
+        default = "crate::per_joint::zeros",
+        deserialize_with = "crate::per_joint::array"
+    )]
+    pub q_resolution: [f64; N],
     /// Measurement delay (samples), in `[0, MAX_DELAY]`.
+    #[serde(default)]
     pub delay: u32,
     /// Whether the board measures velocity.
+    #[serde(default)]
     pub velocity: VelocitySource,
 }
 
-impl BoardSection {
+impl<const N: usize> Default for BoardSection<N> {
+    /// No torque limit, exact positions, no delay, measured velocity.
+    fn default() -> Self {
+        Self {
+            torque_limit: None,
+            q_resolution: [0.0; N],
+            delay: 0,
+            velocity: VelocitySource::default(),
+        }
+    }
+}
+
+impl<const N: usize> BoardSection<N> {
     /// Checks the values; the error names the key.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
         if let Some(x) = self
@@ -71,12 +90,12 @@ impl BoardSection {
     }
 
     /// The controllers' [`Board`] in scalar type `T`.
-    pub fn board<T: Real>(&self) -> Board<T, 2> {
+    pub fn board<T: Real>(&self) -> Board<T, N> {
         Board {
             torque_limit: self
                 .torque_limit
-                .map(|l| SVector::<f64, 2>::from(l).map(T::c)),
-            q_resolution: SVector::<f64, 2>::from(self.q_resolution).map(T::c),
+                .map(|l| SVector::<f64, N>::from(l).map(T::c)),
+            q_resolution: SVector::<f64, N>::from(self.q_resolution).map(T::c),
             delay: self.delay as usize,
             velocity: self.velocity,
         }

@@ -1,4 +1,5 @@
-//! The sampled closed loop of SPEC section 3.
+//! The sampled closed loop of SPEC section 3, for an arm of any joint
+//! count `N` (the plant's model `M: Manipulator<f64, N>`).
 //!
 //! At each sample `t_k = k Ts` (a product, never accumulated): read the exact
 //! state, evaluate the reference, step the controller, log the sample, then
@@ -17,7 +18,7 @@
 //! pipeline would deliver them.
 
 use controller_core::{Controller, Manipulator, Real, StepInput};
-use nalgebra::Vector2;
+use nalgebra::SVector;
 use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -60,16 +61,18 @@ impl Timing {
 /// log keeps the true state).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct MeasurementNoise {
+pub struct MeasurementNoise<const N: usize = 2> {
     /// Standard deviation of the position noise per joint (rad), >= 0.
-    pub q_std: [f64; 2],
+    #[serde(deserialize_with = "crate::per_joint::array")]
+    pub q_std: [f64; N],
     /// Standard deviation of the velocity noise per joint (rad/s), >= 0.
-    pub dq_std: [f64; 2],
+    #[serde(deserialize_with = "crate::per_joint::array")]
+    pub dq_std: [f64; N],
     /// Seed of the generator (ChaCha8): the same seed gives the same run.
     pub seed: u64,
 }
 
-impl MeasurementNoise {
+impl<const N: usize> MeasurementNoise<N> {
     /// Checks the values; the error names the key.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
         for (key, v) in [("q_std", self.q_std), ("dq_std", self.dq_std)] {
@@ -82,14 +85,14 @@ impl MeasurementNoise {
 }
 
 /// The noise generator of a run.
-struct NoiseSource {
+struct NoiseSource<const N: usize> {
     rng: ChaCha8Rng,
-    q: [Normal<f64>; 2],
-    dq: [Normal<f64>; 2],
+    q: [Normal<f64>; N],
+    dq: [Normal<f64>; N],
 }
 
-impl NoiseSource {
-    fn new(n: &MeasurementNoise) -> Self {
+impl<const N: usize> NoiseSource<N> {
+    fn new(n: &MeasurementNoise<N>) -> Self {
         // A scenario's noise is validated on load (finite, >= 0), for which
         // `Normal::new` cannot fail; a hand-built invalid one is a caller bug.
         let normal = |std: f64| {
@@ -102,7 +105,7 @@ impl NoiseSource {
         }
     }
 
-    fn corrupt(&mut self, x: &JointState) -> JointState {
+    fn corrupt(&mut self, x: &JointState<N>) -> JointState<N> {
         let mut m = *x;
         for (v, d) in m.q.iter_mut().zip(&self.q) {
             *v += d.sample(&mut self.rng);
@@ -114,50 +117,50 @@ impl NoiseSource {
     }
 }
 
-/// Everything the plant side of a run needs.
+/// Everything the plant side of a run on an arm of `N` joints needs.
 #[derive(Debug, Clone)]
-pub struct PlantSetup<M> {
+pub struct PlantSetup<M, const N: usize = 2> {
     /// The plant's model (its "true" parameters).
     pub model: M,
     /// External disturbance.
     pub disturbance: Disturbance,
     /// Actuator faults.
-    pub faults: Vec<ActuatorFault>,
+    pub faults: Vec<ActuatorFault<N>>,
     /// Reference trajectory.
-    pub trajectory: Trajectory,
+    pub trajectory: Trajectory<N>,
     /// Initial state.
-    pub initial: JointState,
+    pub initial: JointState<N>,
     /// Timing.
     pub timing: Timing,
     /// Measurement noise, if any.
-    pub noise: Option<MeasurementNoise>,
+    pub noise: Option<MeasurementNoise<N>>,
     /// The controllers' nominal model, for the logged total uncertainty
     /// `tau_total`; the plant's own model when `None`.
     pub nominal: Option<M>,
     /// Coulomb friction in the plant, if any.
-    pub friction: Option<CoulombFriction>,
+    pub friction: Option<CoulombFriction<N>>,
     /// A payload step: from the first sample with `t_k > onset` (the first
     /// field) the plant's model is the second field.
     pub payload: Option<(f64, M)>,
     /// Actuator saturation, if any.
-    pub actuator: Option<ActuatorSaturation>,
+    pub actuator: Option<ActuatorSaturation<N>>,
     /// Encoder quantisation and measurement delay, if any.
-    pub sensor: Option<SensorModel>,
+    pub sensor: Option<SensorModel<N>>,
 }
 
 /// Runs `controller` against the plant and returns the log of every sample.
 ///
 /// The run ends early, with the log so far and the error, if the plant state
 /// diverges (non-finite inertia matrix).
-pub fn run<T, C, M>(
-    setup: &PlantSetup<M>,
+pub fn run<T, C, M, const N: usize>(
+    setup: &PlantSetup<M, N>,
     controller: &mut C,
     name: &str,
-) -> Result<Log, (Log, SingularInertia)>
+) -> Result<Log<N>, (Log<N>, SingularInertia)>
 where
     T: Real,
-    C: Controller<T, 2>,
-    M: Manipulator<f64, 2> + Clone,
+    C: Controller<T, N>,
+    M: Manipulator<f64, N> + Clone,
 {
     let timing = setup.timing;
     let n = timing.intervals();
@@ -176,8 +179,8 @@ where
         controller: name.to_string(),
         rows: Vec::with_capacity(n as usize + 1),
     };
-    let to_t = |v: &Vector2<f64>| v.map(T::c);
-    let to_f64 = |v: &nalgebra::SVector<T, 2>| v.map(|x| x.to_f64());
+    let to_t = |v: &SVector<f64, N>| v.map(T::c);
+    let to_f64 = |v: &SVector<T, N>| v.map(|x| x.to_f64());
     for k in 0..=n {
         let t = k as f64 * timing.ts;
         if let Some((onset, model)) = &setup.payload {
@@ -245,17 +248,17 @@ where
 /// plant's true acceleration (model `plant`, with its Coulomb friction) under
 /// the applied torque `applied`: everything the nominal model does not
 /// explain (NaN if the plant's `H` is singular).
-fn total_uncertainty<M: Manipulator<f64, 2>>(
-    setup: &PlantSetup<M>,
+fn total_uncertainty<M: Manipulator<f64, N>, const N: usize>(
+    setup: &PlantSetup<M, N>,
     plant: &M,
-    x: &JointState,
-    u: &Vector2<f64>,
-    applied: &Vector2<f64>,
-) -> Vector2<f64> {
+    x: &JointState<N>,
+    u: &SVector<f64, N>,
+    applied: &SVector<f64, N>,
+) -> SVector<f64, N> {
     let friction = setup.friction.map(|f| f.torque(&x.dq));
     let applied = friction.map_or(*applied, |f| applied + f);
     let Some(ddq) = plant.acceleration(&x.q, &x.dq, &applied) else {
-        return Vector2::repeat(f64::NAN);
+        return SVector::repeat(f64::NAN);
     };
     let nominal = setup.nominal.as_ref().unwrap_or(&setup.model);
     let d = nominal.dynamics(&x.q, &x.dq);

@@ -4,10 +4,8 @@
 //! `tau_d = [sin t, 0.5 cos 2t]` ([`Disturbance::paper`]). It is a continuous
 //! plant input: the integrator evaluates it at every RK4 stage time.
 
-use nalgebra::Vector2;
+use nalgebra::SVector;
 use serde::Deserialize;
-
-use crate::JOINTS;
 
 /// One term of a disturbance, acting on one joint (1-based, as in the log's
 /// column names).
@@ -75,13 +73,14 @@ impl DisturbanceTerm {
         }
     }
 
-    /// Checks the values; the error names the key and why it is wrong.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+    /// Checks the values for an arm of `joints` joints; the error names the
+    /// key and why it is wrong.
+    pub fn validate(&self, joints: usize) -> Result<(), (&'static str, String)> {
         let j = self.joint();
-        if !(1..=JOINTS).contains(&j) {
+        if !(1..=joints).contains(&j) {
             return Err((
                 "joint",
-                format!("= {j} is not allowed: must be in [1, {JOINTS}]"),
+                format!("= {j} is not allowed: must be in [1, {joints}]"),
             ));
         }
         let fields: &[(&'static str, f64)] = match *self {
@@ -116,29 +115,40 @@ pub struct Disturbance {
 impl Disturbance {
     /// The paper's (38): `tau_d = [sin t, 0.5 cos 2t]`.
     pub fn paper() -> Self {
-        Self {
-            terms: vec![
-                DisturbanceTerm::Sine {
-                    joint: 1,
-                    amplitude: 1.0,
-                    omega: 1.0,
-                    phase: 0.0,
-                },
-                DisturbanceTerm::Cosine {
-                    joint: 2,
-                    amplitude: 0.5,
-                    omega: 2.0,
-                    phase: 0.0,
-                },
-            ],
-        }
+        Self::paper_pattern(2)
     }
 
-    /// `tau_d(t)`.
-    pub fn at(&self, t: f64) -> Vector2<f64> {
-        let mut tau = Vector2::zeros();
+    /// The paper's pattern (38) on every joint of an arm of `joints`
+    /// joints: odd joints (1, 3, ...) `sin t`, even joints `0.5 cos 2t`
+    /// ([`Disturbance::paper`] for 2 joints).
+    pub fn paper_pattern(joints: usize) -> Self {
+        let terms = (1..=joints)
+            .map(|joint| {
+                if joint % 2 == 1 {
+                    DisturbanceTerm::Sine {
+                        joint,
+                        amplitude: 1.0,
+                        omega: 1.0,
+                        phase: 0.0,
+                    }
+                } else {
+                    DisturbanceTerm::Cosine {
+                        joint,
+                        amplitude: 0.5,
+                        omega: 2.0,
+                        phase: 0.0,
+                    }
+                }
+            })
+            .collect();
+        Self { terms }
+    }
+
+    /// `tau_d(t)` on an arm of `N` joints.
+    pub fn at<const N: usize>(&self, t: f64) -> SVector<f64, N> {
+        let mut tau = SVector::<f64, N>::zeros();
         for term in &self.terms {
-            // `validate` guarantees 1 <= joint <= JOINTS; an unvalidated
+            // `validate` guarantees 1 <= joint <= N; an unvalidated
             // out-of-range term is ignored rather than indexed.
             if let Some(slot) = tau.get_mut(term.joint().wrapping_sub(1)) {
                 *slot += term.value(t);

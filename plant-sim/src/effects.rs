@@ -30,7 +30,7 @@
 use std::collections::VecDeque;
 
 pub use controller_core::VelocitySource;
-use nalgebra::Vector2;
+use nalgebra::SVector;
 use serde::Deserialize;
 
 use crate::state::JointState;
@@ -38,12 +38,18 @@ use crate::state::JointState;
 /// `[friction]`: Coulomb friction in the plant.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct CoulombFriction {
+pub struct CoulombFriction<const N: usize = 2> {
     /// Coulomb friction torque `Fc` per joint (N m), >= 0.
-    pub coulomb: [f64; 2],
+    #[serde(deserialize_with = "crate::per_joint::array")]
+    pub coulomb: [f64; N],
     /// Regularisation velocity `v_s` of `tanh(q' / v_s)` (rad/s), > 0.
-    #[serde(default = "CoulombFriction::default_smoothing")]
+    #[serde(default = "default_smoothing")]
     pub smoothing: f64,
+}
+
+/// The default regularisation velocity of [`CoulombFriction`], for serde.
+fn default_smoothing() -> f64 {
+    CoulombFriction::<2>::default_smoothing()
 }
 
 impl CoulombFriction {
@@ -54,13 +60,12 @@ impl CoulombFriction {
     fn default_smoothing() -> f64 {
         0.01
     }
+}
 
+impl<const N: usize> CoulombFriction<N> {
     /// The friction torque at the velocities `dq`.
-    pub fn torque(&self, dq: &Vector2<f64>) -> Vector2<f64> {
-        Vector2::new(
-            -self.coulomb[0] * (dq.x / self.smoothing).tanh(),
-            -self.coulomb[1] * (dq.y / self.smoothing).tanh(),
-        )
+    pub fn torque(&self, dq: &SVector<f64, N>) -> SVector<f64, N> {
+        SVector::from_fn(|j, _| -self.coulomb[j] * (dq[j] / self.smoothing).tanh())
     }
 
     /// Checks the values; the error names the key.
@@ -110,18 +115,16 @@ impl Payload {
 /// `[actuator]`: the actuators' torque limit.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ActuatorSaturation {
+pub struct ActuatorSaturation<const N: usize = 2> {
     /// Largest torque each actuator delivers (N m), > 0.
-    pub torque_limit: [f64; 2],
+    #[serde(deserialize_with = "crate::per_joint::array")]
+    pub torque_limit: [f64; N],
 }
 
-impl ActuatorSaturation {
+impl<const N: usize> ActuatorSaturation<N> {
     /// The delivered torque for the requested `tau` (command plus fault).
-    pub fn apply(&self, tau: &Vector2<f64>) -> Vector2<f64> {
-        Vector2::new(
-            tau.x.clamp(-self.torque_limit[0], self.torque_limit[0]),
-            tau.y.clamp(-self.torque_limit[1], self.torque_limit[1]),
-        )
+    pub fn apply(&self, tau: &SVector<f64, N>) -> SVector<f64, N> {
+        SVector::from_fn(|j, _| tau[j].clamp(-self.torque_limit[j], self.torque_limit[j]))
     }
 
     /// Checks the values; the error names the key.
@@ -144,26 +147,50 @@ impl ActuatorSaturation {
 pub const MAX_DELAY: u32 = 1000;
 
 /// `[sensor]`: encoder quantisation and measurement delay.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Default)]
-#[serde(deny_unknown_fields, default)]
-pub struct SensorModel {
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorModel<const N: usize = 2> {
     /// Position resolution per joint (rad), >= 0 (0: not quantised).
-    pub q_resolution: [f64; 2],
+    #[serde(
+        default = "crate::per_joint::zeros",
+        deserialize_with = "crate::per_joint::array"
+    )]
+    pub q_resolution: [f64; N],
     /// Velocity resolution per joint (rad/s), >= 0 (0: not quantised).
-    pub dq_resolution: [f64; 2],
+    #[serde(
+        default = "crate::per_joint::zeros",
+        deserialize_with = "crate::per_joint::array"
+    )]
+    pub dq_resolution: [f64; N],
     /// Measurement delay (whole samples), in [0, MAX_DELAY].
+    #[serde(default)]
     pub delay: u32,
     /// `"measured"` (default): the velocity is measured (then quantised to
     /// `dq_resolution` and delayed); `"differenced"`: it is the difference
     /// of the reported positions over `Ts`.
+    #[serde(default)]
     pub velocity: VelocitySource,
     /// `true`: the board measures the torque the actuators delivered (with
     /// the actuators' faults and saturation) and the controller gets it in
     /// `StepInput::tau_applied`; `false` (default): it does not.
+    #[serde(default)]
     pub applied_torque: bool,
 }
 
-impl SensorModel {
+impl<const N: usize> Default for SensorModel<N> {
+    /// No quantisation, no delay, measured velocity, no current sensing.
+    fn default() -> Self {
+        Self {
+            q_resolution: [0.0; N],
+            dq_resolution: [0.0; N],
+            delay: 0,
+            velocity: VelocitySource::default(),
+            applied_torque: false,
+        }
+    }
+}
+
+impl<const N: usize> SensorModel<N> {
     /// Checks the values; the error names the key.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
         for (key, v) in [
@@ -187,28 +214,28 @@ impl SensorModel {
     }
 
     /// `Q_r(x)` per joint.
-    fn quantise(x: &Vector2<f64>, r: &[f64; 2]) -> Vector2<f64> {
+    fn quantise(x: &SVector<f64, N>, r: &[f64; N]) -> SVector<f64, N> {
         let q = |v: f64, r: f64| if r > 0.0 { r * (v / r).round() } else { v };
-        Vector2::new(q(x.x, r[0]), q(x.y, r[1]))
+        SVector::from_fn(|j, _| q(x[j], r[j]))
     }
 }
 
 /// The sensor chain of a run: quantisation, then the delay line, then (for
 /// a differenced velocity) the difference of the reported positions.
 #[derive(Debug, Clone)]
-pub struct SensorChain {
-    model: SensorModel,
-    line: VecDeque<JointState>,
+pub struct SensorChain<const N: usize = 2> {
+    model: SensorModel<N>,
+    line: VecDeque<JointState<N>>,
     ts: f64,
     /// The position reported at the previous sample.
-    q_prev: Option<Vector2<f64>>,
+    q_prev: Option<SVector<f64, N>>,
     /// The delivered torques (newest last), `delay + 1` once full.
-    delivered: VecDeque<Vector2<f64>>,
+    delivered: VecDeque<SVector<f64, N>>,
 }
 
-impl SensorChain {
+impl<const N: usize> SensorChain<N> {
     /// An empty chain for `model` at the sample time `ts` (s).
-    pub fn new(model: SensorModel, ts: f64) -> Self {
+    pub fn new(model: SensorModel<N>, ts: f64) -> Self {
         Self {
             model,
             line: VecDeque::with_capacity(model.delay as usize + 1),
@@ -220,7 +247,7 @@ impl SensorChain {
 
     /// Records the torque the actuators deliver over the interval that starts
     /// now (kept only when the board measures it).
-    pub fn record_delivered(&mut self, tau: &Vector2<f64>) {
+    pub fn record_delivered(&mut self, tau: &SVector<f64, N>) {
         if self.model.applied_torque {
             if self.delivered.len() > self.model.delay as usize {
                 self.delivered.pop_front();
@@ -232,7 +259,7 @@ impl SensorChain {
     /// The measured applied torque the controller gets now: the torque
     /// delivered `delay + 1` intervals ago (`None` before it exists, or when
     /// the board does not measure it).
-    pub fn applied_torque(&self) -> Option<Vector2<f64>> {
+    pub fn applied_torque(&self) -> Option<SVector<f64, N>> {
         (self.delivered.len() == self.model.delay as usize + 1)
             .then(|| self.delivered.front().copied())
             .flatten()
@@ -240,7 +267,7 @@ impl SensorChain {
 
     /// Feeds the (noisy) measurement of this sample and returns what the
     /// controller sees now.
-    pub fn measure(&mut self, x: &JointState) -> JointState {
+    pub fn measure(&mut self, x: &JointState<N>) -> JointState<N> {
         let y = JointState {
             q: SensorModel::quantise(&x.q, &self.model.q_resolution),
             dq: SensorModel::quantise(&x.dq, &self.model.dq_resolution),
@@ -257,7 +284,7 @@ impl SensorChain {
         if self.model.velocity == VelocitySource::Differenced {
             out.dq = self
                 .q_prev
-                .map_or(Vector2::zeros(), |q| (out.q - q) / self.ts);
+                .map_or(SVector::zeros(), |q| (out.q - q) / self.ts);
             self.q_prev = Some(out.q);
         }
         out
@@ -267,6 +294,7 @@ impl SensorChain {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector2;
 
     fn state(q: f64) -> JointState {
         JointState {

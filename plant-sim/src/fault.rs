@@ -5,13 +5,13 @@
 //! that interval if and only if `onset < t_k` (and `t_k <= end`, when an end is
 //! given), constant over the interval (SPEC section 3: `k Ts > 3 s`).
 
-use nalgebra::Vector2;
+use nalgebra::SVector;
 use serde::Deserialize;
 
-/// One actuator fault.
+/// One actuator fault on an arm of `N` joints (the paper's 2 by default).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ActuatorFault {
+pub enum ActuatorFault<const N: usize = 2> {
     /// Loss of effectiveness (39): `tau_f = -factor * u`, per joint; a factor
     /// of 1 is a total loss of that joint's torque.
     LossOfEffectiveness {
@@ -21,7 +21,8 @@ pub enum ActuatorFault {
         #[serde(default)]
         end: Option<f64>,
         /// Lost fraction of each joint's torque, in [0, 1].
-        factor: [f64; 2],
+        #[serde(deserialize_with = "crate::per_joint::array")]
+        factor: [f64; N],
     },
     /// A constant additive bias: `tau_f = bias`.
     ConstantBias {
@@ -31,7 +32,8 @@ pub enum ActuatorFault {
         #[serde(default)]
         end: Option<f64>,
         /// Bias torque per joint (N m).
-        bias: [f64; 2],
+        #[serde(deserialize_with = "crate::per_joint::array")]
+        bias: [f64; N],
     },
     /// A stuck actuator: the applied torque of each joint marked `true` stays
     /// at the command of the first faulty sample, `tau_f = u_stuck - u`.
@@ -42,17 +44,27 @@ pub enum ActuatorFault {
         #[serde(default)]
         end: Option<f64>,
         /// Which joints are stuck.
-        joints: [bool; 2],
+        #[serde(deserialize_with = "crate::per_joint::array")]
+        joints: [bool; N],
     },
 }
 
-impl ActuatorFault {
+impl ActuatorFault<2> {
     /// The paper's (39): loss of effectiveness `[0.4, 0.3]` from `t > 3 s`.
     pub fn paper() -> Self {
+        Self::paper_pattern()
+    }
+}
+
+impl<const N: usize> ActuatorFault<N> {
+    /// The paper's pattern (39) on every joint: loss of effectiveness 0.4
+    /// on odd joints (1, 3, ...), 0.3 on even ones, from `t > 3 s`
+    /// ([`ActuatorFault::paper`] for 2 joints).
+    pub fn paper_pattern() -> Self {
         ActuatorFault::LossOfEffectiveness {
             onset: 3.0,
             end: None,
-            factor: [0.4, 0.3],
+            factor: core::array::from_fn(|j| if j % 2 == 0 { 0.4 } else { 0.3 }),
         }
     }
 
@@ -104,27 +116,27 @@ impl ActuatorFault {
 
 /// The faults of a run with the memory a stuck actuator needs.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FaultSet {
-    faults: Vec<ActuatorFault>,
+pub struct FaultSet<const N: usize = 2> {
+    faults: Vec<ActuatorFault<N>>,
     /// Torque held by each stuck fault, captured at its first active sample.
-    stuck_at: Vec<Option<Vector2<f64>>>,
+    stuck_at: Vec<Option<SVector<f64, N>>>,
 }
 
-impl FaultSet {
+impl<const N: usize> FaultSet<N> {
     /// A fault set in its initial (nothing captured) state.
-    pub fn new(faults: Vec<ActuatorFault>) -> Self {
+    pub fn new(faults: Vec<ActuatorFault<N>>) -> Self {
         let stuck_at = vec![None; faults.len()];
         Self { faults, stuck_at }
     }
 
     /// The faults.
-    pub fn faults(&self) -> &[ActuatorFault] {
+    pub fn faults(&self) -> &[ActuatorFault<N>] {
         &self.faults
     }
 
     /// The total fault torque over `[t_k, t_{k+1})` for the command `u`.
-    pub fn torque(&mut self, t_k: f64, u: &Vector2<f64>) -> Vector2<f64> {
-        let mut tau = Vector2::zeros();
+    pub fn torque(&mut self, t_k: f64, u: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut tau = SVector::zeros();
         for (fault, stuck) in self.faults.iter().zip(self.stuck_at.iter_mut()) {
             if !fault.is_active(t_k) {
                 *stuck = None;
@@ -132,9 +144,9 @@ impl FaultSet {
             }
             match *fault {
                 ActuatorFault::LossOfEffectiveness { factor, .. } => {
-                    tau -= Vector2::from(factor).component_mul(u);
+                    tau -= SVector::from(factor).component_mul(u);
                 }
-                ActuatorFault::ConstantBias { bias, .. } => tau += Vector2::from(bias),
+                ActuatorFault::ConstantBias { bias, .. } => tau += SVector::from(bias),
                 ActuatorFault::Stuck { joints, .. } => {
                     let held = *stuck.get_or_insert(*u);
                     for ((t, &j), (h, c)) in tau

@@ -1,8 +1,8 @@
-//! The simulated arm: the model (1) integrated with classic RK4 under a torque
+//! The simulated arm of `N` joints: the model (1) integrated with classic RK4 under a torque
 //! held constant over each sample and a disturbance evaluated at every stage.
 
 use controller_core::Manipulator;
-use nalgebra::Vector2;
+use nalgebra::SVector;
 
 use crate::disturbance::Disturbance;
 use crate::effects::CoulombFriction;
@@ -10,11 +10,11 @@ pub use crate::state::JointState;
 
 /// The plant: a manipulator model, its disturbance, and its state.
 #[derive(Debug, Clone)]
-pub struct Plant<M> {
+pub struct Plant<M, const N: usize = 2> {
     model: M,
     disturbance: Disturbance,
-    friction: Option<CoulombFriction>,
-    state: JointState,
+    friction: Option<CoulombFriction<N>>,
+    state: JointState<N>,
 }
 
 /// The model's inertia matrix became singular (only for a non-finite state).
@@ -36,9 +36,9 @@ impl std::fmt::Display for SingularInertia {
 
 impl std::error::Error for SingularInertia {}
 
-impl<M: Manipulator<f64, 2>> Plant<M> {
+impl<M: Manipulator<f64, N>, const N: usize> Plant<M, N> {
     /// A plant at the initial state `state`.
-    pub fn new(model: M, disturbance: Disturbance, state: JointState) -> Self {
+    pub fn new(model: M, disturbance: Disturbance, state: JointState<N>) -> Self {
         Self {
             model,
             disturbance,
@@ -49,7 +49,7 @@ impl<M: Manipulator<f64, 2>> Plant<M> {
 
     /// The same plant with Coulomb friction (a plant-only torque, see
     /// [`crate::effects`]).
-    pub fn with_friction(mut self, friction: Option<CoulombFriction>) -> Self {
+    pub fn with_friction(mut self, friction: Option<CoulombFriction<N>>) -> Self {
         self.friction = friction;
         self
     }
@@ -60,7 +60,7 @@ impl<M: Manipulator<f64, 2>> Plant<M> {
     }
 
     /// The current state.
-    pub fn state(&self) -> JointState {
+    pub fn state(&self) -> JointState<N> {
         self.state
     }
 
@@ -70,7 +70,7 @@ impl<M: Manipulator<f64, 2>> Plant<M> {
     }
 
     /// The disturbance `tau_d(t)`.
-    pub fn disturbance(&self, t: f64) -> Vector2<f64> {
+    pub fn disturbance(&self, t: f64) -> SVector<f64, N> {
         self.disturbance.at(t)
     }
 
@@ -80,9 +80,9 @@ impl<M: Manipulator<f64, 2>> Plant<M> {
     fn derivative(
         &self,
         t: f64,
-        s: &JointState,
-        tau: &Vector2<f64>,
-    ) -> Result<JointState, SingularInertia> {
+        s: &JointState<N>,
+        tau: &SVector<f64, N>,
+    ) -> Result<JointState<N>, SingularInertia> {
         let with_friction;
         let tau = match &self.friction {
             Some(f) => {
@@ -110,9 +110,9 @@ impl<M: Manipulator<f64, 2>> Plant<M> {
         t0: f64,
         h: f64,
         substeps: u32,
-        tau_held: &Vector2<f64>,
+        tau_held: &SVector<f64, N>,
     ) -> Result<(), SingularInertia> {
-        let axpy = |a: &JointState, k: &JointState, c: f64| JointState {
+        let axpy = |a: &JointState<N>, k: &JointState<N>, c: f64| JointState {
             q: a.q + k.q * c,
             dq: a.dq + k.dq * c,
         };

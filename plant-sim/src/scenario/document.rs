@@ -118,6 +118,17 @@ impl<'a> Document<'a> {
         }
     }
 
+    /// The string value of the dotted key `section.key`, if it is a string.
+    pub fn string(&self, section: &str, key: &str) -> Option<String> {
+        match self.root.get_ref().get(section).map(|v| v.get_ref()) {
+            Some(DeValue::Table(t)) => match t.get(key).map(|v| v.get_ref()) {
+                Some(DeValue::String(s)) => Some(s.to_string()),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+
     /// Checks every array of values (arrays of tables aside): exactly `len`
     /// elements (`what` says why, e.g. "one per joint"), each a number.
     /// serde alone would drop extra elements unread.

@@ -20,12 +20,24 @@
 //! checks it, since serde would drop extra elements); a file is read only
 //! if it is a regular file within [`limits::MAX_SCENARIO_BYTES`]; the
 //! timing and the counts of terms are checked against [`crate::limits`].
+//!
+//! A file names its arm in `[arm] model` ([`crate::arm`]), which fixes the
+//! joint count `N` of every per-joint array. The dispatch is an enum:
+//! [`AnyScenario`] is `Planar2(Scenario<2, Planar2Dof<f64>>)` or
+//! `Puma560(Scenario<6, Puma560>)`, read with [`AnyScenario::load`];
+//! [`AnyScenario::run`] runs controllers of any arm and returns each run's
+//! log and per-joint metrics. [`Scenario`] without parameters is the
+//! 2-link scenario; [`Scenario::parse`] and [`Scenario::load`] read only
+//! 2-link files (a `puma560` file is refused naming `arm.model`), and
+//! [`Scenario::parse_arm`] reads a file of any one arm.
+//!
 //! Every error names the key and its own line, also those found later: a
 //! [`Scenario`] keeps the line of each key ([`Origin`]), so that building
 //! a controller ([`Scenario::controller`]) maps a parameter error back to
 //! the key(s) and line(s), with the scalar type when the value does not
 //! survive the conversion to it.
 
+mod any;
 mod document;
 mod run;
 
@@ -33,12 +45,13 @@ use std::fmt;
 use std::path::Path;
 
 use controller_core::{
-    AgitsmcParams, BoundarySmcParams, ComputedTorqueParams, ControlLaw, Manipulator, ObserverKind,
+    AgitsmcParams, BoundarySmcParams, ComputedTorqueParams, ControlLaw, ObserverKind,
     OfastsmcParams, ParamError, PidParams, Planar2Dof, SuperTwistingParams,
 };
-use nalgebra::Vector2;
+use nalgebra::SVector;
 use serde::Deserialize;
 
+pub use any::{AnyRuns, AnyScenario, ScenarioRun};
 pub use controller_core::RunId;
 pub use document::{Document, KeyLines};
 pub use run::{check_distinct, parse_run_ids, section, RunController};
@@ -46,6 +59,7 @@ pub use run::{check_distinct, parse_run_ids, section, RunController};
 use crate::limits::{self, shown};
 use run::strip_field;
 
+use crate::arm::{ArmKind, ArmModel, ArmSection};
 use crate::board::BoardSection;
 use crate::closed_loop::{MeasurementNoise, PlantSetup, Timing};
 use crate::disturbance::{Disturbance, DisturbanceTerm};
@@ -78,61 +92,139 @@ impl Default for TimingSection {
 }
 
 /// `[initial]`: the plant's initial state.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Default)]
-#[serde(deny_unknown_fields, default)]
-pub struct InitialSection {
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection<const N: usize = 2> {
     /// Joint positions (rad).
-    pub q: [f64; 2],
+    #[serde(
+        default = "crate::per_joint::zeros",
+        deserialize_with = "crate::per_joint::array"
+    )]
+    pub q: [f64; N],
     /// Joint velocities (rad/s).
-    pub dq: [f64; 2],
+    #[serde(
+        default = "crate::per_joint::zeros",
+        deserialize_with = "crate::per_joint::array"
+    )]
+    pub dq: [f64; N],
 }
 
-/// A whole scenario file.
+impl<const N: usize> Default for InitialSection<N> {
+    /// At rest at `q = 0`.
+    fn default() -> Self {
+        Self {
+            q: [0.0; N],
+            dq: [0.0; N],
+        }
+    }
+}
+
+/// The default `name` of a scenario of the arm `A`.
+fn default_name<const N: usize, A: ArmModel<N>>() -> String {
+    match A::KIND {
+        ArmKind::Planar2 => "paper".into(),
+        other => other.name().into(),
+    }
+}
+
+/// The default `description` of a scenario of the arm `A`.
+fn default_description<const N: usize, A: ArmModel<N>>() -> String {
+    match A::KIND {
+        ArmKind::Planar2 => {
+            "SPEC: 2-DOF arm, disturbance (38), loss of effectiveness (39) at 3 s, reference (40)"
+                .into()
+        }
+        other => format!(
+            "{}: the paper's disturbance (38) and loss of effectiveness (39) pattern per joint",
+            other.name()
+        ),
+    }
+}
+
+/// The default `[[disturbance]]`: the paper's pattern on every joint
+/// ([`Disturbance::paper_pattern`]; (38) itself for 2 joints).
+fn default_disturbance<const N: usize>() -> Vec<DisturbanceTerm> {
+    Disturbance::paper_pattern(N).terms
+}
+
+/// The default `[[fault]]`: the paper's pattern on every joint
+/// ([`ActuatorFault::paper_pattern`]; (39) itself for 2 joints).
+fn default_faults<const N: usize>() -> Vec<ActuatorFault<N>> {
+    vec![ActuatorFault::paper_pattern()]
+}
+
+/// A whole scenario file for an arm `A` of `N` joints (by default the
+/// paper's 2-link arm). Every key is optional (the defaults of the paper
+/// scenario, the disturbance and fault as the paper's pattern per joint).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Scenario {
+#[serde(deny_unknown_fields, bound(deserialize = "A: ArmModel<N>"))]
+pub struct Scenario<const N: usize = 2, A = Planar2Dof<f64>> {
     /// Short name, used in reports.
+    #[serde(default = "default_name::<N, A>")]
     pub name: String,
     /// One-line description.
+    #[serde(default = "default_description::<N, A>")]
     pub description: String,
+    /// The arm (`[arm] model`).
+    #[serde(default)]
+    pub arm: ArmSection,
     /// Timing of the sampled loop.
+    #[serde(default)]
     pub timing: TimingSection,
     /// Initial state.
-    pub initial: InitialSection,
+    #[serde(default)]
+    pub initial: InitialSection<N>,
     /// The plant's true arm.
-    pub plant: Planar2Dof<f64>,
+    #[serde(default = "A::default_model")]
+    pub plant: A,
     /// The controllers' nominal model; the plant's when absent.
-    pub controller_model: Option<Planar2Dof<f64>>,
+    #[serde(default)]
+    pub controller_model: Option<A>,
     /// Reference trajectory.
-    pub trajectory: Trajectory,
+    #[serde(default)]
+    pub trajectory: Trajectory<N>,
     /// Disturbance terms (`[[disturbance]]`).
+    #[serde(default = "default_disturbance::<N>")]
     pub disturbance: Vec<DisturbanceTerm>,
     /// Actuator faults (`[[fault]]`).
-    pub fault: Vec<ActuatorFault>,
+    #[serde(default = "default_faults::<N>")]
+    pub fault: Vec<ActuatorFault<N>>,
     /// OFASTSMC parameters (`ts`, `law`, `observer` excluded).
+    #[serde(default)]
     pub ofastsmc: OfastsmcParams<f64>,
     /// AGITSMC parameters (`ts` excluded).
+    #[serde(default)]
     pub agitsmc: AgitsmcParams<f64>,
     /// Measurement noise (`[noise]`); none when absent.
-    pub noise: Option<MeasurementNoise>,
+    #[serde(default)]
+    pub noise: Option<MeasurementNoise<N>>,
     /// PID with gravity compensation (`ts` excluded).
+    #[serde(default)]
     pub pid: PidParams<f64>,
     /// Computed-torque control (`ts` excluded).
+    #[serde(default)]
     pub computed_torque: ComputedTorqueParams<f64>,
     /// Boundary-layer SMC (`ts` excluded).
+    #[serde(default)]
     pub smc: BoundarySmcParams<f64>,
     /// Super-twisting algorithm (`ts` excluded).
+    #[serde(default)]
     pub sta: SuperTwistingParams<f64>,
     /// Coulomb friction in the plant (`[friction]`); none when absent.
-    pub friction: Option<CoulombFriction>,
-    /// Payload step on link 2 (`[payload]`); none when absent.
+    #[serde(default)]
+    pub friction: Option<CoulombFriction<N>>,
+    /// Payload step (`[payload]`, on link 2 of the planar arm); none when absent.
+    #[serde(default)]
     pub payload: Option<Payload>,
     /// Actuator saturation (`[actuator]`); none when absent.
-    pub actuator: Option<ActuatorSaturation>,
+    #[serde(default)]
+    pub actuator: Option<ActuatorSaturation<N>>,
     /// Encoder quantisation and measurement delay (`[sensor]`); none when absent.
-    pub sensor: Option<SensorModel>,
+    #[serde(default)]
+    pub sensor: Option<SensorModel<N>>,
     /// What the controllers are told about their hardware (`[board]`).
-    pub board: BoardSection,
+    #[serde(default)]
+    pub board: BoardSection<N>,
     /// Where the scenario came from (not a key of the file).
     #[serde(skip)]
     pub origin: Origin,
@@ -144,6 +236,7 @@ impl Default for Scenario {
         Self {
             name: "paper".into(),
             description: "SPEC: 2-DOF arm, disturbance (38), loss of effectiveness (39) at 3 s, reference (40)".into(),
+            arm: ArmSection::default(),
             timing: TimingSection::default(),
             initial: InitialSection::default(),
             plant: Planar2Dof::default(),
@@ -262,24 +355,70 @@ impl Origin {
     }
 }
 
-/// The number of joints of the scenario's arm: every per-joint array has
-/// this many elements.
-const JOINTS: usize = crate::log::JOINTS;
-
 impl Scenario {
-    /// Reads and validates a scenario file: a regular file of at most
-    /// [`limits::MAX_SCENARIO_BYTES`].
+    /// Reads and validates a 2-link scenario file ([`Scenario::load_arm`]).
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        Self::load_arm(path)
+    }
+
+    /// Parses and validates 2-link scenario text ([`Scenario::parse_arm`]).
+    pub fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+        Self::parse_arm(text)
+    }
+}
+
+/// An error without a file, line or key.
+fn plain_error(message: String) -> ScenarioError {
+    ScenarioError {
+        file: None,
+        line: None,
+        key: None,
+        message,
+    }
+}
+
+/// Reads a scenario file's text: a regular file of at most
+/// [`limits::MAX_SCENARIO_BYTES`]; the error names the file.
+fn read_scenario(path: &Path) -> Result<String, ScenarioError> {
+    limits::read_bounded(path, limits::MAX_SCENARIO_BYTES).map_err(|message| ScenarioError {
+        file: Some(path.display().to_string()),
+        ..plain_error(message)
+    })
+}
+
+/// Checks the length of the text against [`limits::MAX_SCENARIO_BYTES`].
+fn check_text_size(text: &str) -> Result<(), ScenarioError> {
+    if text.len() as u64 > limits::MAX_SCENARIO_BYTES {
+        return Err(plain_error(format!(
+            "the text has {} bytes: more than the limit of {}",
+            text.len(),
+            limits::MAX_SCENARIO_BYTES
+        )));
+    }
+    Ok(())
+}
+
+/// The arm a parsed document names in `[arm] model` (`planar2` when
+/// absent); an unknown name is an error at `arm.model` listing the
+/// allowed ones. A value of the wrong type is left to serde.
+fn arm_of(doc: &Document<'_>) -> Result<ArmKind, ScenarioError> {
+    match doc.string("arm", "model") {
+        None => Ok(ArmKind::default()),
+        Some(name) => ArmKind::from_name(&name).map_err(|message| ScenarioError {
+            line: doc.lines().get("arm.model").copied(),
+            key: Some("arm.model".into()),
+            ..plain_error(message)
+        }),
+    }
+}
+
+impl<const N: usize, A: ArmModel<N>> Scenario<N, A> {
+    /// Reads and validates a scenario file of the arm `A`: a regular file
+    /// of at most [`limits::MAX_SCENARIO_BYTES`].
+    pub fn load_arm(path: &Path) -> Result<Self, ScenarioError> {
         let file = path.display().to_string();
-        let text = limits::read_bounded(path, limits::MAX_SCENARIO_BYTES).map_err(|message| {
-            ScenarioError {
-                file: Some(file.clone()),
-                line: None,
-                key: None,
-                message,
-            }
-        })?;
-        let mut sc = Scenario::parse(&text).map_err(|e| ScenarioError {
+        let text = read_scenario(path)?;
+        let mut sc = Self::parse_arm(&text).map_err(|e| ScenarioError {
             file: Some(file.clone()),
             ..e
         })?;
@@ -287,21 +426,17 @@ impl Scenario {
         Ok(sc)
     }
 
-    /// Parses and validates scenario text.
-    pub fn parse(text: &str) -> Result<Scenario, ScenarioError> {
-        if text.len() as u64 > limits::MAX_SCENARIO_BYTES {
-            return Err(ScenarioError {
-                file: None,
-                line: None,
-                key: None,
-                message: format!(
-                    "the text has {} bytes: more than the limit of {}",
-                    text.len(),
-                    limits::MAX_SCENARIO_BYTES
-                ),
-            });
-        }
+    /// Parses and validates scenario text of the arm `A`; a file naming
+    /// another arm in `[arm] model` is refused at that key.
+    pub fn parse_arm(text: &str) -> Result<Self, ScenarioError> {
+        check_text_size(text)?;
         let doc = Document::parse(text)?;
+        Self::from_document(&doc)
+    }
+
+    /// Validates a parsed document as a scenario of the arm `A`.
+    pub(super) fn from_document(doc: &Document<'_>) -> Result<Self, ScenarioError> {
+        let arm = arm_of(doc)?;
         let origin = Origin {
             file: None,
             lines: doc.lines(),
@@ -319,8 +454,25 @@ impl Scenario {
                 ));
             }
         }
-        doc.check_arrays(JOINTS, "one per joint")?;
-        let mut sc: Scenario = doc.deserialize()?;
+        if arm != A::KIND {
+            return Err(origin.error(
+                "arm.model",
+                format!(
+                    "= \"{}\" is a {}-joint arm: this reads `{}` scenarios ({N} joints); \
+                     read it with `plant_sim::AnyScenario`",
+                    arm.name(),
+                    arm.joints(),
+                    A::KIND.name()
+                ),
+            ));
+        }
+        let what = if A::KIND == ArmKind::Planar2 {
+            "one per joint".to_string()
+        } else {
+            format!("one per joint of the arm `{}`", A::KIND.name())
+        };
+        doc.check_arrays(N, &what)?;
+        let mut sc: Self = doc.deserialize()?;
         sc.origin = origin;
         sc.validate()
             .map_err(|(key, message)| sc.origin.error(&key, message))?;
@@ -368,7 +520,7 @@ impl Scenario {
         )
         .map_err(|e| err("disturbance".into(), e.0))?;
         for (i, d) in self.disturbance.iter().enumerate() {
-            d.validate()
+            d.validate(N)
                 .map_err(|(key, m)| err(format!("disturbance[{i}].{key}"), m))?;
         }
         if let Some(n) = &self.noise {
@@ -419,6 +571,15 @@ impl Scenario {
         if let Some(p) = &self.payload {
             p.validate()
                 .map_err(|(key, m)| err(format!("payload.{key}"), m))?;
+            if self.plant.with_payload(p.mass).is_none() {
+                return Err(err(
+                    "payload".into(),
+                    format!(
+                        "is not allowed for `[arm] model = \"{}\"`: only the planar arm models a payload",
+                        A::KIND.name()
+                    ),
+                ));
+            }
         }
         if let Some(a) = &self.actuator {
             a.validate()
@@ -437,7 +598,7 @@ impl Scenario {
     /// This scenario at another sample time (the sample-time study), its
     /// timing checked again: the error names `timing.duration` or
     /// `timing.ts` and says which sample time asked for it.
-    pub fn at_sample_time(&self, ts: f64) -> Result<Scenario, ScenarioError> {
+    pub fn at_sample_time(&self, ts: f64) -> Result<Self, ScenarioError> {
         let mut variant = self.clone();
         variant.timing.ts = ts;
         let t = &variant.timing;
@@ -474,22 +635,22 @@ impl Scenario {
     }
 
     /// The controllers' nominal model.
-    pub fn nominal_model(&self) -> Planar2Dof<f64> {
-        self.controller_model.unwrap_or(self.plant)
+    pub fn nominal_model(&self) -> A {
+        self.controller_model.clone().unwrap_or(self.plant.clone())
     }
 
     /// The plant side of a run.
-    pub fn plant_setup(&self) -> PlantSetup<Planar2Dof<f64>> {
+    pub fn plant_setup(&self) -> PlantSetup<A, N> {
         PlantSetup {
-            model: self.plant,
+            model: self.plant.clone(),
             disturbance: Disturbance {
                 terms: self.disturbance.clone(),
             },
             faults: self.fault.clone(),
             trajectory: self.trajectory,
             initial: JointState {
-                q: Vector2::from(self.initial.q),
-                dq: Vector2::from(self.initial.dq),
+                q: SVector::from(self.initial.q),
+                dq: SVector::from(self.initial.dq),
             },
             timing: Timing {
                 ts: self.timing.ts,
@@ -497,17 +658,12 @@ impl Scenario {
                 substeps: self.timing.substeps,
             },
             noise: self.noise,
-            nominal: self.controller_model,
+            nominal: self.controller_model.clone(),
             friction: self.friction,
-            payload: self.payload.map(|p| {
-                (
-                    p.onset,
-                    Planar2Dof {
-                        m2: self.plant.m2 + p.mass,
-                        ..self.plant
-                    },
-                )
-            }),
+            // `validate` refused a payload on an arm without one.
+            payload: self
+                .payload
+                .and_then(|p| Some((p.onset, self.plant.with_payload(p.mass)?))),
             actuator: self.actuator,
             sensor: self.sensor,
         }

@@ -9,6 +9,7 @@ use controller_core::{
 };
 
 use super::{Scenario, ScenarioError};
+use crate::arm::ArmModel;
 
 /// A comma-separated list of run ids of `registry` (`--controllers`): at
 /// least one, each known, none twice.
@@ -35,7 +36,7 @@ pub fn check_distinct(ids: &[RunId]) -> Result<Vec<RunId>, String> {
     Ok(ids.to_vec())
 }
 
-impl Scenario {
+impl<const N: usize, A> Scenario<N, A> {
     /// The band of `t_reach` for run `id`: the boundary layer `phi` of the
     /// sliding mode controllers; for PID, CTC and STA (which have none), the
     /// OFASTSMC `phi` of the scenario, so that `t_reach` compares alike.
@@ -68,22 +69,23 @@ pub(super) fn strip_field(e: &ParamError) -> String {
     full.strip_prefix(&prefix).unwrap_or(&full).to_string()
 }
 
-/// Any controller a [`RunId`] names, for the 2-DOF arm, by enum dispatch
-/// (no allocation, no trait object).
+/// Any controller a [`RunId`] names, for the arm `A` of `N` joints (by
+/// default the 2-link arm) with its nominal model in `T`, by enum
+/// dispatch (no allocation, no trait object).
 #[derive(Debug, Clone)]
-pub enum RunController<T: Real> {
+pub enum RunController<T: Real, const N: usize = 2, A: ArmModel<N> = Planar2Dof<f64>> {
     /// OFASTSMC (either law).
-    Ofastsmc(Ofastsmc<T, Planar2Dof<T>, 2>),
+    Ofastsmc(Ofastsmc<T, A::In<T>, N>),
     /// AGITSMC (reconstruction).
-    Agitsmc(Agitsmc<T, Planar2Dof<T>, 2>),
+    Agitsmc(Agitsmc<T, A::In<T>, N>),
     /// PID with gravity compensation.
-    Pid(Pid<T, Planar2Dof<T>, 2>),
+    Pid(Pid<T, A::In<T>, N>),
     /// Computed-torque control.
-    ComputedTorque(ComputedTorque<T, Planar2Dof<T>, 2>),
+    ComputedTorque(ComputedTorque<T, A::In<T>, N>),
     /// Boundary-layer SMC.
-    Smc(BoundarySmc<T, Planar2Dof<T>, 2>),
+    Smc(BoundarySmc<T, A::In<T>, N>),
     /// Super-twisting algorithm.
-    Sta(SuperTwisting<T, Planar2Dof<T>, 2>),
+    Sta(SuperTwisting<T, A::In<T>, N>),
 }
 
 /// Evaluates `$e` with `$c` bound to the controller inside a [`RunController`].
@@ -100,8 +102,8 @@ macro_rules! dispatch {
     };
 }
 
-impl<T: Real> Controller<T, 2> for RunController<T> {
-    fn step(&mut self, input: &StepInput<T, 2>) -> StepOutput<T, 2> {
+impl<T: Real, const N: usize, A: ArmModel<N>> Controller<T, N> for RunController<T, N, A> {
+    fn step(&mut self, input: &StepInput<T, N>) -> StepOutput<T, N> {
         dispatch!(self, c => c.step(input))
     }
     fn reset(&mut self) {
@@ -138,7 +140,7 @@ fn mentions_ts(message: &str) -> bool {
         .any(|w| w == "ts" || w == "Ts")
 }
 
-impl Scenario {
+impl<const N: usize, A: ArmModel<N>> Scenario<N, A> {
     /// Builds the controller of run `id` in scalar type `T`, with this
     /// scenario's parameters and nominal model. An error names the
     /// scenario key(s) and line(s) that cause it: the parameter, the
@@ -146,7 +148,7 @@ impl Scenario {
     /// model's section for a model field, and the scalar type when the
     /// value does not survive the conversion to it (`eps = 1e-50`
     /// underflows to 0 in f32).
-    pub fn controller<T: Real>(&self, id: RunId) -> Result<RunController<T>, ScenarioError> {
+    pub fn controller<T: Real>(&self, id: RunId) -> Result<RunController<T, N, A>, ScenarioError> {
         self.check_scalar::<T>(id)?;
         self.build::<T>(id)
             .map_err(|e| self.param_error::<T>(id, e))
@@ -225,7 +227,8 @@ impl Scenario {
             Kind::Smc => toml::Value::try_from(self.smc),
             Kind::Sta => toml::Value::try_from(self.sta),
         };
-        let model = toml::Value::try_from(self.nominal_model());
+        let model = self.nominal_model().parameters().ok_or(());
+        let params = params.map_err(|_| ());
         let mut values = Vec::new();
         for (prefix, v) in [("", params), ("model.", model)] {
             // The parameter types are plain structs of numbers: they always
@@ -276,7 +279,7 @@ impl Scenario {
         Ok(())
     }
 
-    fn build<T: Real>(&self, id: RunId) -> Result<RunController<T>, ParamError> {
+    fn build<T: Real>(&self, id: RunId) -> Result<RunController<T, N, A>, ParamError> {
         let model = self.nominal_model().cast::<T>();
         let ts = self.timing.ts;
         let board = self.board.board();
