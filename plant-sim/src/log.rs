@@ -270,11 +270,13 @@ mod tests {
 
     #[test]
     fn a_six_joint_log_round_trips_through_csv() {
-        let mut row = Sample::<6>::default();
-        row.t = 0.001;
-        row.q = [0.1, -0.2, 0.3, 1e-17, 5.0, -6.0];
-        row.status = 3;
-        row.tau_total = [1.0, 2.0, 3.0, 4.0, 5.0, f64::MIN_POSITIVE];
+        let row = Sample::<6> {
+            t: 0.001,
+            q: [0.1, -0.2, 0.3, 1e-17, 5.0, -6.0],
+            status: 3,
+            tau_total: [1.0, 2.0, 3.0, 4.0, 5.0, f64::MIN_POSITIVE],
+            ..Default::default()
+        };
         let log = Log {
             controller: "x".into(),
             rows: vec![Sample::default(), row],

@@ -34,7 +34,7 @@ fn scenario() -> &'static Scenario<6, Puma560> {
     SC.get_or_init(|| {
         let path = e2e_tests::workspace_root().join("scenarios/arms/puma560.toml");
         match AnyScenario::load(&path).unwrap_or_else(|e| panic!("{e}")) {
-            AnyScenario::Puma560(sc) => sc,
+            AnyScenario::Puma560(sc) => *sc,
             other => panic!("expected the PUMA 560, got `{}`", other.arm().name()),
         }
     })

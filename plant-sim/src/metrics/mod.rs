@@ -1,6 +1,6 @@
 //! Per-joint metrics of a logged run (SPEC section 6), for an arm of any
 //! joint count: [`log_metrics`] returns one [`JointMetrics`] per joint. The
-//! per-signal building blocks are in [`signal`] (re-exported here).
+//! per-signal building blocks are in `metrics/signal.rs` (re-exported here).
 //!
 //! All metrics are computed from the logged samples `t_k`, `k = 0..=N`,
 //! `t_0 = 0`, `t_N = T` (SPEC: "metrics use all logged rows"). For a window
@@ -157,6 +157,7 @@ pub struct JointMetrics {
     pub obs_nrmse: Option<f64>,
 }
 
+/// All metrics of one joint (SPEC section 6).
 ///
 /// Uses the samples with `t <= windows.t_end` (normally all of them); `T` in
 /// the formulas is the time of the last sample used. An empty series gives

@@ -148,8 +148,6 @@ pub fn nrmse(estimate: &[f64], truth: &[f64], t: &[f64], from: f64) -> Option<f6
     Some((err_sq / truth_sq).sqrt())
 }
 
-/// All metrics of one joint (SPEC section 6).
-
 #[cfg(test)]
 mod tests {
     use super::*;

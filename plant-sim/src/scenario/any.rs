@@ -18,9 +18,10 @@ use crate::plant::SingularInertia;
 #[derive(Debug, Clone, PartialEq)]
 pub enum AnyScenario {
     /// `[arm] model = "planar2"` (or no `[arm]`): the paper's 2-link arm.
-    Planar2(Scenario<2, Planar2Dof<f64>>),
+    /// (Both variants are boxed: a scenario is 1-2 kB.)
+    Planar2(Box<Scenario<2, Planar2Dof<f64>>>),
     /// `[arm] model = "puma560"`: the 6-joint PUMA 560.
-    Puma560(Scenario<6, Puma560>),
+    Puma560(Box<Scenario<6, Puma560>>),
 }
 
 /// One controller's run of a scenario of `N` joints.
@@ -87,8 +88,8 @@ impl AnyScenario {
         check_text_size(text)?;
         let doc = Document::parse(text)?;
         Ok(match arm_of(&doc)? {
-            ArmKind::Planar2 => AnyScenario::Planar2(Scenario::from_document(&doc)?),
-            ArmKind::Puma560 => AnyScenario::Puma560(Scenario::from_document(&doc)?),
+            ArmKind::Planar2 => AnyScenario::Planar2(Box::new(Scenario::from_document(&doc)?)),
+            ArmKind::Puma560 => AnyScenario::Puma560(Box::new(Scenario::from_document(&doc)?)),
         })
     }
 

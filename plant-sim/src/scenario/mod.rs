@@ -23,8 +23,8 @@
 //!
 //! A file names its arm in `[arm] model` ([`crate::arm`]), which fixes the
 //! joint count `N` of every per-joint array. The dispatch is an enum:
-//! [`AnyScenario`] is `Planar2(Scenario<2, Planar2Dof<f64>>)` or
-//! `Puma560(Scenario<6, Puma560>)`, read with [`AnyScenario::load`];
+//! [`AnyScenario`] is `Planar2(Box<Scenario<2, Planar2Dof<f64>>>)` or
+//! `Puma560(Box<Scenario<6, Puma560>>)`, read with [`AnyScenario::load`];
 //! [`AnyScenario::run`] runs controllers of any arm and returns each run's
 //! log and per-joint metrics. [`Scenario`] without parameters is the
 //! 2-link scenario; [`Scenario::parse`] and [`Scenario::load`] read only
