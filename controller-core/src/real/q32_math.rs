@@ -4,8 +4,9 @@
 //!
 //! No floating-point operation is used (a Cortex-M3 has no FPU: every `f32`
 //! or `f64` operation would be a soft-float call); only integer additions,
-//! shifts, `32 x 32 -> 64` products, the 64-bit integer square root and, for
-//! the range reduction of `sin_cos` and the division, `i128` arithmetic.
+//! shifts, `32 x 32 -> 64` products, the 64-bit integer square root, one
+//! `64 / 32` division per quotient digit of the division, and `i128`
+//! additions (no 128-bit product or division).
 //!
 //! **Format.** `2^-32 = 2.33e-10` is one LSB; the range is
 //! `[-2^31, 2^31 - 2^-32]`. The two extreme bit patterns `i64::MIN` and
@@ -252,18 +253,75 @@ pub fn mul(a: i64, b: i64) -> i64 {
 /// `a / b` of Q32.32 numbers (bits), truncated toward zero and saturated to
 /// the range; `b = 0` gives [`POS_OVERFLOW`] for `a > 0` and
 /// [`NEG_OVERFLOW`] otherwise (`0/0` is the analogue of NaN). Exact up to
-/// the truncation (below 1 LSB).
+/// the truncation (below 1 LSB): the quotient is `trunc(a 2^32 / b)`.
+///
+/// Method: the magnitude `floor(|a| 2^32 / |b|)` by long division in base
+/// `2^32` (Knuth's algorithm D) with the divisor normalised to
+/// `d` in `[2^63, 2^64)`: two quotient digits, each estimated from the top
+/// 64 bits of the partial remainder divided by the top 32 bits of `d` (one
+/// `64 / 32` division) and corrected at most twice, with the exact partial
+/// remainder from two `32 x 64` products. A 128-bit division (which the
+/// compiler expands on a Cortex-M3 into a bit-serial loop, inline at every
+/// call) is not used.
 #[inline]
 pub fn div(a: i64, b: i64) -> i64 {
     if b == 0 {
         return if a > 0 { POS_OVERFLOW } else { NEG_OVERFLOW };
     }
-    // |a 2^32| < 2^95: no i128 overflow; checked_div cannot fail (b != 0,
-    // the numerator is not i128::MIN) and keeps the step free of a panic path.
-    let q = (i128::from(a) << 32)
-        .checked_div(i128::from(b))
-        .unwrap_or(0);
-    q.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64
+    let neg = (a < 0) != (b < 0);
+    let (ua, ub) = (a.unsigned_abs(), b.unsigned_abs());
+    // floor(ua 2^32 / ub) >= 2^63 exactly when ua >= ub 2^31.
+    if ua >> 31 >= ub {
+        return if neg { NEG_OVERFLOW } else { POS_OVERFLOW };
+    }
+    let s = ub.leading_zeros();
+    let d = ub << s;
+    // n = ua 2^(32 + s) < d 2^63 < 2^127 (from the test above): the
+    // quotient floor(n / d) has two digits.
+    let n = u128::from(ua) << (32 + s);
+    let (q1, r) = quotient_digit((n >> 96) as u64, (n >> 32) as u64, d);
+    let (q0, _) = quotient_digit(r >> 32, (r << 32) | (n as u64 & 0xFFFF_FFFF), d);
+    let q = ((u64::from(q1) << 32) | u64::from(q0)) as i64; // < 2^63
+    if neg {
+        -q
+    } else {
+        q
+    }
+}
+
+/// One digit of [`div`]'s long division: `floor(t / d)` and the remainder,
+/// for `t = hi 2^64 + lo` (only the low 32 bits of `hi` count) below
+/// `d 2^32`, `d` normalised (top bit set).
+///
+/// The estimate `floor(t_top / d1)` from the top 64 bits of `t` and the top
+/// 32 bits `d1` of `d` (`u32::MAX` when `t`'s top digit equals `d1`) is at
+/// least the digit and at most 2 above it (Knuth, TAOCP vol. 2, 4.3.1,
+/// Theorem B, for a normalised divisor); each correction adds `d` back to the
+/// negative remainder.
+#[inline(always)]
+fn quotient_digit(hi: u64, lo: u64, d: u64) -> (u32, u64) {
+    let t2 = hi as u32;
+    let top64 = (u64::from(t2) << 32) | (lo >> 32);
+    let d1 = (d >> 32) as u32;
+    // d1's top bit is set (normalisation); the OR tells the compiler, so
+    // that no division-by-zero path remains.
+    let mut digit = if t2 >= d1 {
+        u32::MAX
+    } else {
+        (top64 / u64::from(d1 | 0x8000_0000)) as u32
+    };
+    let t = (u128::from(t2) << 64) | u128::from(lo);
+    let prod = u128::from(u64::from(digit) * (d & 0xFFFF_FFFF))
+        + (u128::from(u64::from(digit) * u64::from(d1)) << 32);
+    // t - digit d lies in (-2d, d): the wrapped difference as i128 is exact.
+    let mut r = t.wrapping_sub(prod) as i128;
+    for _ in 0..2 {
+        if r < 0 {
+            digit = digit.wrapping_sub(1);
+            r += i128::from(d);
+        }
+    }
+    (digit, r as u64)
 }
 
 #[cfg(test)]
@@ -439,6 +497,48 @@ mod tests {
         assert_eq!(mul(-1, q(0.5)), 0); // -0.5 LSB rounds up
     }
 
+    /// `trunc(a 2^32 / b)` saturated, by the 128-bit division.
+    fn div_reference(a: i64, b: i64) -> i64 {
+        if b == 0 {
+            return if a > 0 { POS_OVERFLOW } else { NEG_OVERFLOW };
+        }
+        let q = (i128::from(a) << 32) / i128::from(b);
+        q.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64
+    }
+
+    #[test]
+    fn div_equals_the_128_bit_quotient_at_the_edges() {
+        let edges = [
+            0,
+            1,
+            -1,
+            2,
+            3,
+            i64::MAX,
+            i64::MIN,
+            i64::MIN + 1,
+            i64::MAX - 1,
+            1 << 31,
+            (1 << 31) - 1,
+            1 << 32,
+            (1 << 32) + 1,
+            1 << 62,
+            i64::MAX - (1 << 31) + 1,
+            0x7FFF_FFFF_0000_0000,
+            0x8000_0000_FFFF_FFFF_u64 as i64,
+            0xFFFF_FFFF,
+            q(1e-3),
+            q(3.0),
+        ];
+        for &a in &edges {
+            for &b in &edges {
+                for (a, b) in [(a, b), (a.wrapping_neg(), b), (a, b.wrapping_neg()), (a, b >> 1), (a >> 1, b)] {
+                    assert_eq!(div(a, b), div_reference(a, b), "div({a}, {b})");
+                }
+            }
+        }
+    }
+
     #[test]
     fn div_truncates_and_saturates() {
         assert_eq!(div(q(1.0), q(4.0)), q(0.25));
@@ -479,6 +579,22 @@ mod tests {
             let exact = (i128::from(a) * i128::from(b) + (1 << 31)) >> 32;
             let want = exact.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64;
             prop_assert_eq!(mul(a, b), want);
+        }
+
+        /// Bit for bit the truncated quotient of the 128-bit division (the
+        /// method before the long division), with operands of every
+        /// magnitude (random shifts) and divisors near the saturation edge.
+        #[test]
+        fn div_equals_the_128_bit_quotient(
+            a in any::<i64>(),
+            b in any::<i64>(),
+            sa in 0u32..64,
+            sb in 0u32..64,
+            near in any::<bool>(),
+        ) {
+            let a = a >> sa;
+            let b = if near { (a >> 31).saturating_add(b >> 60) } else { b >> sb };
+            prop_assert_eq!(div(a, b), div_reference(a, b));
         }
 
         #[test]
