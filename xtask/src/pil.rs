@@ -215,6 +215,25 @@ pub fn check_firmware() -> Result<(), String> {
                 &format!("{}-no-panic-proof", board.target_dir()),
             )?;
         }
+        // Issue 15: the fixed-point controllers (Q32) on the core without an
+        // FPU, the same proof.
+        if board == Board::Mps2An385 {
+            firmware_cargo_in(
+                board,
+                "no-panic proof on mps2-an385 in fixed point (the controllers' new, step and \
+                 reset in Q32): links only if no panic path remains",
+                &[
+                    "build",
+                    "--release",
+                    "--no-default-features",
+                    "--features",
+                    &format!("{features},scalar-fixed"),
+                    "--bin",
+                    "no-panic-proof",
+                ],
+                &format!("{}-no-panic-proof-fixed", board.target_dir()),
+            )?;
+        }
     }
     Ok(())
 }
