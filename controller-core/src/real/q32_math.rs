@@ -236,18 +236,28 @@ pub fn sin_cos(x: i64) -> (i64, i64) {
 
 /// `a b` of Q32.32 numbers (bits), rounded to nearest (ties up) and
 /// saturated to the range. Four products of the 32-bit halves (`umull`,
-/// `smull` and `mla` on a Cortex-M3, no 128-bit multiplication call) summed
-/// in `i128` (additions with carry): exact up to the final rounding
-/// (0.5 LSB).
+/// `smull` and `mla` on a Cortex-M3, no 128-bit multiplication): exact up
+/// to the final rounding (0.5 LSB).
+///
+/// When both factors are below `2^47` in magnitude (every quantity of the
+/// control steps but a saturating torque, `docs/fixed-point.md`) the sum
+/// cannot overflow and is formed in `i64`; otherwise in `i128` (additions
+/// with carry) and clamped. Both paths give the same bits.
 #[inline(always)]
 pub fn mul(a: i64, b: i64) -> i64 {
-    let (ah, al) = (a >> 32, a & 0xFFFF_FFFF);
-    let (bh, bl) = (b >> 32, b & 0xFFFF_FFFF);
+    let (ah, al) = ((a >> 32) as i32, a as u32);
+    let (bh, bl) = ((b >> 32) as i32, b as u32);
     // al bl < 2^64 - 2^33: the rounding term cannot overflow.
-    let lo = ((al as u64) * (bl as u64) + (1 << 31)) >> 32;
-    let mid = i128::from(ah * bl) + i128::from(al * bh);
-    let sum = (i128::from(ah * bh) << 32) + mid + i128::from(lo);
-    sum.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64
+    let lo = (u64::from(al) * u64::from(bl) + (1 << 31)) >> 32;
+    let hh = i64::from(ah) * i64::from(bh);
+    let (m1, m2) = (i64::from(ah) * i64::from(bl), i64::from(al) * i64::from(bh));
+    if i32::from(ah as i16) == ah && i32::from(bh as i16) == bh {
+        // |ah|, |bh| <= 2^15: |hh 2^32| <= 2^62, |m1|, |m2| < 2^47, lo < 2^32.
+        (hh << 32) + m1 + m2 + lo as i64
+    } else {
+        let sum = (i128::from(hh) << 32) + i128::from(m1) + i128::from(m2) + i128::from(lo);
+        sum.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64
+    }
 }
 
 /// `a / b` of Q32.32 numbers (bits), truncated toward zero and saturated to
@@ -595,6 +605,21 @@ mod tests {
             let a = a >> sa;
             let b = if near { (a >> 31).saturating_add(b >> 60) } else { b >> sb };
             prop_assert_eq!(div(a, b), div_reference(a, b));
+        }
+
+        /// Both paths of [`mul`] (factors below and above `2^47`, random
+        /// shifts), bit for bit the rounded exact product.
+        #[test]
+        fn mul_equals_the_exact_product_at_every_magnitude(
+            a in any::<i64>(),
+            b in any::<i64>(),
+            sa in 0u32..64,
+            sb in 0u32..64,
+        ) {
+            let (a, b) = (a >> sa, b >> sb);
+            let exact = (i128::from(a) * i128::from(b) + (1 << 31)) >> 32;
+            let want = exact.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64;
+            prop_assert_eq!(mul(a, b), want);
         }
 
         #[test]
