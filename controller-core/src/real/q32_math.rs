@@ -269,7 +269,7 @@ pub fn mul(a: i64, b: i64) -> i64 {
 /// `2^32` (Knuth's algorithm D) with the divisor normalised to
 /// `d` in `[2^63, 2^64)`: two quotient digits, each estimated from the top
 /// 64 bits of the partial remainder divided by the top 32 bits of `d` (one
-/// `64 / 32` division) and corrected at most twice, with the exact partial
+/// `64 / 32` division, [`div_64_32`]) and corrected at most twice, with the exact partial
 /// remainder from two `32 x 64` products. A 128-bit division (which the
 /// compiler expands on a Cortex-M3 into a bit-serial loop, inline at every
 /// call) is not used.
@@ -299,6 +299,53 @@ pub fn div(a: i64, b: i64) -> i64 {
     }
 }
 
+/// `floor((u1 2^32 + u0) / v)` for `u1 < v` and `v >= 2^31` (the quotient
+/// fits in 32 bits), by two digits in base `2^16`, each from one `32 / 32`
+/// division (`udiv` on a Cortex-M3, one instruction) by the top half of `v`
+/// and at most two corrections (Knuth, TAOCP vol. 2, 4.3.1, algorithm D,
+/// the test of step D3; the same bound as in [`quotient_digit`]). Used
+/// instead of the compiler's `u64 / u64` (a library call, a loop).
+#[inline(always)]
+fn div_64_32(u1: u32, u0: u32, v: u32) -> u32 {
+    const B: u32 = 1 << 16;
+    // The top bit of v is set: vn1 >= 2^15 (the OR says so to the compiler,
+    // so that no division-by-zero path remains).
+    let (vn1, vn0) = ((v >> 16) | 0x8000, v & 0xFFFF);
+    let (un1, un0) = (u0 >> 16, u0 & 0xFFFF);
+    // Each estimate below is at least the digit and at most 2 above it; a
+    // correction is due while it is >= B or its product with vn0 exceeds
+    // the remainder's next digits (which cannot overflow once it is < B).
+    let mut q1 = u1 / vn1;
+    let mut rhat = u1 - q1 * vn1;
+    for _ in 0..2 {
+        if q1 >= B || q1 * vn0 > (rhat << 16) + un1 {
+            q1 -= 1;
+            rhat += vn1;
+            if rhat >= B {
+                break;
+            }
+        } else {
+            break;
+        }
+    }
+    // The partial remainder (u1 u0's top 48 bits minus q1 v) is below v.
+    let un21 = (u1 << 16).wrapping_add(un1).wrapping_sub(q1.wrapping_mul(v));
+    let mut q0 = un21 / vn1;
+    let mut rhat = un21 - q0 * vn1;
+    for _ in 0..2 {
+        if q0 >= B || q0 * vn0 > (rhat << 16) + un0 {
+            q0 -= 1;
+            rhat += vn1;
+            if rhat >= B {
+                break;
+            }
+        } else {
+            break;
+        }
+    }
+    (q1 << 16) + q0
+}
+
 /// One digit of [`div`]'s long division: `floor(t / d)` and the remainder,
 /// for `t = hi 2^64 + lo` (only the low 32 bits of `hi` count) below
 /// `d 2^32`, `d` normalised (top bit set).
@@ -311,14 +358,11 @@ pub fn div(a: i64, b: i64) -> i64 {
 #[inline(always)]
 fn quotient_digit(hi: u64, lo: u64, d: u64) -> (u32, u64) {
     let t2 = hi as u32;
-    let top64 = (u64::from(t2) << 32) | (lo >> 32);
     let d1 = (d >> 32) as u32;
-    // d1's top bit is set (normalisation); the OR tells the compiler, so
-    // that no division-by-zero path remains.
     let mut digit = if t2 >= d1 {
         u32::MAX
     } else {
-        (top64 / u64::from(d1 | 0x8000_0000)) as u32
+        div_64_32(t2, (lo >> 32) as u32, d1)
     };
     let t = (u128::from(t2) << 64) | u128::from(lo);
     let prod = u128::from(u64::from(digit) * (d & 0xFFFF_FFFF))
@@ -620,6 +664,28 @@ mod tests {
             let exact = (i128::from(a) * i128::from(b) + (1 << 31)) >> 32;
             let want = exact.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64;
             prop_assert_eq!(mul(a, b), want);
+        }
+
+        /// The `64 / 32` digit division against `u64`'s, with divisors
+        /// near both ends of `[2^31, 2^32)` and numerators up to the bound.
+        #[test]
+        fn div_64_32_equals_u64_division(
+            u in any::<u64>(),
+            v in any::<u32>(),
+            edge in 0u32..4,
+        ) {
+            let v = match edge {
+                0 => v | 0x8000_0000,
+                1 => 0x8000_0000 | (v & 0xFF),
+                2 => u32::MAX - (v & 0xFF),
+                _ => (v | 0x8000_0000) & 0xFFFF_0000,
+            };
+            let u1 = ((u >> 32) as u32) % v;
+            let want = ((u64::from(u1) << 32) | (u & 0xFFFF_FFFF)) / u64::from(v);
+            prop_assert_eq!(u64::from(div_64_32(u1, u as u32, v)), want);
+            let top = v - 1;
+            let want = ((u64::from(top) << 32) | (u & 0xFFFF_FFFF)) / u64::from(v);
+            prop_assert_eq!(u64::from(div_64_32(top, u as u32, v)), want);
         }
 
         #[test]
