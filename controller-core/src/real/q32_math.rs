@@ -255,9 +255,18 @@ pub fn mul(a: i64, b: i64) -> i64 {
         // |ah|, |bh| <= 2^15: |hh 2^32| <= 2^62, |m1|, |m2| < 2^47, lo < 2^32.
         (hh << 32) + m1 + m2 + lo as i64
     } else {
-        let sum = (i128::from(hh) << 32) + i128::from(m1) + i128::from(m2) + i128::from(lo);
-        sum.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64
+        mul_wide_sum(hh, m1, m2, lo)
     }
+}
+
+/// The sum of [`mul`]'s partial products `hh 2^32 + m1 + m2 + lo` in
+/// `i128`, clamped: out of line (and cold), so that the common path of
+/// every inlined multiplication stays short.
+#[cold]
+#[inline(never)]
+fn mul_wide_sum(hh: i64, m1: i64, m2: i64, lo: u64) -> i64 {
+    let sum = (i128::from(hh) << 32) + i128::from(m1) + i128::from(m2) + i128::from(lo);
+    sum.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64
 }
 
 /// `a / b` of Q32.32 numbers (bits), truncated toward zero and saturated to
@@ -272,8 +281,9 @@ pub fn mul(a: i64, b: i64) -> i64 {
 /// `64 / 32` division, [`div_64_32`]) and corrected at most twice, with the exact partial
 /// remainder from two `32 x 64` products. A 128-bit division (which the
 /// compiler expands on a Cortex-M3 into a bit-serial loop, inline at every
-/// call) is not used.
-#[inline]
+/// call) is not used. Out of line: one copy for the 20-odd divisions of a
+/// step.
+#[inline(never)]
 pub fn div(a: i64, b: i64) -> i64 {
     if b == 0 {
         return if a > 0 { POS_OVERFLOW } else { NEG_OVERFLOW };
