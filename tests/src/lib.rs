@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use controller_core::Real;
+use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
 use plant_sim::{run, Log, RunId, Scenario};
 
 /// The workspace root (this crate lives in `<root>/tests`).
@@ -32,6 +33,30 @@ pub fn run_in<T: Real>(sc: &Scenario, id: RunId) -> Log {
     let mut c = sc.controller::<T>(id).unwrap_or_else(|e| panic!("{e}"));
     run(&sc.plant_setup(), &mut c, id.as_str())
         .unwrap_or_else(|(_, e)| panic!("{id} in {}: {e}", T::NAME))
+}
+
+/// The metrics of `id` on `sc` with the controller in `T` (the plant in
+/// f64), over the paper's windows, per joint.
+pub fn metrics_in<T: Real>(sc: &Scenario, id: RunId) -> [JointMetrics; 2] {
+    log_metrics(
+        &run_in::<T>(sc, id),
+        sc.phi(id),
+        &Windows::paper(sc.timing.duration),
+        id.has_observer(),
+    )
+}
+
+/// Asserts that `|s|` reaches the boundary layer for good before `limit_s`
+/// on every joint (`t_reach < limit_s`); `at` names the run in the message.
+pub fn assert_reaches_before(m: &[JointMetrics; 2], limit_s: f64, at: &str) {
+    for (j, m) in m.iter().enumerate() {
+        assert!(
+            m.t_reach < limit_s,
+            "{at}, joint {}: t_reach {} s, not below {limit_s} s",
+            j + 1,
+            m.t_reach
+        );
+    }
 }
 
 /// Every shipped scenario (`scenarios/*.toml`), with its file stem.

@@ -5,18 +5,12 @@
 //! table "Targets of the digital design", written by `xtask/src/report.rs`);
 //! docs/math.md section 4c argues for the design but states no thresholds.
 
-use e2e_tests::{run_f64, scenario};
-use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
+use e2e_tests::{assert_reaches_before, metrics_in, scenario};
+use plant_sim::metrics::JointMetrics;
 use plant_sim::{RunId, Scenario};
 
 fn metrics(sc: &Scenario, id: RunId) -> [JointMetrics; 2] {
-    let log = run_f64(sc, id);
-    log_metrics(
-        &log,
-        sc.phi(id),
-        &Windows::paper(sc.timing.duration),
-        id.has_observer(),
-    )
+    metrics_in::<f64>(sc, id)
 }
 
 fn paper_pair() -> ([JointMetrics; 2], [JointMetrics; 2]) {
@@ -30,6 +24,7 @@ fn paper_pair() -> ([JointMetrics; 2], [JointMetrics; 2]) {
 #[test]
 fn digital_law_meets_its_targets_at_1_ms() {
     let (d, a) = paper_pair();
+    assert_reaches_before(&d, 2.0, "paper, f64");
     for j in 0..2 {
         let (d, a) = (&d[j], &a[j]);
         let joint = j + 1;
@@ -45,7 +40,6 @@ fn digital_law_meets_its_targets_at_1_ms() {
             d.tv_1s,
             a.tv_1s
         );
-        assert!(d.t_reach < 2.0, "joint {joint}: t_reach {}", d.t_reach);
         assert!(
             d.e_max_1s <= 0.6 * a.e_max_1s,
             "joint {joint}: e_max_1s {} vs {}",

@@ -3,19 +3,8 @@
 //! plant in `f64` (issue 15's tracking targets).
 
 use controller_core::real::Q32;
-use e2e_tests::{run_in, scenario, shipped_scenarios};
-use plant_sim::metrics::{log_metrics, JointMetrics, Windows};
+use e2e_tests::{assert_reaches_before, metrics_in, run_in, scenario, shipped_scenarios};
 use plant_sim::{RunId, Scenario};
-
-fn metrics_in<T: controller_core::Real>(sc: &Scenario, id: RunId) -> [JointMetrics; 2] {
-    let log = run_in::<T>(sc, id);
-    log_metrics(
-        &log,
-        sc.phi(id),
-        &Windows::paper(sc.timing.duration),
-        id.has_observer(),
-    )
-}
 
 /// Issue 15's target: e_max_1s and e_max_fault of the fixed-point run
 /// within 2 times the f64 run's (the format's resolution, 2.3e-10 rad, and
@@ -47,12 +36,8 @@ fn assert_tracks_like_f64(name: &str, sc: &Scenario, id: RunId) {
 fn fixed_point_digital_law_tracks_within_2x_of_f64_in_the_paper_scenario() {
     let sc = scenario("paper");
     assert_tracks_like_f64("paper", &sc, RunId::OFASTSMC_DIGITAL);
-    for (j, m) in metrics_in::<Q32>(&sc, RunId::OFASTSMC_DIGITAL)
-        .iter()
-        .enumerate()
-    {
-        assert!(m.t_reach < 2.0, "joint {}: t_reach {}", j + 1, m.t_reach);
-    }
+    let m = metrics_in::<Q32>(&sc, RunId::OFASTSMC_DIGITAL);
+    assert_reaches_before(&m, 2.0, "paper, Q32");
 }
 
 #[test]
