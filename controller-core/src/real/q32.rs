@@ -125,7 +125,9 @@ impl Q32 {
 
     /// `self` rounded to the nearest `f32` (ties to even), by integer
     /// operations only; equal to `self.to_f64() as f32` (the overflow values
-    /// give `-2^31` and `2^31`).
+    /// give `-2^31` and `2^31`). The magnitude is normalised once (leading
+    /// one at bit 63); its top 24 bits are the mantissa, the next 8 and a
+    /// sticky bit of the rest decide the rounding (32-bit operations).
     #[inline]
     pub fn to_f32(self) -> f32 {
         let b = self.to_bits();
@@ -133,24 +135,18 @@ impl Q32 {
         if a == 0 {
             return 0.0;
         }
-        let n = 63 - a.leading_zeros(); // 0..=63
-        let m = if n > 23 {
-            let sh = n - 23;
-            let m = a >> sh;
-            let rem = a & ((1 << sh) - 1);
-            let half = 1u64 << (sh - 1);
-            if rem > half || (rem == half && m & 1 == 1) {
-                m + 1
-            } else {
-                m
-            }
-        } else {
-            a << (23 - n)
-        };
-        // Biased exponent n - 32 + 127; adding m (hidden bit included) to
-        // (e - 1) << 23 carries a rounded-up mantissa into the exponent.
-        let e = n + 95;
-        let mag = ((e - 1) << 23) + m as u32;
+        let lz = a.leading_zeros(); // 0..=63
+        let norm = a << lz;
+        let hi = (norm >> 32) as u32;
+        let sticky = norm as u32 != 0;
+        let m = hi >> 8; // 24 bits, the hidden one at bit 23
+        let rem = hi & 0xFF;
+        let up = rem > 0x80 || (rem == 0x80 && (sticky || m & 1 == 1));
+        // |self| = norm 2^(-32 - lz): biased exponent 158 - lz; adding m
+        // (hidden bit included) to (e - 1) << 23 carries a rounded-up
+        // mantissa into the exponent.
+        let e = 158 - lz;
+        let mag = ((e - 1) << 23) + m + u32::from(up);
         f32::from_bits(mag | if b < 0 { 1 << 31 } else { 0 })
     }
 

@@ -339,7 +339,9 @@ fn div_64_32(u1: u32, u0: u32, v: u32) -> u32 {
         }
     }
     // The partial remainder (u1 u0's top 48 bits minus q1 v) is below v.
-    let un21 = (u1 << 16).wrapping_add(un1).wrapping_sub(q1.wrapping_mul(v));
+    let un21 = (u1 << 16)
+        .wrapping_add(un1)
+        .wrapping_sub(q1.wrapping_mul(v));
     let mut q0 = un21 / vn1;
     let mut rhat = un21 - q0 * vn1;
     for _ in 0..2 {
@@ -596,7 +598,13 @@ mod tests {
         ];
         for &a in &edges {
             for &b in &edges {
-                for (a, b) in [(a, b), (a.wrapping_neg(), b), (a, b.wrapping_neg()), (a, b >> 1), (a >> 1, b)] {
+                for (a, b) in [
+                    (a, b),
+                    (a.wrapping_neg(), b),
+                    (a, b.wrapping_neg()),
+                    (a, b >> 1),
+                    (a >> 1, b),
+                ] {
                     assert_eq!(div(a, b), div_reference(a, b), "div({a}, {b})");
                 }
             }
