@@ -49,7 +49,7 @@ fn mul_wide_sum(hh: i64, m1: i64, m2: i64, lo: u64) -> i64 {
 /// `2^32` (Knuth's algorithm D) with the divisor normalised to
 /// `d` in `[2^63, 2^64)`: two quotient digits, each estimated from the top
 /// 64 bits of the partial remainder divided by the top 32 bits of `d` (one
-/// `64 / 32` division, [`div_64_32`]) and corrected at most twice, with the exact partial
+/// `64 / 32` division, `div_64_32` below) and corrected at most twice, with the exact partial
 /// remainder from two `32 x 64` products. A 128-bit division (which the
 /// compiler expands on a Cortex-M3 into a bit-serial loop, inline at every
 /// call) is not used. Out of line: one copy for the 20-odd divisions of a
