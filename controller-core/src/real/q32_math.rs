@@ -1,11 +1,14 @@
 //! Integer kernels of [`Q32`](super::Q32): `log2`, `exp2`, `sqrt`,
-//! `sin_cos` and the division, on the raw bits of a signed Q32.32 number
+//! `sin_cos`, and (in `arith.rs`) the multiplication and the division, on
+//! the raw bits of a signed Q32.32 number
 //! (`i64`, value `bits / 2^32`).
 //!
 //! No floating-point operation is used (a Cortex-M3 has no FPU: every `f32`
 //! or `f64` operation would be a soft-float call); only integer additions,
-//! shifts, `32 x 32 -> 64` products, the 64-bit integer square root and, for
-//! the range reduction of `sin_cos` and the division, `i128` arithmetic.
+//! shifts, `32 x 32 -> 64` products, the 64-bit integer square root, one
+//! `64 / 32` division per quotient digit of the division (from `32 / 32`
+//! ones), and `i128` arithmetic for the range reduction of `sin_cos` and the
+//! rare wide sums of the multiplication (no 128-bit division).
 //!
 //! **Format.** `2^-32 = 2.33e-10` is one LSB; the range is
 //! `[-2^31, 2^31 - 2^-32]`. The two extreme bit patterns `i64::MIN` and
@@ -23,6 +26,9 @@
 pub const NEG_OVERFLOW: i64 = i64::MIN;
 /// Largest result bit pattern: overflow above the range.
 pub const POS_OVERFLOW: i64 = i64::MAX;
+
+mod arith;
+pub use arith::{div, mul};
 
 /// `ceil(2^31 / (1 + i/32))` (Q1.31): the reciprocals that bring a mantissa
 /// `m` in `[1 + i/32, 1 + (i+1)/32)` to `m r` in `[1, 1 + 1/32 + 2^-31)`.
@@ -233,39 +239,6 @@ pub fn sin_cos(x: i64) -> (i64, i64) {
     }
 }
 
-/// `a b` of Q32.32 numbers (bits), rounded to nearest (ties up) and
-/// saturated to the range. Four products of the 32-bit halves (`umull`,
-/// `smull` and `mla` on a Cortex-M3, no 128-bit multiplication call) summed
-/// in `i128` (additions with carry): exact up to the final rounding
-/// (0.5 LSB).
-#[inline(always)]
-pub fn mul(a: i64, b: i64) -> i64 {
-    let (ah, al) = (a >> 32, a & 0xFFFF_FFFF);
-    let (bh, bl) = (b >> 32, b & 0xFFFF_FFFF);
-    // al bl < 2^64 - 2^33: the rounding term cannot overflow.
-    let lo = ((al as u64) * (bl as u64) + (1 << 31)) >> 32;
-    let mid = i128::from(ah * bl) + i128::from(al * bh);
-    let sum = (i128::from(ah * bh) << 32) + mid + i128::from(lo);
-    sum.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64
-}
-
-/// `a / b` of Q32.32 numbers (bits), truncated toward zero and saturated to
-/// the range; `b = 0` gives [`POS_OVERFLOW`] for `a > 0` and
-/// [`NEG_OVERFLOW`] otherwise (`0/0` is the analogue of NaN). Exact up to
-/// the truncation (below 1 LSB).
-#[inline]
-pub fn div(a: i64, b: i64) -> i64 {
-    if b == 0 {
-        return if a > 0 { POS_OVERFLOW } else { NEG_OVERFLOW };
-    }
-    // |a 2^32| < 2^95: no i128 overflow; checked_div cannot fail (b != 0,
-    // the numerator is not i128::MIN) and keeps the step free of a panic path.
-    let q = (i128::from(a) << 32)
-        .checked_div(i128::from(b))
-        .unwrap_or(0);
-    q.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64
-}
-
 #[cfg(test)]
 #[allow(
     clippy::disallowed_methods,
@@ -429,28 +402,6 @@ mod tests {
         assert_eq!(sin_cos(0), (0, q(1.0)));
     }
 
-    #[test]
-    fn mul_rounds_and_saturates() {
-        assert_eq!(mul(q(1.5), q(-2.0)), q(-3.0));
-        assert_eq!(mul(q(1e5), q(1e5)), POS_OVERFLOW);
-        assert_eq!(mul(q(-1e5), q(1e5)), NEG_OVERFLOW);
-        assert_eq!(mul(i64::MIN, i64::MIN), POS_OVERFLOW);
-        assert_eq!(mul(1, q(0.5)), 1); // 0.5 LSB rounds up
-        assert_eq!(mul(-1, q(0.5)), 0); // -0.5 LSB rounds up
-    }
-
-    #[test]
-    fn div_truncates_and_saturates() {
-        assert_eq!(div(q(1.0), q(4.0)), q(0.25));
-        assert_eq!(div(q(-3.0), q(2.0)), q(-1.5));
-        assert_eq!(div(q(1e9), q(1e-3)), POS_OVERFLOW);
-        assert_eq!(div(q(-1e9), q(1e-3)), NEG_OVERFLOW);
-        assert_eq!(div(q(1.0), 0), POS_OVERFLOW);
-        assert_eq!(div(q(-1.0), 0), NEG_OVERFLOW);
-        assert_eq!(div(0, 0), NEG_OVERFLOW);
-        assert_eq!(div(1, q(3.0)), 0);
-    }
-
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(20_000))]
 
@@ -474,26 +425,9 @@ mod tests {
             check_sin_cos(x);
         }
 
-        #[test]
-        fn mul_random(a in any::<i64>(), b in any::<i64>()) {
-            let exact = (i128::from(a) * i128::from(b) + (1 << 31)) >> 32;
-            let want = exact.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64;
-            prop_assert_eq!(mul(a, b), want);
-        }
 
-        #[test]
-        fn div_random(a in any::<i64>(), b in any::<i64>()) {
-            let got = div(a, b);
-            if b != 0 {
-                let exact = (a as f64 / b as f64) * p2(32);
-                if exact.abs() < 9.2e18 {
-                    // Truncation: below 1 LSB; f64's rounding of the
-                    // quotient: 2^-52 relative.
-                    prop_assert!((got as f64 - exact).abs() <= 1.0 + exact.abs() * 2.3e-16);
-                } else {
-                    prop_assert!(got == POS_OVERFLOW || got == NEG_OVERFLOW || got.abs() > 9.1e18 as i64);
-                }
-            }
-        }
+
+
+
     }
 }
