@@ -85,7 +85,7 @@ fn codec(c: &mut Criterion) {
                 let n = black_box(frame).encode(&mut buf).unwrap_or(0);
                 // Decode without the delimiter, as the accumulator does.
                 let body = buf.get_mut(..n.saturating_sub(1)).unwrap_or_default();
-                *slot = Frame::decode(black_box(body)).ok();
+                *slot = Frame::<2>::decode(black_box(body)).ok();
             }
             decoded
         })

@@ -35,6 +35,7 @@ fn main() {
 
     // The host's side of the wire: the frames, COBS-encoded, back to back.
     let configure = Configure {
+        joints: 2,
         controller: ControllerId::OFASTSMC_CORRECTED,
         param_set: 0,
         sample_time_us: 1000,
@@ -66,7 +67,7 @@ fn main() {
     // The device's side: hand it the bytes until none remain; decode what
     // it answers as the host would.
     let mut input = stream.as_slice();
-    let mut host_rx = Accumulator::new();
+    let mut host_rx: Accumulator = Accumulator::new();
     let mut commands = 0;
     while !input.is_empty() {
         let received = device.receive(input, &mut buf);

@@ -1,18 +1,20 @@
 //! The receive side: an accumulator that takes bytes in any chunking and
 //! yields whole decoded frames (in the manner of postcard's
-//! `CobsAccumulator`, on a fixed buffer of [`MAX_ENCODED_LEN`] bytes).
+//! `CobsAccumulator`, on a fixed buffer inside it).
 //!
 //! Bytes are buffered up to the next 0x00 delimiter, then the buffer is
 //! COBS-decoded and checked ([`Frame::decode`]). A frame that fails
 //! any check is dropped and counted by reason ([`DropCounts`]); a frame that
-//! grows past [`MAX_ENCODED_LEN`] is dropped as
+//! grows past [`MAX_RECEIVED_LEN`] (182 bytes, the longest frame of any
+//! joint count, so that a frame of another arm is told apart as
+//! [`FrameError::JointCount`]) is dropped as
 //! [`FrameError::Oversized`] at once and the bytes up to the next delimiter
 //! are discarded. Either way decoding starts afresh after the next
 //! delimiter, so the frame that follows is not lost. Empty frames (two
 //! delimiters in a row, or a leading delimiter a sender uses to flush) are
 //! skipped without counting.
 
-use crate::frame::{Frame, FrameError, MAX_ENCODED_LEN};
+use crate::frame::{Frame, FrameError, MAX_RECEIVED_LEN};
 use crate::message::DropCounts;
 
 /// What an accumulator has received: good frames and drops by reason.
@@ -26,7 +28,7 @@ pub struct RxStats {
 
 /// The result of one [`Accumulator::feed`] call.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Feed<'a> {
+pub enum Feed<'a, const N: usize = 2> {
     /// All input was consumed without completing a frame (a partial frame
     /// stays buffered for the next call).
     Consumed,
@@ -34,7 +36,7 @@ pub enum Feed<'a> {
     /// delimiter, to feed next.
     Frame {
         /// The decoded frame.
-        frame: Frame,
+        frame: Frame<N>,
         /// The unconsumed input.
         remaining: &'a [u8],
     },
@@ -48,40 +50,33 @@ pub enum Feed<'a> {
     },
 }
 
-/// A frame accumulator on a fixed buffer; see the [module](self) docs.
+/// A frame accumulator for frames of `N` joints (default 2) on a fixed
+/// buffer; see the [module](self) docs.
 #[derive(Debug, Clone)]
-pub struct Accumulator {
-    buf: [u8; MAX_ENCODED_LEN],
+pub struct Accumulator<const N: usize = 2> {
+    buf: [u8; MAX_RECEIVED_LEN],
     len: usize,
     /// The current frame overflowed: discard up to the next delimiter.
     discarding: bool,
     stats: RxStats,
 }
 
-impl Default for Accumulator {
+impl<const N: usize> Default for Accumulator<N> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl Accumulator {
+impl<const N: usize> Accumulator<N> {
     /// An empty accumulator.
     pub const fn new() -> Self {
         Self {
-            buf: [0; MAX_ENCODED_LEN],
+            buf: [0; MAX_RECEIVED_LEN],
             len: 0,
             discarding: false,
             stats: RxStats {
                 frames_ok: 0,
-                dropped: DropCounts {
-                    bad_cobs: 0,
-                    bad_crc: 0,
-                    bad_version: 0,
-                    unknown_type: 0,
-                    bad_length: 0,
-                    bad_field: 0,
-                    oversized: 0,
-                },
+                dropped: DropCounts::ZERO,
             },
         }
     }
@@ -93,7 +88,7 @@ impl Accumulator {
 
     /// Consumes `input` up to and including the end of the first frame it
     /// completes (decoded or dropped), or all of it.
-    pub fn feed<'a>(&mut self, input: &'a [u8]) -> Feed<'a> {
+    pub fn feed<'a>(&mut self, input: &'a [u8]) -> Feed<'a, N> {
         let mut rest = input;
         loop {
             let mut parts = rest.splitn(2, |&b| b == 0);
@@ -135,7 +130,7 @@ impl Accumulator {
 
     /// Every good frame of `input`, in order (drops are counted, not
     /// yielded); a trailing partial frame stays buffered.
-    pub fn frames<'s, 'a>(&'s mut self, input: &'a [u8]) -> Frames<'s, 'a> {
+    pub fn frames<'s, 'a>(&'s mut self, input: &'a [u8]) -> Frames<'s, 'a, N> {
         Frames {
             acc: self,
             rest: input,
@@ -145,7 +140,7 @@ impl Accumulator {
     /// Every frame of `input` completed, decoded or dropped, in order (host
     /// side).
     #[cfg(feature = "std")]
-    pub fn feed_all(&mut self, input: &[u8]) -> std::vec::Vec<Result<Frame, FrameError>> {
+    pub fn feed_all(&mut self, input: &[u8]) -> std::vec::Vec<Result<Frame<N>, FrameError>> {
         let mut out = std::vec::Vec::new();
         let mut rest = input;
         loop {
@@ -185,7 +180,7 @@ impl Accumulator {
         }
     }
 
-    fn dropped<'a>(&mut self, error: FrameError, remaining: &'a [u8]) -> Feed<'a> {
+    fn dropped<'a>(&mut self, error: FrameError, remaining: &'a [u8]) -> Feed<'a, N> {
         self.stats.dropped.count(error);
         Feed::Dropped { error, remaining }
     }
@@ -193,15 +188,15 @@ impl Accumulator {
 
 /// The iterator of [`Accumulator::frames`].
 #[derive(Debug)]
-pub struct Frames<'s, 'a> {
-    acc: &'s mut Accumulator,
+pub struct Frames<'s, 'a, const N: usize = 2> {
+    acc: &'s mut Accumulator<N>,
     rest: &'a [u8],
 }
 
-impl Iterator for Frames<'_, '_> {
-    type Item = Frame;
+impl<const N: usize> Iterator for Frames<'_, '_, N> {
+    type Item = Frame<N>;
 
-    fn next(&mut self) -> Option<Frame> {
+    fn next(&mut self) -> Option<Frame<N>> {
         loop {
             match self.acc.feed(self.rest) {
                 Feed::Consumed => {

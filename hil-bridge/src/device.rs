@@ -1,5 +1,5 @@
 //! The controller side: a sans-I/O device loop around a
-//! [`Controller<f32, 2>`], with the watchdog.
+//! [`Controller<f32, N>`] of `N` joints (default 2), with the watchdog.
 //!
 //! The firmware (or a host test) owns the I/O. It hands received bytes to
 //! [`Device::receive`], which decodes at most one frame per call and writes
@@ -20,7 +20,7 @@ use core::num::{NonZeroU32, NonZeroU64};
 use controller_core::{Controller, Status, StepInput};
 
 use crate::accumulator::{Accumulator, Feed};
-use crate::frame::{Frame, MAX_FRAME_LEN};
+use crate::frame::{joint_byte, Frame};
 use crate::message::{
     Command, Configure, ControllerId, DeviceState, ErrorCode, ErrorReport, LinkFlags, Message,
     Options, Sample, StatusReport, Telemetry,
@@ -86,13 +86,14 @@ pub struct Received<'a> {
     pub remaining: &'a [u8],
 }
 
-/// The device loop; see the [module](self) docs.
+/// The device loop for an arm of `N` joints (default 2); see the
+/// [module](self) docs.
 #[derive(Debug)]
-pub struct Device<C, K> {
+pub struct Device<C, K, const N: usize = 2> {
     controller: C,
     ticks: K,
     config: DeviceConfig,
-    rx: Accumulator,
+    rx: Accumulator<N>,
     state: DeviceState,
     /// Watchdog timeout in ticks, set by an accepted `Configure`.
     timeout_ticks: u64,
@@ -100,7 +101,7 @@ pub struct Device<C, K> {
     last_sample_tick: u64,
     last_heartbeat_tick: u64,
     /// The torque held until the next sample.
-    torque: [f32; 2],
+    torque: [f32; N],
     tx_seq: u32,
     last_rx_seq: Option<u32>,
     /// The `seq` of the last `Sample` stepped (the one that last fed the
@@ -115,12 +116,16 @@ pub struct Device<C, K> {
     /// The answer to the last `Sample` stepped while armed, re-sent (the
     /// controller not stepped again) when that `Sample` arrives again;
     /// cleared on every state change ([`Device::enter`]).
-    last_command: Option<Command>,
+    last_command: Option<Command<N>>,
     /// The accepted `Configure` asked for [`Options::TELEMETRY`].
     telemetry: bool,
 }
 
-impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
+impl<C: Controller<f32, N>, K: TickSource, const N: usize> Device<C, K, N> {
+    /// The longest answer frame ([`Frame::MAX_LEN`] of `N`): an `out`
+    /// buffer of this length holds every answer.
+    pub const MAX_ANSWER_LEN: usize = Frame::<N>::MAX_LEN;
+
     /// A device, `Unconfigured` with zero torque, running `controller` on
     /// the time base `ticks`.
     pub fn new(controller: C, ticks: K, config: DeviceConfig) -> Self {
@@ -133,7 +138,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             timeout_ticks: 0,
             last_sample_tick: 0,
             last_heartbeat_tick: 0,
-            torque: [0.0; 2],
+            torque: [0.0; N],
             tx_seq: 0,
             last_rx_seq: None,
             last_sample_seq: 0,
@@ -154,7 +159,11 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
     /// `Ping` get a `Status` report, or an `Error` when refused; a
     /// device-to-host message type gets an `Error`. A dropped frame gets no
     /// answer (it is counted and flagged in the next `Command`).
-    pub fn receive<'a>(&mut self, input: &'a [u8], out: &mut [u8; MAX_FRAME_LEN]) -> Received<'a> {
+    ///
+    /// `out` must hold [`Device::MAX_ANSWER_LEN`] bytes (the firmware's
+    /// `[0u8; MAX_FRAME_LEN]` for 2 joints, `[0u8; max_frame_len(N)]` in
+    /// general); an answer that does not fit is not sent (`written` 0).
+    pub fn receive<'a>(&mut self, input: &'a [u8], out: &mut [u8]) -> Received<'a> {
         match self.rx.feed(input) {
             Feed::Consumed => Received {
                 written: 0,
@@ -178,7 +187,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
     /// period. Writes into `out` and returns the length of an `Error`
     /// (`WATCHDOG_TIMEOUT`) frame when the watchdog expires now, else of a
     /// `Status` report when a heartbeat is due, else 0.
-    pub fn poll(&mut self, out: &mut [u8; MAX_FRAME_LEN]) -> usize {
+    pub fn poll(&mut self, out: &mut [u8]) -> usize {
         let now = self.ticks.now();
         if let Some(elapsed) = self.watchdog_expired(now) {
             self.trip();
@@ -200,7 +209,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
 
     /// The torque to apply now: the last command while armed, zero in every
     /// other state.
-    pub fn torque(&self) -> [f32; 2] {
+    pub fn torque(&self) -> [f32; N] {
         self.torque
     }
 
@@ -240,7 +249,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
 
     /// The state table of `docs/protocol.md` section 8.2, one row per arm:
     /// the answer to a valid host frame and the transition it makes.
-    fn handle(&mut self, frame: Frame) -> Message {
+    fn handle(&mut self, frame: Frame<N>) -> Message<N> {
         let now = self.ticks.now();
         // Every valid host frame counts in the gap check, whatever its type.
         if let Some(prev) = self.last_rx_seq {
@@ -250,7 +259,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
             }
         }
         self.last_rx_seq = Some(frame.seq);
-        let refuse = |code: ErrorCode, detail: u32| {
+        let refuse = |code: ErrorCode, detail: u32| -> Message<N> {
             Message::Error(ErrorReport {
                 code,
                 ref_seq: frame.seq,
@@ -300,7 +309,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
         self.state = state;
         self.last_command = None;
         if state != DeviceState::Armed {
-            self.torque = [0.0; 2];
+            self.torque = [0.0; N];
         }
     }
 
@@ -311,7 +320,7 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
     /// gets the same `Command` again, an older one an `Error`
     /// (`STALE_SAMPLE`, detail: the last stepped sample's `seq`). A newer
     /// one (ahead by less than half the sequence space) is stepped.
-    fn armed_sample(&mut self, seq: u32, sample: &Sample, now: u64) -> Message {
+    fn armed_sample(&mut self, seq: u32, sample: &Sample<N>, now: u64) -> Message<N> {
         if self.watchdog_expired(now).is_some() {
             self.trip();
             return Message::Command(self.safe_command(seq));
@@ -360,15 +369,15 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
     /// The safe reply to a `Sample` outside `Armed`: zero torque and `s`,
     /// status 0, step_cycles 0, `DISARMED` (and `WATCHDOG` when
     /// `Tripped`); the controller is not stepped.
-    fn safe_command(&mut self, seq: u32) -> Command {
+    fn safe_command(&mut self, seq: u32) -> Command<N> {
         Command {
             sample_seq: seq,
-            torque: [0.0; 2],
-            s: [0.0; 2],
+            torque: [0.0; N],
+            s: [0.0; N],
             step_cycles: 0,
             status: Status::OK,
             flags: self.take_flags(),
-            telemetry: self.telemetry.then(Telemetry::default),
+            telemetry: self.telemetry.then_some(Telemetry::ZERO),
         }
     }
 
@@ -387,6 +396,10 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
     fn on_configure(&mut self, c: &Configure) -> Result<(), (ErrorCode, u32)> {
         if self.state == DeviceState::Armed {
             return Err((ErrorCode::ARMED, 0));
+        }
+        let joints = joint_byte(N);
+        if c.joints != joints {
+            return Err((ErrorCode::JOINT_COUNT_MISMATCH, u32::from(joints)));
         }
         if c.controller != self.config.controller {
             return Err((
@@ -453,11 +466,11 @@ impl<C: Controller<f32, 2>, K: TickSource> Device<C, K> {
     }
 
     /// Numbers and encodes `message` into `out`; returns its length.
-    fn send(&mut self, message: Message, out: &mut [u8; MAX_FRAME_LEN]) -> usize {
+    fn send(&mut self, message: Message<N>, out: &mut [u8]) -> usize {
         let frame = Frame::new(self.tx_seq, message);
         self.tx_seq = self.tx_seq.wrapping_add(1);
-        // MAX_FRAME_LEN holds every frame (the frame tests prove it), so
-        // this cannot fail; were it to, nothing would be sent.
+        // An `out` of MAX_ANSWER_LEN holds every frame (the frame tests
+        // prove it); a shorter one gets nothing rather than a partial frame.
         frame.encode(out).unwrap_or(0)
     }
 }

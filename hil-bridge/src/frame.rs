@@ -17,8 +17,10 @@ pub use crate::message::FrameError;
 use crate::message::{Message, MessageType, Writer};
 
 /// The protocol version this crate speaks, the first header byte. A frame
-/// of any other version is dropped ([`FrameError::BadVersion`]).
-pub const PROTOCOL_VERSION: u8 = 1;
+/// of any other version is dropped ([`FrameError::BadVersion`]). Version 2
+/// added the joint count to `Configure`, `Sample` and `Command`
+/// (`docs/protocol.md` section 9).
+pub const PROTOCOL_VERSION: u8 = 2;
 
 /// Header length: version (1), message type (1), sequence number (4).
 pub const HEADER_LEN: usize = 1 + 1 + 4;
@@ -26,30 +28,87 @@ pub const HEADER_LEN: usize = 1 + 1 + 4;
 /// CRC length: a CRC-32, little-endian.
 pub const CRC_LEN: usize = 4;
 
-/// The longest body of any message ([`MessageType::max_body_len`]: 50
-/// bytes, a `Command` with telemetry).
-pub const MAX_BODY_LEN: usize = MessageType::max_body_len();
+/// The most joints a frame may carry: 8 (a 6-DOF arm, a 7-DOF redundant
+/// arm, one spare). The bound keeps every payload (at most
+/// `max_payload_len(8)` = 181 bytes = 1448 bits) within the lengths for
+/// which CRC-32/ISO-HDLC detects every error of up to 4 bits (Hamming
+/// distance 5 up to 2974 data bits) and within one COBS block (254 bytes),
+/// and sizes the crate's internal buffers. A `Frame<N>` with `N` of 0 or
+/// above this fails to compile.
+pub const MAX_JOINTS: usize = 8;
 
-/// The longest payload: header + longest body + CRC = 6 + 50 + 4 = 60 bytes.
-pub const MAX_PAYLOAD_LEN: usize = HEADER_LEN + MAX_BODY_LEN + CRC_LEN;
+/// The joint-count byte of `N` joints; a compile-time error (where a
+/// `Message<N>` is encoded or decoded) unless `1 <= n <= MAX_JOINTS`.
+pub(crate) const fn joint_byte(n: usize) -> u8 {
+    assert!(
+        n >= 1 && n <= MAX_JOINTS,
+        "the joint count must be 1..=MAX_JOINTS"
+    );
+    // In range: at most 8.
+    n as u8
+}
 
-/// The longest COBS encoding of a payload, without the delimiter.
+/// The longest body of any message for `joints` joints
+/// ([`MessageType::max_body_len`]): `max(11 + 20 joints, 50)`, the longer
+/// of a `Command` with telemetry and a `Status`; 51 bytes for 2 joints,
+/// 131 for 6.
+pub const fn max_body_len(joints: usize) -> usize {
+    MessageType::max_body_len(joints)
+}
+
+/// The longest payload for `joints` joints: header (6) + longest body +
+/// CRC (4): 61 bytes for 2 joints, 141 for 6.
+pub const fn max_payload_len(joints: usize) -> usize {
+    HEADER_LEN + max_body_len(joints) + CRC_LEN
+}
+
+/// The longest COBS encoding of a payload for `joints` joints, without the
+/// delimiter: COBS adds one code byte per started block of 254 payload
+/// bytes ([`cobs::max_encoding_length`]): 62 bytes for 2 joints, 142 for
+/// 6. For a payload shorter than 254 bytes (every payload up to
+/// [`MAX_JOINTS`]) the overhead is exactly one byte whatever the content.
+/// A sender of `joints` joints never sends a longer frame (a receiver
+/// takes up to [`MAX_RECEIVED_LEN`], the bound of every joint count).
+pub const fn max_encoded_len(joints: usize) -> usize {
+    cobs::max_encoding_length(max_payload_len(joints))
+}
+
+/// The longest frame on the wire for `joints` joints, delimiter included:
+/// `max_encoded_len(joints) + 1`, 63 bytes for 2 joints, 143 for 6. A
+/// buffer of this size holds any frame of that joint count.
 ///
-/// COBS adds one code byte per started block of 254 payload bytes
-/// ([`cobs::max_encoding_length`]): `60 + ceil(60 / 254) = 61`. For a
-/// payload shorter than 254 bytes the overhead is exactly one byte whatever
-/// the content.
-pub const MAX_ENCODED_LEN: usize = cobs::max_encoding_length(MAX_PAYLOAD_LEN);
+/// Derivation for `N` joints: payload = header (6) + longest body (`11 +
+/// 20 N`, a `Command` with telemetry, or 50, a `Status`, whichever is
+/// longer) + CRC (4); COBS overhead `ceil(payload / 254)` = 1 byte; the
+/// 0x00 delimiter 1 byte. For N = 2: 6 + 51 + 4 + 1 + 1 = 63; for N = 6:
+/// 6 + 131 + 4 + 1 + 1 = 143.
+pub const fn max_frame_len(joints: usize) -> usize {
+    max_encoded_len(joints) + 1
+}
 
-/// The longest frame on the wire, delimiter included: 62 bytes.
-///
-/// Derivation: payload = header (6) + longest body (50, a `Command` with
-/// telemetry) + CRC (4) = 60 bytes; COBS overhead `ceil(60 / 254)` = 1 byte;
-/// the 0x00 delimiter 1 byte: 60 + 1 + 1 = 62 (58 without the telemetry
-/// extension: the longest plain body is `Status`, 46 bytes). A buffer of
-/// this size holds any frame; the
-/// accumulator drops anything longer as [`FrameError::Oversized`].
-pub const MAX_FRAME_LEN: usize = MAX_ENCODED_LEN + 1;
+/// The longest body for the default 2 joints: 51 bytes.
+pub const MAX_BODY_LEN: usize = max_body_len(2);
+
+/// The longest payload for the default 2 joints: 61 bytes.
+pub const MAX_PAYLOAD_LEN: usize = max_payload_len(2);
+
+/// The longest COBS encoding for the default 2 joints: 62 bytes.
+pub const MAX_ENCODED_LEN: usize = max_encoded_len(2);
+
+/// The longest frame on the wire for the default 2 joints: 63 bytes
+/// ([`max_frame_len`] of 2; [`Frame::MAX_LEN`] for any `N`).
+pub const MAX_FRAME_LEN: usize = max_frame_len(2);
+
+/// The longest encoded frame a receiver takes before the delimiter,
+/// whatever its own joint count: [`max_encoded_len`] of [`MAX_JOINTS`], 182
+/// bytes. A frame of any joint count the protocol allows so reaches the
+/// joint-count check and is dropped as [`FrameError::JointCount`] when it
+/// is not the receiver's; only a longer one is [`FrameError::Oversized`].
+pub const MAX_RECEIVED_LEN: usize = max_encoded_len(MAX_JOINTS);
+
+/// The longest payload of any joint count up to [`MAX_JOINTS`]: the size
+/// of the encoder's and decoder's scratch buffers (181 bytes).
+const SCRATCH_LEN: usize = max_payload_len(MAX_JOINTS);
 
 /// The CRC's parameters: CRC-32/ISO-HDLC (the CRC of zlib, Ethernet, PNG):
 /// width 32, poly 0x04C11DB7, init 0xFFFFFFFF, refin true, refout true,
@@ -114,31 +173,40 @@ impl core::fmt::Display for BufferTooSmall {
 
 impl core::error::Error for BufferTooSmall {}
 
-/// A message with the sender's sequence number: what one frame carries.
+/// A message with the sender's sequence number: what one frame carries,
+/// for an arm of `N` joints (default 2).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Frame {
+pub struct Frame<const N: usize = 2> {
     /// The sender's sequence number: each side numbers its own frames,
     /// +1 per frame sent, modulo 2^32.
     pub seq: u32,
     /// The message.
-    pub message: Message,
+    pub message: Message<N>,
 }
 
-impl Frame {
+impl<const N: usize> Frame<N> {
+    /// The longest frame of `N` joints on the wire ([`max_frame_len`]).
+    pub const MAX_LEN: usize = max_frame_len(N);
+
+    /// The longest encoded frame of `N` joints, without the delimiter
+    /// ([`max_encoded_len`]; a receiver takes longer ones, up to
+    /// [`MAX_RECEIVED_LEN`], to tell another joint count from garbage).
+    pub const MAX_ENCODED_LEN: usize = max_encoded_len(N);
+
     /// A frame of `message` numbered `seq`.
-    pub const fn new(seq: u32, message: Message) -> Self {
+    pub const fn new(seq: u32, message: Message<N>) -> Self {
         Self { seq, message }
     }
 
     /// Encodes the frame into `out`, trailing 0x00 delimiter included, and
-    /// returns its length (at most [`MAX_FRAME_LEN`]).
+    /// returns its length (at most [`Frame::MAX_LEN`]).
     ///
     /// # Errors
     ///
     /// [`BufferTooSmall`] when `out` is shorter than the frame (never for
-    /// `out.len() >= MAX_FRAME_LEN`); `out` then holds a partial frame.
+    /// `out.len() >= Frame::<N>::MAX_LEN`); `out` then holds a partial frame.
     pub fn encode(&self, out: &mut [u8]) -> Result<usize, BufferTooSmall> {
-        let mut payload = [0u8; MAX_PAYLOAD_LEN];
+        let mut payload = [0u8; SCRATCH_LEN];
         let mut w = Writer::new(&mut payload);
         w.u8(PROTOCOL_VERSION);
         w.u8(self.message.kind().code());
@@ -156,28 +224,30 @@ impl Frame {
     /// # Errors
     ///
     /// The first check the frame fails, in the order [`FrameError::Oversized`]
-    /// (longer than [`MAX_ENCODED_LEN`]), [`FrameError::BadCobs`], then those
-    /// of the payload: [`FrameError::BadLength`] (shorter than header + CRC),
-    /// [`FrameError::BadCrc`], [`FrameError::BadVersion`],
-    /// [`FrameError::UnknownType`], [`FrameError::BadLength`] (body length),
-    /// [`FrameError::BadField`].
-    pub fn decode(encoded: &[u8]) -> Result<Frame, FrameError> {
-        if encoded.len() > MAX_ENCODED_LEN {
+    /// (longer than [`MAX_RECEIVED_LEN`]), [`FrameError::BadCobs`],
+    /// then those of the payload: [`FrameError::BadLength`] (shorter than
+    /// header + CRC), [`FrameError::BadCrc`], [`FrameError::BadVersion`],
+    /// [`FrameError::UnknownType`], [`FrameError::JointCount`] (a `Sample`
+    /// or `Command` of another joint count), [`FrameError::BadLength`]
+    /// (body length), [`FrameError::BadField`].
+    pub fn decode(encoded: &[u8]) -> Result<Frame<N>, FrameError> {
+        if encoded.len() > MAX_RECEIVED_LEN {
             return Err(FrameError::Oversized);
         }
         if encoded.is_empty() {
             return Err(FrameError::BadCobs);
         }
         // A COBS encoding is never shorter than its payload plus one byte,
-        // so `MAX_ENCODED_LEN` bytes decode into at most `MAX_PAYLOAD_LEN`.
-        let mut payload = [0u8; MAX_PAYLOAD_LEN];
+        // so `MAX_RECEIVED_LEN` bytes decode into fewer than `SCRATCH_LEN`.
+        let mut payload = [0u8; SCRATCH_LEN];
         let n = cobs_decode(encoded, &mut payload).ok_or(FrameError::BadCobs)?;
         Self::from_payload(payload.get(..n).ok_or(FrameError::BadCobs)?)
     }
 
     /// Parses a payload (header, body, CRC). The checks run in this order:
-    /// length >= header + CRC, CRC, version, type, body length, fields.
-    fn from_payload(payload: &[u8]) -> Result<Frame, FrameError> {
+    /// length >= header + CRC, CRC, version, type, joint count, body
+    /// length, fields.
+    fn from_payload(payload: &[u8]) -> Result<Frame<N>, FrameError> {
         let (content, crc) = payload
             .split_last_chunk::<CRC_LEN>()
             .ok_or(FrameError::BadLength)?;
@@ -201,7 +271,7 @@ impl Frame {
     /// The encoded frame in a new vector (host side).
     #[cfg(feature = "std")]
     pub fn to_vec(&self) -> std::vec::Vec<u8> {
-        let mut buf = [0u8; MAX_FRAME_LEN];
+        let mut buf = [0u8; max_frame_len(MAX_JOINTS)];
         let n = self.encode(&mut buf).unwrap_or(0);
         buf.get(..n).unwrap_or_default().to_vec()
     }

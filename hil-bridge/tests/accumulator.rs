@@ -8,7 +8,7 @@ mod common;
 use common::{any_f32, encode, message_with};
 use hil_bridge::{
     crc32, Accumulator, DropCounts, Feed, Frame, FrameError, Message, MessageType, RxStats,
-    CRC_LEN, HEADER_LEN, MAX_ENCODED_LEN, PROTOCOL_VERSION,
+    CRC_LEN, HEADER_LEN, MAX_RECEIVED_LEN, PROTOCOL_VERSION,
 };
 use proptest::prelude::*;
 
@@ -28,7 +28,7 @@ fn raw_frame(version: u8, kind: u8, seq: u32, body: &[u8]) -> Vec<u8> {
 }
 
 fn ping(seq: u32) -> Frame {
-    Frame::new(seq, Message::Ping)
+    Frame::<2>::new(seq, Message::Ping)
 }
 
 /// `bad`, then a good frame: the bad one is dropped as `error` and counted
@@ -81,8 +81,30 @@ fn unknown_type_is_dropped_and_the_next_frame_kept() {
 fn wrong_body_length_is_dropped_and_the_next_frame_kept() {
     let bad = raw_frame(PROTOCOL_VERSION, MessageType::Ping.code(), 1, &[7]);
     check_resync(&bad, FrameError::BadLength);
-    let short = raw_frame(PROTOCOL_VERSION, MessageType::Sample.code(), 1, &[1; 43]);
+    // A 2-joint Sample one byte short (44 of 45 bytes).
+    let short = raw_frame(PROTOCOL_VERSION, MessageType::Sample.code(), 1, &[2; 44]);
     check_resync(&short, FrameError::BadLength);
+    // A Sample with no body at all: not even the joint count.
+    let empty = raw_frame(PROTOCOL_VERSION, MessageType::Sample.code(), 1, &[]);
+    check_resync(&empty, FrameError::BadLength);
+}
+
+#[test]
+fn wrong_joint_count_is_dropped_and_the_next_frame_kept() {
+    // A well-formed 6-joint Sample (125 bytes) and a 1-joint Command whose
+    // length (19) is no 2-joint length either: both are of another arm.
+    let mut six = vec![6u8];
+    six.resize(125, 0x3F);
+    check_resync(
+        &raw_frame(PROTOCOL_VERSION, MessageType::Sample.code(), 1, &six),
+        FrameError::JointCount,
+    );
+    let mut one = vec![1u8];
+    one.resize(19, 0);
+    check_resync(
+        &raw_frame(PROTOCOL_VERSION, MessageType::Command.code(), 1, &one),
+        FrameError::JointCount,
+    );
 }
 
 #[test]
@@ -97,7 +119,7 @@ fn runt_payload_is_dropped_and_the_next_frame_kept() {
 #[test]
 fn bad_field_is_dropped_and_the_next_frame_kept() {
     let mut body = vec![9u8]; // no such device state
-    body.resize(MessageType::Status.body_len(), 0);
+    body.resize(MessageType::Status.body_len(2), 0);
     let bad = raw_frame(PROTOCOL_VERSION, MessageType::Status.code(), 1, &body);
     check_resync(&bad, FrameError::BadField);
 }
@@ -107,9 +129,9 @@ fn oversized_is_dropped_and_the_next_frame_kept() {
     let mut bad = vec![0x11; 300];
     bad.push(0);
     check_resync(&bad, FrameError::Oversized);
-    // The longest accepted encoding is MAX_ENCODED_LEN; one more byte is
+    // The longest accepted encoding is MAX_RECEIVED_LEN; one more byte is
     // oversized.
-    let mut just_over = vec![0x11; MAX_ENCODED_LEN + 1];
+    let mut just_over = vec![0x11; MAX_RECEIVED_LEN + 1];
     just_over.push(0);
     check_resync(&just_over, FrameError::Oversized);
 }
@@ -166,7 +188,7 @@ fn a_frame_split_anywhere_is_reassembled() {
 /// accumulator: the cobs crate's other decoder, the crc crate, and the
 /// header rules of `docs/protocol.md`.
 fn model(chunk: &[u8]) -> Result<Vec<u8>, FrameError> {
-    if chunk.len() > MAX_ENCODED_LEN {
+    if chunk.len() > MAX_RECEIVED_LEN {
         return Err(FrameError::Oversized);
     }
     let mut payload = vec![0u8; chunk.len()];
@@ -186,7 +208,15 @@ fn model(chunk: &[u8]) -> Result<Vec<u8>, FrameError> {
         return Err(FrameError::UnknownType);
     };
     let body = content.len() - HEADER_LEN;
-    if body != kind.body_len() && Some(body) != kind.extended_body_len() {
+    // Sample and Command: the joint-count byte first (here 2 joints).
+    if kind == MessageType::Sample || kind == MessageType::Command {
+        match content.get(HEADER_LEN) {
+            None => return Err(FrameError::BadLength),
+            Some(&j) if j != 2 => return Err(FrameError::JointCount),
+            Some(_) => {}
+        }
+    }
+    if body != kind.body_len(2) && Some(body) != kind.extended_body_len(2) {
         return Err(FrameError::BadLength);
     }
     if kind == MessageType::Status && content[HEADER_LEN] > 3 {
@@ -205,7 +235,7 @@ fn model_stream(stream: &[u8]) -> Vec<Result<Vec<u8>, FrameError>> {
         .filter(|c| !c.is_empty())
         .map(model)
         .collect();
-    if tail.len() > MAX_ENCODED_LEN {
+    if tail.len() > MAX_RECEIVED_LEN {
         out.push(Err(FrameError::Oversized));
     }
     out
@@ -227,7 +257,7 @@ fn normalise(out: Vec<Result<Frame, FrameError>>) -> Vec<Result<Vec<u8>, FrameEr
 /// Streams that mix good frames with every kind of damage.
 fn stream() -> impl Strategy<Value = Vec<u8>> {
     let frame =
-        (any::<u32>(), message_with(any_f32())).prop_map(|(s, m)| encode(&Frame::new(s, m)));
+        (any::<u32>(), message_with(any_f32())).prop_map(|(s, m)| encode(&Frame::<2>::new(s, m)));
     let segment = prop_oneof![
         4 => frame.clone(),
         2 => (frame.clone(), any::<prop::sample::Index>(), 1u8..=255).prop_map(|(mut f, i, x)| {

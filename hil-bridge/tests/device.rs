@@ -100,7 +100,7 @@ impl Host {
     /// Sends `message` with the next sequence number; returns the one
     /// answer.
     fn send(&mut self, message: Message) -> Message {
-        let frame = Frame::new(self.seq, message);
+        let frame = Frame::<2>::new(self.seq, message);
         self.seq = self.seq.wrapping_add(1);
         let answers = self.bytes(&frame.to_vec());
         assert_eq!(answers.len(), 1, "one answer to {message:?}: {answers:?}");
@@ -117,6 +117,7 @@ impl Host {
 
     fn configure(&mut self, sample_time_us: u32) -> Message {
         self.send(Message::Configure(Configure {
+            joints: 2,
             controller: ControllerId::OFASTSMC_CORRECTED,
             param_set: 0,
             sample_time_us,
@@ -344,6 +345,7 @@ fn requests_are_checked() {
     assert!(is_safe(&h.sample(0)));
     let configure = |controller, param_set, sample_time_us| {
         Message::Configure(Configure {
+            joints: 2,
             controller,
             param_set,
             sample_time_us,
@@ -439,7 +441,7 @@ fn lost_and_corrupt_frames_are_flagged_once_and_counted() {
     h.at(PERIOD);
     assert_eq!(h.sample(1).flags, LinkFlags::NONE);
     // A corrupt frame (bad CRC): no answer, flagged in the next Command.
-    let mut bad = Frame::new(99, Message::Ping).to_vec();
+    let mut bad = Frame::<2>::new(99, Message::Ping).to_vec();
     bad[2] ^= 0x01;
     assert_eq!(h.bytes(&bad), vec![]);
     assert_eq!(h.sample(2).flags, LinkFlags::RX_DROPPED);
@@ -459,7 +461,7 @@ fn frames_arriving_byte_by_byte_or_back_to_back_are_all_answered() {
     let mut h = Host::armed();
     let mut stream = Vec::new();
     for k in 1..=3 {
-        stream.extend(Frame::new(k + 1, Message::Sample(Sample::from(&input(k)))).to_vec());
+        stream.extend(Frame::<2>::new(k + 1, Message::Sample(Sample::from(&input(k)))).to_vec());
     }
     let together = h.bytes(&stream);
     assert_eq!(together.len(), 3);
@@ -504,7 +506,7 @@ fn a_duplicated_sample_is_answered_again_without_stepping_or_feeding_the_watchdo
     let mut reference = controller();
     reference.reset();
     h.at(PERIOD);
-    let frame = Frame::new(h.seq, Message::Sample(Sample::from(&input(1))));
+    let frame = Frame::<2>::new(h.seq, Message::Sample(Sample::from(&input(1))));
     h.seq += 1;
     let first = h.bytes(&frame.to_vec());
     // The link delivers the same frame twice, later.
@@ -520,7 +522,7 @@ fn a_duplicated_sample_is_answered_again_without_stepping_or_feeding_the_watchdo
     assert_eq!(bits(c2.torque), bits(want.torque.into()));
     // The duplicate did not feed the watchdog: 3 periods after sample 2 it
     // trips even though a copy of sample 2 arrives in between.
-    let dup = Frame::new(h.seq - 1, Message::Sample(Sample::from(&input(2))));
+    let dup = Frame::<2>::new(h.seq - 1, Message::Sample(Sample::from(&input(2))));
     h.at(5 * PERIOD);
     assert!(
         matches!(h.bytes(&dup.to_vec())[..], [Message::Command(c)] if c.sample_seq == h.seq - 1)
@@ -541,7 +543,7 @@ fn an_older_sample_is_refused_and_not_stepped() {
     h.at(2 * PERIOD);
     let c2 = h.sample(2);
     // Sample 1 again, after sample 2 (reordered or replayed).
-    let old = Frame::new(old_seq, Message::Sample(Sample::from(&input(1))));
+    let old = Frame::<2>::new(old_seq, Message::Sample(Sample::from(&input(1))));
     match h.bytes(&old.to_vec())[..] {
         [Message::Error(e)] => {
             assert_eq!(e.code, ErrorCode::STALE_SAMPLE);
@@ -586,7 +588,7 @@ fn after_disarm_or_a_trip_duplicated_and_stale_samples_get_the_safe_reply() {
             assert!(matches!(h.send(Message::Disarm), Message::Status(_)));
         }
         for (seq, k) in [(last.sample_seq, 2), (first.sample_seq, 1)] {
-            let frame = Frame::new(seq, Message::Sample(Sample::from(&input(k))));
+            let frame = Frame::<2>::new(seq, Message::Sample(Sample::from(&input(k))));
             match h.bytes(&frame.to_vec())[..] {
                 [Message::Command(c)] => {
                     assert!(is_safe(&c), "trip {trip}, seq {seq}: {c:?}");
@@ -608,6 +610,7 @@ fn telemetry_carries_the_observer_and_the_gains_when_asked_for() {
     let mut h = Host::standard();
     let ask = |options| {
         Message::Configure(Configure {
+            joints: 2,
             controller: ControllerId::OFASTSMC_CORRECTED,
             param_set: 0,
             sample_time_us: TS_US,

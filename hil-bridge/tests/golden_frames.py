@@ -2,8 +2,9 @@
 """Independent cross-check of the protocol's golden frames.
 
 Written from docs/protocol.md alone (sections 1-6 and 9.1: header, body
-layouts, CRC-32/ISO-HDLC, COBS), with no project code: it encodes each
-example message of section 10 from its field values with `struct`,
+layouts per joint count N, CRC-32/ISO-HDLC, COBS), with no project code:
+it encodes each example message of section 10 (N = 2 and N = 6) from its
+field values with `struct`,
 `zlib.crc32` and the COBS of section 4, and requires the result to be
 byte for byte
 
@@ -23,7 +24,7 @@ import zlib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-VERSION = 0x01
+VERSION = 0x02  # protocol version 2 (section 9)
 
 # Message types (section 5).
 CONFIGURE, SAMPLE, ARM, DISARM, PING = 0x01, 0x02, 0x03, 0x04, 0x05
@@ -69,35 +70,88 @@ SATURATED = 0x04  # section 7.1
 DISARMED_FLAG = 0x01  # section 7.2
 WATCHDOG_TIMEOUT = 0x08  # section 7.4
 TELEMETRY = 0x01  # section 9.1
-COMMAND_BODY = struct.pack("<I", 2) + f32s(12.5, -3.75, 0.0625, -0.125) + struct.pack(
-    "<IBB", 4321, SATURATED, 0
-)
+
+
+def configure(joints: int, controller: int, param_set: int, ts_us: int, options=None) -> bytes:
+    """Section 6.2: joints, controller, param_set, sample_time_us[, options]."""
+    body = struct.pack("<BBHI", joints, controller, param_set, ts_us)
+    return body if options is None else body + struct.pack("<B", options)
+
+
+def sample(t: float, q, dq, qd, dqd, ddqd) -> bytes:
+    """Section 6.3: joints (N), t, then q, dq, qd, dqd, ddqd, N f32 each."""
+    n = len(q)
+    assert all(len(v) == n for v in (dq, qd, dqd, ddqd))
+    return struct.pack("<B", n) + f32s(t, *q, *dq, *qd, *dqd, *ddqd)
+
+
+def command(sample_seq: int, torque, s, cycles: int, status: int, flags: int, telemetry=None) -> bytes:
+    """Section 6.5: joints (N), sample_seq, torque[N], s[N], step_cycles,
+    status, flags[, tau_hat[N], k1[N], k2[N]]."""
+    n = len(torque)
+    body = struct.pack("<BI", n, sample_seq) + f32s(*torque, *s) + struct.pack("<IBB", cycles, status, flags)
+    if telemetry is not None:
+        tau_hat, k1, k2 = telemetry
+        body += f32s(*tau_hat, *k1, *k2)
+    return body
+
+
+TORQUE2, S2 = (12.5, -3.75), (0.0625, -0.125)
+TORQUE6, S6 = (12.5, -3.75, 100.0, -0.5, 7.25, -64.0), (0.0625, -0.125, 0.25, -0.5, 1.0, -2.0)
+TELEMETRY6 = ((1.5, -0.5, 3.0, -6.0, 0.75, 0.0), (20.0, 10.0, 30.0, 40.0, 50.0, 60.0), (0.25, 2.0, 0.5, 1.0, 4.0, 8.0))
 EXAMPLES = {
     "Sample": payload(
-        SAMPLE, 2, f32s(0.001, 0.1, -0.2, 0.0, 0.5, 0.5, 1.0, 0.25, -0.25, -1.0, 2.0)
+        SAMPLE, 2, sample(0.001, (0.1, -0.2), (0.0, 0.5), (0.5, 1.0), (0.25, -0.25), (-1.0, 2.0))
     ),
-    "Configure": payload(CONFIGURE, 0, struct.pack("<BHI", 2, 0, 1000)),
+    "Configure": payload(CONFIGURE, 0, configure(2, 2, 0, 1000)),
     "Arm": payload(ARM, 1, b""),
     "Disarm": payload(DISARM, 3, b""),
     "Ping": payload(PING, 7, b""),
-    "Command": payload(COMMAND, 5, COMMAND_BODY),
+    "Command": payload(COMMAND, 5, command(2, TORQUE2, S2, 4321, SATURATED, 0)),
     # state Disarmed (1, section 8.1), flags, last_sample_seq, frames_ok,
-    # seq_gaps, watchdog_trips, then the seven drop counters (bad_crc = 2).
+    # seq_gaps, watchdog_trips, then the eight drop counters (bad_crc = 2).
     "Status": payload(
-        STATUS, 0, struct.pack("<BB4I7I", 1, DISARMED_FLAG, 0, 1, 0, 0, 0, 2, 0, 0, 0, 0, 0)
+        STATUS, 0, struct.pack("<BB4I8I", 1, DISARMED_FLAG, 0, 1, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0)
     ),
     "Error": payload(ERROR, 9, struct.pack("<BII", WATCHDOG_TIMEOUT, 41, 3001)),
-    "Configure with options": payload(CONFIGURE, 0, struct.pack("<BHIB", 4, 0, 1000, TELEMETRY)),
+    "Configure with options": payload(CONFIGURE, 0, configure(2, 4, 0, 1000, TELEMETRY)),
     "Command with telemetry": payload(
-        COMMAND, 5, COMMAND_BODY + f32s(1.5, -0.5, 20.0, 10.0, 0.25, 2.0)
+        COMMAND, 5, command(2, TORQUE2, S2, 4321, SATURATED, 0, ((1.5, -0.5), (20.0, 10.0), (0.25, 2.0)))
+    ),
+    # Section 10.3: six joints.
+    "Configure, 6 joints": payload(CONFIGURE, 0, configure(6, 4, 0, 1000)),
+    "Sample, 6 joints": payload(
+        SAMPLE,
+        2,
+        sample(
+            0.002,
+            (0.1, -0.2, 0.3, -0.4, 0.5, -0.6),
+            (0.0, 0.5, -0.5, 1.0, -1.0, 2.0),
+            (0.5, 1.0, 1.5, -0.5, -1.0, -1.5),
+            (0.25, -0.25, 0.0, 0.125, -0.125, 0.0),
+            (-1.0, 2.0, -4.0, 8.0, -16.0, 32.0),
+        ),
+    ),
+    "Command, 6 joints": payload(COMMAND, 5, command(2, TORQUE6, S6, 9876, SATURATED, 0)),
+    "Command with telemetry, 6 joints": payload(
+        COMMAND, 5, command(2, TORQUE6, S6, 9876, SATURATED, 0, TELEMETRY6)
     ),
 }
 
-# The order of the frames in codec.rs: `golden()` then `golden_extension()`.
+# The order of the frames in codec.rs: `golden()`, `golden_extension()`,
+# then `golden_six_joints()`.
 CODEC_ORDER = [
     "Configure", "Sample", "Arm", "Disarm", "Ping", "Command", "Status", "Error",
     "Configure with options", "Command with telemetry",
+    "Configure, 6 joints", "Sample, 6 joints", "Command, 6 joints", "Command with telemetry, 6 joints",
 ]
+
+# The longest frame on the wire per joint count (section 4.1): the
+# formula, and the examples' lengths against it.
+def max_frame_len(n: int) -> int:
+    longest_body = max(11 + 20 * n, 50)  # Command with telemetry, Status
+    payload_len = 6 + longest_body + 4
+    return payload_len + -(-payload_len // 254) + 1
 
 
 def hex_bytes(text: str) -> bytes:
@@ -141,6 +195,13 @@ def main() -> int:
             failures.append(f"{name}: docs/protocol.md payload {doc_payload.hex(' ')} != {want_payload.hex(' ')}")
         if doc_frame != want_frame:
             failures.append(f"{name}: docs/protocol.md frame {doc_frame.hex(' ')} != {want_frame.hex(' ')}")
+    for n, want in ((2, 63), (6, 143)):
+        if max_frame_len(n) != want:
+            failures.append(f"max frame length for N = {n}: {max_frame_len(n)} != {want}")
+    for name in ("Command with telemetry", "Command with telemetry, 6 joints"):
+        n = EXAMPLES[name][6]  # the joint-count byte, first of the body
+        if len(frame(EXAMPLES[name])) != max_frame_len(n):
+            failures.append(f"{name}: {len(frame(EXAMPLES[name]))} bytes, not the maximum {max_frame_len(n)}")
     for name, got in zip(CODEC_ORDER, codec):
         want = frame(EXAMPLES[name])
         if got != want:

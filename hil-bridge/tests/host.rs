@@ -248,7 +248,7 @@ fn fault_injection_is_deterministic_per_seed() {
         let mut received = Vec::new();
         let mut buf = [0u8; 64];
         for seq in 0..1000 {
-            a.send(&Frame::new(seq, Message::Ping).to_vec())
+            a.send(&Frame::<2>::new(seq, Message::Ping).to_vec())
                 .expect("in memory");
             let n = b
                 .recv(&mut buf, std::time::Duration::ZERO)
@@ -266,7 +266,7 @@ fn fault_injection_is_deterministic_per_seed() {
     assert_eq!(c3.frames, 1000);
     // Every fault happened, and a receiver counts each damaged copy once.
     assert!(c1.dropped > 0 && c1.corrupted > 0 && c1.truncated > 0 && c1.duplicated > 0);
-    let mut acc = hil_bridge::Accumulator::new();
+    let mut acc = hil_bridge::Accumulator::<2>::new();
     let good = acc.feed_all(&r1).iter().filter(|f| f.is_ok()).count() as u64;
     assert_eq!(good, c1.delivered_intact);
     assert_eq!(u64::from(acc.stats().dropped.total()), c1.delivered_damaged);

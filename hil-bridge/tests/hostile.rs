@@ -16,7 +16,8 @@ use hil_bridge::host::{
     WRITE_TIMEOUT,
 };
 use hil_bridge::{
-    Accumulator, Command, ControllerId, DeviceConfig, Frame, LinkFlags, Message, MAX_FRAME_LEN,
+    Accumulator, Command, ControllerId, DeviceConfig, Frame, FrameError, LinkFlags, Message,
+    MAX_FRAME_LEN,
 };
 use nalgebra::Vector2;
 use plant_sim::{RunController, RunId, Scenario};
@@ -207,7 +208,7 @@ fn tcp_pair() -> (TcpStream, TcpStream) {
 fn a_send_to_a_peer_that_stops_reading_times_out() {
     let (a, peer) = tcp_pair();
     let mut host = TcpTransport::new(a).expect("transport");
-    let frame = Frame::new(0, Message::Ping).to_vec();
+    let frame = Frame::<2>::new(0, Message::Ping).to_vec();
     let result = within(Duration::from_secs(20), move || {
         // The loopback socket buffers hold at most a few MB: this is far
         // more frames than they take.
@@ -240,13 +241,13 @@ fn device_server_stops_within_its_bound_whatever_the_peer_does() {
         DeviceConfig::new(ID, 0),
         TcpTransport::new(device).expect("transport"),
     );
-    // The peer sends Pings (each answered with a 58-byte Status) and never
+    // The peer sends Pings (each answered with a 62-byte Status) and never
     // reads: the server's sends fill the buffers and block.
     let mut writer = host.try_clone().expect("clone");
     writer
         .set_write_timeout(Some(Duration::from_millis(50)))
         .expect("timeout");
-    let ping = Frame::new(0, Message::Ping).to_vec();
+    let ping = Frame::<2>::new(0, Message::Ping).to_vec();
     let flood = thread::spawn(move || {
         use std::io::Write;
         let started = Instant::now();
@@ -296,7 +297,8 @@ fn a_device_that_hangs_up_mid_run_fails_the_link() {
                 let r = d.receive(rest, &mut out);
                 if r.written > 0 {
                     let _ = t.send(&out[..r.written]);
-                    if out[..r.written].len() == 38 {
+                    let answer = hil_bridge::Frame::<2>::decode(&out[..r.written - 1]);
+                    if matches!(answer, Ok(f) if matches!(f.message, Message::Command(_))) {
                         samples += 1;
                     }
                 }
@@ -371,4 +373,186 @@ fn lockstep_rides_through_lost_frames_with_the_same_torques() {
     assert_eq!(s.replies_missing, 0, "{s:?}");
     assert!(s.resent > 300, "{s:?}");
     assert_eq!(got, perfect);
+}
+
+/// The frame on the wire of `header_and_body` with its CRC appended
+/// (COBS by the `cobs` crate): a well-formed frame of any content.
+fn framed(header_and_body: &[u8]) -> Vec<u8> {
+    let mut payload = header_and_body.to_vec();
+    payload.extend_from_slice(&hil_bridge::crc32(header_and_body).to_le_bytes());
+    let mut out = vec![0u8; cobs::max_encoding_length(payload.len())];
+    let n = cobs::encode(&payload, &mut out);
+    out.truncate(n);
+    out.push(0);
+    out
+}
+
+/// A `Sample`, a `Command` and a `Command` with telemetry of `K` joints.
+fn per_joint_frames<const K: usize>() -> Vec<Vec<u8>> {
+    let command = Command::<K> {
+        sample_seq: 1,
+        torque: [1.5; K],
+        s: [-0.5; K],
+        step_cycles: 7,
+        status: controller_core::Status::OK,
+        flags: LinkFlags::NONE,
+        telemetry: None,
+    };
+    let telemetry = hil_bridge::Telemetry {
+        tau_hat: [0.25; K],
+        k1: [2.0; K],
+        k2: [3.0; K],
+    };
+    vec![
+        Frame::<K>::new(
+            1,
+            Message::Sample(hil_bridge::Sample {
+                t: 0.5,
+                q: [0.1; K],
+                dq: [0.2; K],
+                qd: [0.3; K],
+                dqd: [0.4; K],
+                ddqd: [0.5; K],
+            }),
+        )
+        .to_vec(),
+        Frame::<K>::new(2, Message::Command(command)).to_vec(),
+        Frame::<K>::new(
+            3,
+            Message::Command(Command {
+                telemetry: Some(telemetry),
+                ..command
+            }),
+        )
+        .to_vec(),
+    ]
+}
+
+/// `bad` then a good `Ping`, to a receiver of `N` joints: `bad` is dropped
+/// as `error` (counted once, under that reason) and the `Ping` comes out.
+fn dropped_then_resync<const N: usize>(bad: &[u8], error: FrameError) {
+    let mut rx = Accumulator::<N>::new();
+    let mut stream = bad.to_vec();
+    stream.extend(Frame::<N>::new(9, Message::Ping).to_vec());
+    assert_eq!(
+        rx.feed_all(&stream),
+        vec![Err(error), Ok(Frame::new(9, Message::Ping))],
+        "N = {N}, {} bytes",
+        bad.len()
+    );
+    assert_eq!(rx.stats().dropped.total(), 1);
+}
+
+/// Every per-joint frame of every other joint count the protocol allows
+/// (1 to 8), to a 2-joint and to a 6-joint receiver: dropped as bad
+/// joints, whatever its length (the 5-joint `Command`, 51 body bytes, has
+/// the length of a 2-joint `Command` with telemetry), never decoded.
+#[test]
+fn a_frame_of_the_wrong_joint_count_is_dropped_as_bad_joints() {
+    let by_count: Vec<(usize, Vec<Vec<u8>>)> = vec![
+        (1, per_joint_frames::<1>()),
+        (2, per_joint_frames::<2>()),
+        (3, per_joint_frames::<3>()),
+        (4, per_joint_frames::<4>()),
+        (5, per_joint_frames::<5>()),
+        (6, per_joint_frames::<6>()),
+        (7, per_joint_frames::<7>()),
+        (8, per_joint_frames::<8>()),
+    ];
+    let mut checked = 0;
+    for (k, frames) in &by_count {
+        for f in frames {
+            if *k != 2 {
+                dropped_then_resync::<2>(f, FrameError::JointCount);
+                checked += 1;
+            }
+            if *k != 6 {
+                dropped_then_resync::<6>(f, FrameError::JointCount);
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 2 * 7 * 3);
+    // The 5-joint Command is 51 body bytes, a 2-joint Command with
+    // telemetry's length: only the count tells them apart.
+    assert_eq!(by_count[4].1[1].len(), by_count[1].1[2].len());
+}
+
+/// Oversize frames for a 6-joint receiver: beyond `MAX_RECEIVED_LEN`
+/// (182 encoded bytes) dropped as oversized at once; up to it, a frame
+/// longer than any 6-joint frame is read up to its length check (bad
+/// length); the longest 6-joint frame (143 bytes) is accepted.
+#[test]
+fn oversize_frames_for_six_joints_are_dropped_and_the_next_frame_kept() {
+    for n in [hil_bridge::MAX_RECEIVED_LEN + 1, 400, 4096] {
+        let mut bad = vec![0x11; n];
+        bad.push(0);
+        dropped_then_resync::<6>(&bad, FrameError::Oversized);
+    }
+    // A 6-joint Sample with 1 to 46 extra body bytes (well-formed, CRC
+    // good; 46 makes the encoding exactly MAX_RECEIVED_LEN): a bad length,
+    // never read as a Sample.
+    let sample = &per_joint_frames::<6>()[0];
+    let mut payload = vec![0u8; sample.len()];
+    let n = cobs::decode(&sample[..sample.len() - 1], &mut payload).expect("valid");
+    let header_and_body = &payload[..n.frame_size() - 4];
+    for extra in 1..=46 {
+        let mut long = header_and_body.to_vec();
+        long.extend(std::iter::repeat_n(0x42, extra));
+        let bad = framed(&long);
+        assert!(bad.len() - 1 <= hil_bridge::MAX_RECEIVED_LEN);
+        dropped_then_resync::<6>(&bad, FrameError::BadLength);
+    }
+    let longest = &per_joint_frames::<6>()[2];
+    assert_eq!(longest.len(), hil_bridge::max_frame_len(6));
+    let mut rx = Accumulator::<6>::new();
+    assert!(matches!(rx.feed_all(longest)[..], [Ok(_)]));
+}
+
+/// Truncated bodies of 6-joint frames, re-framed with a good CRC: every
+/// shorter body is dropped as bad length (an empty one too), except the
+/// one cut exactly at the plain `Command` length, which is that plain
+/// `Command` (the same fields, no telemetry): never a misread. Cut on the
+/// wire instead (no new CRC), every prefix is dropped.
+#[test]
+fn truncated_bodies_are_dropped_never_misread() {
+    let frames = per_joint_frames::<6>();
+    let plain: Frame<6> = Frame::decode(&frames[1][..frames[1].len() - 1]).expect("valid");
+    for f in &frames {
+        let mut payload = vec![0u8; f.len()];
+        let n = cobs::decode(&f[..f.len() - 1], &mut payload).expect("valid");
+        let header_and_body = &payload[..n.frame_size() - 4];
+        let body_len = header_and_body.len() - 6;
+        for cut in 0..body_len {
+            let bad = framed(&header_and_body[..6 + cut]);
+            let decoded = Frame::<6>::decode(&bad[..bad.len() - 1]);
+            if header_and_body[1] == 0x81 && cut == Command::<6>::BODY_LEN {
+                let Ok(Frame {
+                    message: Message::Command(c),
+                    ..
+                }) = decoded
+                else {
+                    panic!("cut at the plain length: {decoded:?}");
+                };
+                let Message::Command(p) = plain.message else {
+                    unreachable!()
+                };
+                assert_eq!(c, p);
+            } else {
+                assert_eq!(
+                    decoded,
+                    Err(FrameError::BadLength),
+                    "cut at {cut} of {body_len}"
+                );
+            }
+        }
+        // On the wire: every prefix of the encoded frame, then a delimiter.
+        for cut in 1..f.len() - 1 {
+            let mut bad = f[..cut].to_vec();
+            bad.push(0);
+            let mut rx = Accumulator::<6>::new();
+            let out = rx.feed_all(&bad);
+            assert!(matches!(out[..], [Err(_)]), "prefix {cut}: {out:?}");
+        }
+    }
 }

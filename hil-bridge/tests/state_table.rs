@@ -64,7 +64,7 @@ impl TickSource for Clock {
 enum Event {
     /// `Configure`: 0 valid, 1 unknown controller, 2 unknown parameter set,
     /// 3 sample time 0, 4 sample time mismatch, 5 valid with telemetry, 6
-    /// an unknown option.
+    /// an unknown option, 7 another joint count (6) and another controller.
     Configure(u8),
     Arm,
     Disarm,
@@ -87,7 +87,7 @@ enum Event {
 
 fn event() -> impl Strategy<Value = Event> {
     prop_oneof![
-        3 => (0u8..7).prop_map(Event::Configure),
+        3 => (0u8..8).prop_map(Event::Configure),
         3 => Just(Event::Arm),
         2 => Just(Event::Disarm),
         1 => Just(Event::Ping),
@@ -179,6 +179,7 @@ enum Want {
 
 fn configure(variant: u8) -> Configure {
     let mut c = Configure {
+        joints: 2,
         controller: ID,
         param_set: 0,
         sample_time_us: TS_US,
@@ -191,6 +192,7 @@ fn configure(variant: u8) -> Configure {
         4 => c.sample_time_us = 2 * TS_US,
         5 => c.options = Options::TELEMETRY,
         6 => c.options = Options::from_bits_retain(0x81),
+        7 => (c.joints, c.controller) = (6, ControllerId(99)),
         _ => {}
     }
     c
@@ -278,6 +280,7 @@ fn run(start: u32, events: &[Event]) -> Vec<String> {
             (_, Message::Ping) => Want::Status(m.state),
             (Armed, Message::Configure(_)) => Want::Error(ErrorCode::ARMED),
             (_, Message::Configure(c)) => match c {
+                c if c.joints != 2 => Want::Error(ErrorCode::JOINT_COUNT_MISMATCH),
                 c if c.controller != ID => Want::Error(ErrorCode::UNKNOWN_CONTROLLER),
                 c if c.param_set != 0 => Want::Error(ErrorCode::UNKNOWN_PARAM_SET),
                 c if c.sample_time_us == 0 => Want::Error(ErrorCode::INVALID_SAMPLE_TIME),
@@ -329,7 +332,7 @@ fn run(start: u32, events: &[Event]) -> Vec<String> {
             (_, _) => Want::Error(ErrorCode::UNEXPECTED_MESSAGE),
         };
 
-        let bytes = Frame::new(seq, msg).to_vec();
+        let bytes = Frame::<2>::new(seq, msg).to_vec();
         let mut got = Vec::new();
         let mut rest: &[u8] = &bytes;
         while !rest.is_empty() {

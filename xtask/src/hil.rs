@@ -816,7 +816,7 @@ mod tests {
                     let r = d.receive(rest, &mut out);
                     if r.written > 0 {
                         let _ = t.send(&out[..r.written]);
-                        let answer = hil_bridge::Frame::decode(&out[..r.written - 1]);
+                        let answer = hil_bridge::Frame::<2>::decode(&out[..r.written - 1]);
                         commands += usize::from(matches!(
                             answer.map(|f| f.message),
                             Ok(hil_bridge::Message::Command(_))

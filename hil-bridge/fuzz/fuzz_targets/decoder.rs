@@ -11,7 +11,7 @@
 //! ```
 #![no_main]
 
-use hil_bridge::{Accumulator, Feed, Frame, MAX_ENCODED_LEN};
+use hil_bridge::{Accumulator, Feed, Frame, MAX_RECEIVED_LEN};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -48,7 +48,7 @@ fuzz_target!(|data: &[u8]| {
             Err(_) => bad += 1,
         }
     }
-    if tail.len() > MAX_ENCODED_LEN {
+    if tail.len() > MAX_RECEIVED_LEN {
         bad += 1;
     }
     // NaN fields compare unequal: compare the encodings.

@@ -5,195 +5,43 @@ use std::fmt;
 use std::io;
 use std::time::{Duration, Instant};
 
-use controller_core::{Controller, Status, StepInput, StepOutput};
-use nalgebra::{SVector, Vector2};
+use controller_core::{Controller, StepInput, StepOutput};
+use nalgebra::SVector;
+
+mod check;
+mod config;
+
+use check::{check, Refusal};
+pub use config::{link_status, BridgeConfig, BridgeError};
 
 use super::pipe::Transport;
 use super::stats::{LinkStats, Rtt};
 use crate::accumulator::{Accumulator, Feed};
-use crate::frame::Frame;
+use crate::frame::{joint_byte, Frame};
 use crate::message::{
-    Command, Configure, ControllerId, DeviceState, ErrorCode, ErrorReport, LinkFlags, Message,
-    MessageType, Options, Sample, StatusReport,
+    Command, Configure, DeviceState, ErrorCode, ErrorReport, LinkFlags, Message, Options, Sample,
+    StatusReport,
 };
-
-/// Host-side status bits a [`BridgeController`] adds to a step's
-/// [`Status`](controller_core::Status), in the bits the protocol reserves (4-7 of
-/// `Command.status`): they never go on the wire.
-pub mod link_status {
-    use controller_core::Status;
-
-    /// No matching `Command` arrived in time: the last torque is held
-    /// (at most `hold_samples` steps in a row).
-    pub const REPLY_HELD: Status = Status::from_bits_retain(1 << 4);
-    /// No matching `Command` for more than `hold_samples` steps in a row:
-    /// zero torque.
-    pub const REPLY_LOST: Status = Status::from_bits_retain(1 << 5);
-    /// The `Command` says the device is in the safe state (`DISARMED`
-    /// link flag): its torque is zero.
-    pub const DEVICE_SAFE: Status = Status::from_bits_retain(1 << 6);
-}
-
-/// How a [`BridgeController`] talks to its device.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BridgeConfig {
-    /// The controller the device must run (`Configure`).
-    pub controller: ControllerId,
-    /// Its parameter set (`Configure`).
-    pub param_set: u16,
-    /// Sample time in microseconds (`Configure`); also the period passed
-    /// to [`Transport::advance`] after each step.
-    pub sample_time_us: u32,
-    /// Steps a missing reply is ridden through by holding the last torque
-    /// (default 2); after that, zero torque until a reply arrives.
-    pub hold_samples: u32,
-    /// How long a step waits for its `Command` (default: one sample
-    /// period).
-    pub reply_timeout: Duration,
-    /// How long a handshake request waits for its answer (default 100 ms).
-    pub request_timeout: Duration,
-    /// Attempts per handshake request before giving up (default 5).
-    pub request_attempts: u32,
-    /// Send the samples in real time, one per sample period of the wall
-    /// clock (default off: as fast as the device answers). A device whose
-    /// watchdog runs on its own clock (a board, an emulator, a
-    /// [`DeviceServer`](super::DeviceServer)) needs it: an unpaced host
-    /// that stalls for three periods trips it.
-    pub pace: bool,
-    /// With [`BridgeConfig::pace`], the last part of each period the host
-    /// spins on the clock instead of sleeping (the OS wakes a sleeper late
-    /// by tens of microseconds idle, by milliseconds loaded); default
-    /// 300 us.
-    pub pace_spin: Duration,
-    /// The largest torque magnitude (N m, per joint) the host applies; a
-    /// `Command` beyond it is refused (default `f32::MAX`: every finite
-    /// torque).
-    pub torque_limit: f32,
-    /// Lockstep: `Some(dead)` makes each step wait for its own `Command`,
-    /// re-sending the same `Sample` (same `seq`: the device answers the
-    /// duplicate with the same `Command` without stepping again) every
-    /// [`BridgeConfig::reply_timeout`], and fail the link when no answer
-    /// came for `dead`. No reply is then ever missing for lack of time, so
-    /// the run does not depend on the wall clock (an emulator). `None`
-    /// (default): a real-time run, the policy on missing replies of the
-    /// [module](super) docs.
-    pub lockstep: Option<Duration>,
-    /// Ask the device for telemetry ([`Options::TELEMETRY`]: `tau_hat` and
-    /// the two gains in every `Command`, which the step's output then
-    /// carries); a device without it is run without (default off).
-    pub telemetry: bool,
-}
-
-impl BridgeConfig {
-    /// `controller` with `param_set` at `sample_time_us`, and the defaults.
-    pub fn new(controller: ControllerId, param_set: u16, sample_time_us: u32) -> Self {
-        Self {
-            controller,
-            param_set,
-            sample_time_us,
-            hold_samples: 2,
-            reply_timeout: Duration::from_micros(u64::from(sample_time_us)),
-            request_timeout: Duration::from_millis(100),
-            request_attempts: 5,
-            pace: false,
-            pace_spin: Duration::from_micros(300),
-            torque_limit: f32::MAX,
-            lockstep: None,
-            telemetry: false,
-        }
-    }
-}
-
-/// Why a handshake request failed.
-#[derive(Debug)]
-pub enum BridgeError {
-    /// The transport failed.
-    Io(io::Error),
-    /// The device refused the request.
-    Refused(ErrorReport),
-    /// No answer with the expected state after every attempt.
-    NoAnswer(MessageType),
-}
-
-/// Why a [`Command`] was refused (never applied).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Refusal {
-    /// A torque or `s` that is NaN or infinite.
-    NonFinite,
-    /// A torque beyond [`BridgeConfig::torque_limit`].
-    OverLimit,
-    /// `DISARMED`, `WATCHDOG` or a controller fault flag with a non-zero
-    /// torque: the flags say the torque is zero, the torque says not.
-    Inconsistent,
-}
-
-/// Checks a `Command` before it is applied.
-fn check(c: &Command, limit: f32) -> Result<(), Refusal> {
-    let values = c.torque.iter().chain(&c.s);
-    if !values.clone().all(|v| v.is_finite()) {
-        return Err(Refusal::NonFinite);
-    }
-    if c.torque.iter().any(|t| t.abs() > limit) {
-        return Err(Refusal::OverLimit);
-    }
-    let safe = c.flags.contains(LinkFlags::DISARMED)
-        || c.flags.contains(LinkFlags::WATCHDOG)
-        || c.status.contains(Status::NONFINITE_INPUT)
-        || c.status.contains(Status::NONFINITE_OUTPUT);
-    if safe && c.torque != [0.0; 2] {
-        return Err(Refusal::Inconsistent);
-    }
-    Ok(())
-}
 
 /// How many recent `Sample` sequence numbers the host remembers, to tell a
 /// late or duplicated `Command` from one for a `Sample` it never sent.
 const RECENT_SAMPLES: usize = 64;
 
-impl fmt::Display for BridgeError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            BridgeError::Io(e) => write!(f, "transport error: {e}"),
-            BridgeError::Refused(r) => write!(
-                f,
-                "device refused the request: error code {:#04x}, detail {}",
-                r.code.0, r.detail
-            ),
-            BridgeError::NoAnswer(kind) => write!(f, "no answer from the device to {kind:?}"),
-        }
-    }
-}
-
-impl std::error::Error for BridgeError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            BridgeError::Io(e) => Some(e),
-            _ => None,
-        }
-    }
-}
-
-impl From<io::Error> for BridgeError {
-    fn from(e: io::Error) -> Self {
-        BridgeError::Io(e)
-    }
-}
-
-/// A [`Controller<f64, 2>`] whose steps run on a device over a
-/// [`Transport`]; see the [module](super) docs for the policy on missing
-/// replies.
+/// A [`Controller<f64, N>`] of `N` joints (default 2) whose steps run on a
+/// device over a [`Transport`]; see the [module](super) docs for the
+/// policy on missing replies.
 #[derive(Debug)]
-pub struct BridgeController<T> {
+pub struct BridgeController<T, const N: usize = 2> {
     transport: T,
     config: BridgeConfig,
-    rx: Accumulator,
+    rx: Accumulator<N>,
     tx_seq: u32,
     /// The sequence number of the current step's `Sample`.
     sample_seq: Option<u32>,
     /// The last [`RECENT_SAMPLES`] `Sample` sequence numbers sent, newest
     /// last, each with whether its `Command` was received.
     recent: VecDeque<(u32, bool)>,
-    last_torque: [f32; 2],
+    last_torque: [f32; N],
     missed_in_row: u32,
     stats: LinkStats,
     rtt: Rtt,
@@ -213,7 +61,7 @@ pub struct BridgeController<T> {
     step_cycles: Vec<u32>,
 }
 
-impl<T: Transport> BridgeController<T> {
+impl<T: Transport, const N: usize> BridgeController<T, N> {
     /// Connects: sends a lone 0x00 and `Ping`, then `Configure` and `Arm`
     /// (each retried up to [`BridgeConfig::request_attempts`] times), and
     /// returns the bridge armed.
@@ -225,7 +73,7 @@ impl<T: Transport> BridgeController<T> {
             tx_seq: 0,
             sample_seq: None,
             recent: VecDeque::with_capacity(RECENT_SAMPLES),
-            last_torque: [0.0; 2],
+            last_torque: [0.0; N],
             missed_in_row: 0,
             stats: LinkStats::default(),
             rtt: Rtt::default(),
@@ -242,6 +90,7 @@ impl<T: Transport> BridgeController<T> {
         bridge.ping()?;
         let configure = |options| {
             Message::Configure(Configure {
+                joints: joint_byte(N),
                 controller: config.controller,
                 param_set: config.param_set,
                 sample_time_us: config.sample_time_us,
@@ -277,7 +126,7 @@ impl<T: Transport> BridgeController<T> {
     /// safe state; the device resets its controller); the host forgets the
     /// held torque.
     pub fn arm(&mut self) -> Result<StatusReport, BridgeError> {
-        self.last_torque = [0.0; 2];
+        self.last_torque = [0.0; N];
         self.missed_in_row = 0;
         self.request(Message::Arm, Some(DeviceState::Armed))
     }
@@ -365,7 +214,7 @@ impl<T: Transport> BridgeController<T> {
         &mut self.transport
     }
 
-    fn send(&mut self, message: Message) -> io::Result<u32> {
+    fn send(&mut self, message: Message<N>) -> io::Result<u32> {
         let seq = self.tx_seq;
         self.tx_seq = self.tx_seq.wrapping_add(1);
         self.transport.send(&Frame::new(seq, message).to_vec())?;
@@ -377,7 +226,7 @@ impl<T: Transport> BridgeController<T> {
     /// given) or an `Error`, retrying.
     fn request(
         &mut self,
-        message: Message,
+        message: Message<N>,
         want: Option<DeviceState>,
     ) -> Result<StatusReport, BridgeError> {
         for _ in 0..self.config.request_attempts.max(1) {
@@ -405,7 +254,7 @@ impl<T: Transport> BridgeController<T> {
     /// Waits until `deadline` for bytes and returns the frames they
     /// complete (also filing `Status`, `Error` and stray `Command` frames);
     /// `None` when nothing more arrived.
-    fn receive(&mut self, deadline: Instant) -> io::Result<Option<Vec<Frame>>> {
+    fn receive(&mut self, deadline: Instant) -> io::Result<Option<Vec<Frame<N>>>> {
         let mut buf = [0u8; 256];
         let timeout = deadline.saturating_duration_since(Instant::now());
         let n = self.transport.recv(&mut buf, timeout)?;
@@ -439,7 +288,7 @@ impl<T: Transport> BridgeController<T> {
     /// Classifies a `Command`: `true` when it answers the current sample
     /// for the first time and passes [`check`]. A `Command` for no
     /// `Sample` this host sent (recently) is refused as unsolicited.
-    fn accept(&mut self, c: &Command) -> bool {
+    fn accept(&mut self, c: &Command<N>) -> bool {
         let current = self.sample_seq;
         let Some(entry) = self.recent.iter_mut().find(|(s, _)| *s == c.sample_seq) else {
             self.stats.refused.unsolicited += 1;
@@ -498,7 +347,7 @@ impl<T: Transport> BridgeController<T> {
     /// Sends the sample and waits for its `Command` (the first that
     /// [`accept`](Self::accept)s, or a refusal); in lockstep re-sends the
     /// same frame every reply timeout until then.
-    fn exchange(&mut self, sample: Sample) -> io::Result<Option<Command>> {
+    fn exchange(&mut self, sample: Sample<N>) -> io::Result<Option<Command<N>>> {
         self.pace();
         let seq = self.tx_seq;
         self.tx_seq = self.tx_seq.wrapping_add(1);
@@ -556,16 +405,17 @@ impl<T: Transport> BridgeController<T> {
 }
 
 /// `x as f32` per element, as `Real::c` rounds for an `f32` controller.
-fn narrow(v: &Vector2<f64>) -> [f32; 2] {
-    [v.x as f32, v.y as f32]
+fn narrow<const N: usize>(v: &SVector<f64, N>) -> [f32; N] {
+    v.map(|x| x as f32).into()
 }
 
-fn widen(v: [f32; 2]) -> SVector<f64, 2> {
-    Vector2::new(f64::from(v[0]), f64::from(v[1]))
+/// Exact widening per element.
+fn widen<const N: usize>(v: [f32; N]) -> SVector<f64, N> {
+    SVector::from(v).map(f64::from)
 }
 
-impl<T: Transport> Controller<f64, 2> for BridgeController<T> {
-    fn step(&mut self, input: &StepInput<f64, 2>) -> StepOutput<f64, 2> {
+impl<T: Transport, const N: usize> Controller<f64, N> for BridgeController<T, N> {
+    fn step(&mut self, input: &StepInput<f64, N>) -> StepOutput<f64, N> {
         let sample = Sample {
             t: input.t as f32,
             q: narrow(&input.q),
@@ -615,7 +465,7 @@ impl<T: Transport> Controller<f64, 2> for BridgeController<T> {
                     out
                 } else {
                     self.stats.zeroed += 1;
-                    self.last_torque = [0.0; 2];
+                    self.last_torque = [0.0; N];
                     StepOutput::safe(link_status::REPLY_LOST)
                 }
             }

@@ -15,8 +15,8 @@ use super::pipe::Transport;
 ///
 /// A reader thread moves what arrives from the device into a channel, so
 /// that [`Transport::recv`] can wait with a timeout. A send writes one
-/// frame (at most 62 bytes) into the pipe's buffer (64 KiB on Linux): it
-/// blocks only if the device has stopped reading more than a thousand
+/// frame (at most 63 bytes for 2 joints, 183 for 8) into the pipe's buffer (64 KiB on Linux): it
+/// blocks only if the device has stopped reading more than 350
 /// frames ago, which a lockstep host (one `Sample` per reply, re-sent every
 /// few seconds at most) never reaches.
 #[derive(Debug)]

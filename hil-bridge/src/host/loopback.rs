@@ -8,7 +8,7 @@ use controller_core::Controller;
 
 use super::pipe::{FaultConfig, MemoryPipe, Transport};
 use crate::device::{Device, DeviceConfig, TickSource};
-use crate::frame::MAX_FRAME_LEN;
+use crate::frame::{max_frame_len, MAX_JOINTS};
 
 /// A simulated device clock: ticks advance only through
 /// [`Loopback`]'s [`Transport::advance`].
@@ -45,15 +45,16 @@ impl TickSource for SimClock {
 /// period in `polls_per_period` equal steps, polling the device (watchdog)
 /// after each.
 #[derive(Debug)]
-pub struct Loopback<C> {
+/// `N` is the joint count (default 2).
+pub struct Loopback<C, const N: usize = 2> {
     host: MemoryPipe,
     device_end: MemoryPipe,
-    device: Device<C, SimClock>,
+    device: Device<C, SimClock, N>,
     polls_per_period: u32,
-    out: [u8; MAX_FRAME_LEN],
+    out: [u8; max_frame_len(MAX_JOINTS)],
 }
 
-impl<C: Controller<f32, 2>> Loopback<C> {
+impl<C: Controller<f32, N>, const N: usize> Loopback<C, N> {
     /// Ticks per second of the simulated device clock: 1 MHz.
     pub const TICKS_PER_SECOND: u32 = 1_000_000;
 
@@ -73,12 +74,12 @@ impl<C: Controller<f32, 2>> Loopback<C> {
             device_end,
             device: Device::new(controller, SimClock::new(Self::TICKS_PER_SECOND), config),
             polls_per_period: 10,
-            out: [0; MAX_FRAME_LEN],
+            out: [0; max_frame_len(MAX_JOINTS)],
         }
     }
 
     /// The device.
-    pub fn device(&self) -> &Device<C, SimClock> {
+    pub fn device(&self) -> &Device<C, SimClock, N> {
         &self.device
     }
 
@@ -118,7 +119,7 @@ impl<C: Controller<f32, 2>> Loopback<C> {
     }
 }
 
-impl<C: Controller<f32, 2>> Transport for Loopback<C> {
+impl<C: Controller<f32, N>, const N: usize> Transport for Loopback<C, N> {
     fn send(&mut self, bytes: &[u8]) -> io::Result<()> {
         self.host.send(bytes)
     }

@@ -13,7 +13,7 @@ use controller_core::Controller;
 
 use super::pipe::Transport;
 use crate::device::{Device, DeviceConfig, TickSource};
-use crate::frame::MAX_FRAME_LEN;
+use crate::frame::{max_frame_len, MAX_JOINTS};
 use crate::message::{DeviceState, StatusReport};
 
 /// The host's monotonic clock in microseconds, as a device time base.
@@ -79,11 +79,11 @@ fn send_answer<T: Transport>(
 /// hand the bytes to the device, send its answers, then poll it. A turn
 /// takes at most `POLL` plus one write timeout of the transport, so the
 /// watchdog runs and a stop request is seen whatever the peer does.
-fn serve_once<C: Controller<f32, 2>, T: Transport>(
-    device: &mut Device<C, WallClock>,
+fn serve_once<C: Controller<f32, N>, T: Transport, const N: usize>(
+    device: &mut Device<C, WallClock, N>,
     transport: &mut T,
     buf: &mut [u8; 256],
-    out: &mut [u8; MAX_FRAME_LEN],
+    out: &mut [u8],
 ) -> io::Result<()> {
     let n = transport.recv(buf, DeviceServer::POLL)?;
     let mut rest = buf.get(..n).unwrap_or_default();
@@ -141,10 +141,15 @@ impl DeviceServer {
     pub const STOP_TIMEOUT: Duration = Duration::from_secs(1);
 
     /// Starts a thread serving a device that runs `controller` with
-    /// `config` over `transport`.
-    pub fn spawn<C, T>(controller: C, config: DeviceConfig, mut transport: T) -> Self
+    /// `config` over `transport`, for the joint count `N` of the
+    /// controller.
+    pub fn spawn<C, T, const N: usize>(
+        controller: C,
+        config: DeviceConfig,
+        mut transport: T,
+    ) -> Self
     where
-        C: Controller<f32, 2> + Send + 'static,
+        C: Controller<f32, N> + Send + 'static,
         T: Transport + Send + 'static,
     {
         let stop = Arc::new(AtomicBool::new(false));
@@ -152,8 +157,9 @@ impl DeviceServer {
         let (tx, done) = mpsc::channel();
         thread::spawn(move || {
             let serve = || {
-                let mut device = Device::new(controller, WallClock::new(), config);
-                let mut out = [0u8; MAX_FRAME_LEN];
+                let mut device: Device<C, WallClock, N> =
+                    Device::new(controller, WallClock::new(), config);
+                let mut out = [0u8; max_frame_len(MAX_JOINTS)];
                 let mut buf = [0u8; 256];
                 while !flag.load(Ordering::Relaxed) {
                     match serve_once(&mut device, &mut transport, &mut buf, &mut out) {

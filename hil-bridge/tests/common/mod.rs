@@ -4,7 +4,7 @@
 use controller_core::Status;
 use hil_bridge::{
     Command, Configure, ControllerId, DeviceState, DropCounts, ErrorCode, ErrorReport, Frame,
-    LinkFlags, Message, Options, Sample, StatusReport, Telemetry, MAX_FRAME_LEN,
+    LinkFlags, Message, Options, Sample, StatusReport, Telemetry, MAX_JOINTS,
 };
 use proptest::prelude::*;
 
@@ -13,12 +13,16 @@ pub fn any_f32() -> impl Strategy<Value = f32> + Clone {
     any::<u32>().prop_map(f32::from_bits)
 }
 
-fn pair<T: Strategy + Clone>(s: T) -> impl Strategy<Value = [T::Value; 2]> + Clone {
-    (s.clone(), s).prop_map(|(a, b)| [a, b])
+/// `N` values of `s`.
+fn joints<T: Strategy + Clone, const N: usize>(s: T) -> impl Strategy<Value = [T::Value; N]> + Clone
+where
+    T::Value: Clone,
+{
+    proptest::array::uniform::<T, N>(s)
 }
 
 fn drop_counts() -> impl Strategy<Value = DropCounts> + Clone {
-    any::<[u32; 7]>().prop_map(|[a, b, c, d, e, f, g]| DropCounts {
+    any::<[u32; 8]>().prop_map(|[a, b, c, d, e, f, g, h]| DropCounts {
         bad_cobs: a,
         bad_crc: b,
         bad_version: c,
@@ -26,12 +30,15 @@ fn drop_counts() -> impl Strategy<Value = DropCounts> + Clone {
         bad_length: e,
         bad_field: f,
         oversized: g,
+        bad_joints: h,
     })
 }
 
-pub fn message_with(
+/// Any message of `N` joints, its f32 fields from `f`, its `Configure`
+/// naming any joint count.
+pub fn message_with<const N: usize>(
     f: impl Strategy<Value = f32> + Clone + 'static,
-) -> impl Strategy<Value = Message> + Clone {
+) -> impl Strategy<Value = Message<N>> + Clone {
     let state = prop_oneof![
         Just(DeviceState::Unconfigured),
         Just(DeviceState::Disarmed),
@@ -39,21 +46,27 @@ pub fn message_with(
         Just(DeviceState::Tripped),
     ];
     prop_oneof![
-        (any::<u8>(), any::<u16>(), any::<u32>(), any::<u8>()).prop_map(|(c, p, ts, o)| {
-            Message::Configure(Configure {
+        (
+            any::<u8>(),
+            any::<u8>(),
+            any::<u16>(),
+            any::<u32>(),
+            any::<u8>()
+        )
+            .prop_map(|(j, c, p, ts, o)| Message::Configure(Configure {
+                joints: j,
                 controller: ControllerId(c),
                 param_set: p,
                 sample_time_us: ts,
                 options: Options::from_bits_retain(o),
-            })
-        }),
+            })),
         (
             f.clone(),
-            pair(f.clone()),
-            pair(f.clone()),
-            pair(f.clone()),
-            pair(f.clone()),
-            pair(f.clone())
+            joints(f.clone()),
+            joints(f.clone()),
+            joints(f.clone()),
+            joints(f.clone()),
+            joints(f.clone())
         )
             .prop_map(|(t, q, dq, qd, dqd, ddqd)| Message::Sample(Sample {
                 t,
@@ -68,12 +81,12 @@ pub fn message_with(
         Just(Message::Ping),
         (
             any::<u32>(),
-            pair(f.clone()),
-            pair(f.clone()),
+            joints(f.clone()),
+            joints(f.clone()),
             any::<u32>(),
             any::<u8>(),
             any::<u8>(),
-            proptest::option::of((pair(f.clone()), pair(f.clone()), pair(f)))
+            proptest::option::of((joints(f.clone()), joints(f.clone()), joints(f)))
         )
             .prop_map(
                 |(seq, torque, s, cycles, st, fl, tel)| Message::Command(Command {
@@ -107,10 +120,11 @@ pub fn message_with(
     ]
 }
 
-pub fn encode(frame: &Frame) -> Vec<u8> {
-    let mut out = [0u8; MAX_FRAME_LEN];
+/// The frame's bytes on the wire.
+pub fn encode<const N: usize>(frame: &Frame<N>) -> Vec<u8> {
+    let mut out = [0u8; hil_bridge::max_frame_len(MAX_JOINTS)];
     let n = frame
         .encode(&mut out)
-        .expect("MAX_FRAME_LEN holds any frame");
+        .expect("max_frame_len(MAX_JOINTS) holds any frame");
     out[..n].to_vec()
 }
