@@ -3,7 +3,8 @@
 //! Input: the first byte sets the chunk length (1 to 64) the rest is fed
 //! in. Checked: no panic; the frames that come out are exactly those of
 //! the delimited chunks that pass every check when decoded on their own
-//! (`Frame::decode`: COBS, length, CRC-32, version, type, fields), in
+//! (`Frame::decode`: COBS, length, CRC-32, version, type, joint count,
+//! fields; frames of 2 joints), in
 //! order; every other non-empty chunk is counted as dropped.
 //!
 //! ```text
@@ -21,7 +22,7 @@ fuzz_target!(|data: &[u8]| {
     let chunk = usize::from(first % 64) + 1;
 
     // The accumulator, fed in chunks.
-    let mut acc = Accumulator::new();
+    let mut acc = Accumulator::<2>::new();
     let mut frames = Vec::new();
     for piece in stream.chunks(chunk) {
         let mut rest = piece;
@@ -43,7 +44,7 @@ fuzz_target!(|data: &[u8]| {
     let mut expected = Vec::new();
     let mut bad = 0u32;
     for part in parts.into_iter().filter(|p| !p.is_empty()) {
-        match Frame::decode(part) {
+        match Frame::<2>::decode(part) {
             Ok(f) => expected.push(f),
             Err(_) => bad += 1,
         }

@@ -4,7 +4,7 @@
 
 use super::FrameError;
 
-/// Which controller a [`Configure`] selects: a registry of ids (the run ids
+/// Which controller a [`Configure`](super::Configure) selects: a registry of ids (the run ids
 /// of `cargo xtask sil`). Unknown ids travel unchanged; the device answers
 /// an id it does not run with [`ErrorCode::UNKNOWN_CONTROLLER`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -38,7 +38,7 @@ impl ControllerId {
 }
 
 /// Why the device refused a request, or what went wrong: the code of an
-/// [`ErrorReport`]. A registry; unknown codes travel unchanged and a host
+/// [`ErrorReport`](super::ErrorReport). A registry; unknown codes travel unchanged and a host
 /// must accept them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct ErrorCode(pub u8);

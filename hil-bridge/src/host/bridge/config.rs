@@ -48,7 +48,7 @@ pub struct BridgeConfig {
     /// Send the samples in real time, one per sample period of the wall
     /// clock (default off: as fast as the device answers). A device whose
     /// watchdog runs on its own clock (a board, an emulator, a
-    /// [`DeviceServer`](super::DeviceServer)) needs it: an unpaced host
+    /// [`DeviceServer`](crate::host::DeviceServer)) needs it: an unpaced host
     /// that stalls for three periods trips it.
     pub pace: bool,
     /// With [`BridgeConfig::pace`], the last part of each period the host
@@ -67,7 +67,7 @@ pub struct BridgeConfig {
     /// came for `dead`. No reply is then ever missing for lack of time, so
     /// the run does not depend on the wall clock (an emulator). `None`
     /// (default): a real-time run, the policy on missing replies of the
-    /// [module](super) docs.
+    /// [module](crate::host) docs.
     pub lockstep: Option<Duration>,
     /// Ask the device for telemetry ([`Options::TELEMETRY`](crate::Options::TELEMETRY): `tau_hat` and
     /// the two gains in every `Command`, which the step's output then
