@@ -227,6 +227,19 @@ fn a_configure_of_another_joint_count_is_refused_naming_the_devices() {
         matches!(answers[..], [Message::Error(e)] if e.code == ErrorCode::JOINT_COUNT_MISMATCH && e.detail == 2),
         "{answers:?}"
     );
+    // The host's handshake fails with the reason.
+    let device = Loopback::new(
+        Pid::<6>::new(),
+        DeviceConfig::new(ID, 0),
+        FaultConfig::NONE,
+        FaultConfig::NONE,
+    );
+    let refused = BridgeController::<_, 2>::connect(device, BridgeConfig::new(ID, 0, TS_US))
+        .expect_err("a 2-joint host and a 6-joint device");
+    assert_eq!(
+        refused.to_string(),
+        "device refused the request: it runs an arm of 6 joints, not this host's"
+    );
     // The check comes before the controller's (section 7.4 order).
     let mut link = Link::<6, 2>::new();
     let answers = link.send(Message::Configure(Configure {

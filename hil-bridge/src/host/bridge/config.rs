@@ -6,7 +6,7 @@ use std::fmt;
 use std::io;
 use std::time::Duration;
 
-use crate::message::{ControllerId, ErrorReport, MessageType};
+use crate::message::{ControllerId, ErrorCode, ErrorReport, MessageType};
 
 /// Host-side status bits a [`BridgeController`](super::BridgeController) adds to a step's
 /// [`Status`](controller_core::Status), in the bits the protocol reserves (4-7 of
@@ -110,6 +110,11 @@ impl fmt::Display for BridgeError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             BridgeError::Io(e) => write!(f, "transport error: {e}"),
+            BridgeError::Refused(r) if r.code == ErrorCode::JOINT_COUNT_MISMATCH => write!(
+                f,
+                "device refused the request: it runs an arm of {} joints, not this host's",
+                r.detail
+            ),
             BridgeError::Refused(r) => write!(
                 f,
                 "device refused the request: error code {:#04x}, detail {}",
