@@ -397,7 +397,7 @@ impl<C: Controller<f32, N>, K: TickSource, const N: usize> Device<C, K, N> {
         if self.state == DeviceState::Armed {
             return Err((ErrorCode::ARMED, 0));
         }
-        let joints = joint_byte(N);
+        let joints = const { joint_byte(N) };
         if c.joints != joints {
             return Err((ErrorCode::JOINT_COUNT_MISMATCH, u32::from(joints)));
         }

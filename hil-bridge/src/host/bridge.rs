@@ -90,7 +90,7 @@ impl<T: Transport, const N: usize> BridgeController<T, N> {
         bridge.ping()?;
         let configure = |options| {
             Message::Configure(Configure {
-                joints: joint_byte(N),
+                joints: const { joint_byte(N) },
                 controller: config.controller,
                 param_set: config.param_set,
                 sample_time_us: config.sample_time_us,
