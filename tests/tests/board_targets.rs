@@ -78,6 +78,12 @@ fn digital_meets_the_board_targets_where_stated() {
         if e < e_best {
             best.push(name.clone());
         }
+        // The row of docs/baselines.md (shown with --nocapture).
+        println!(
+            "{name:20} e {e:.3e} best {e_best:.3e} ratio {:.3}  tv {tv:.4} smoothest {tv_best:.4} ratio {:.3}",
+            e_best / e,
+            tv_best / tv
+        );
         let e_ok = e <= 1.5 * e_best;
         let tv_ok = tv <= 2.0 * tv_best;
         if e_ok == E_MAX_NOT_MET.contains(&name.as_str()) {
