@@ -1,7 +1,7 @@
 //! One step of OFASTSMC: the surface (5), the observers (7) or the ESO, the
 //! law (9) and the adaptation (8), as stated in the [module docs](super).
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SVector;
 
 use crate::controller::{
     commanded_torque_within, Controller, Status, StepInput, StepOutput, Telemetry, Terms,
@@ -141,14 +141,9 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
 
         // (9) with boundary-layer smoothing.
         let s_rho = s.map(|x| abs_pow_rho(x, p.rho));
-        let gain = st.k1.add_scalar(p.lambda);
-        let mut linear = gain.component_mul(&s);
-        if p.law == ControlLaw::Digital {
-            linear += reaching_boost(&d.h, &gain, &s, p.phi, self.design.mu, p.observer_bound);
-        }
         let terms = Terms {
             equivalent: d.bias(&dq) + d.h * accel,
-            linear: -linear,
+            linear: -st.k1.add_scalar(p.lambda).component_mul(&s),
             switching: st
                 .k2
                 .zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(x / p.phi)),
@@ -279,37 +274,5 @@ fn smoothed_sig<T: Real>(e: T, log2_e: T, p: T, delta: T, log2_delta: T) -> (T, 
             k * e * ((three - p) - (one - p) * r2) * half,
             k * ((three - p) - three * (one - p) * r2) * half,
         )
-    }
-}
-
-/// The digital law's reaching term beyond the boundary layer
-/// (docs/math.md 4c item 5): with `G = lambda + K1` and
-/// `s_out = s - phi sat(s / phi)`,
-///
-/// ```text
-/// x = (H / mu - I) G s_out,  scaled by min(1, bound / max_i |x_i|)
-/// ```
-///
-/// added to (9)'s `G s`: the nominal loop beyond the layer is then
-/// `s_out+ = (1 - Ts G / mu) s_out` in every direction of `H`, the rate the
-/// weakest direction is allowed by the gain caps; `H - mu I` is positive
-/// semi-definite, so `x` only adds to the paper's term. Inside the layer
-/// it is zero. The scaling keeps `x`'s direction (in acceleration) and
-/// bounds each joint's share by `bound` (`observer_bound`, N m).
-fn reaching_boost<T: Real, const N: usize>(
-    h: &SMatrix<T, N, N>,
-    gain: &SVector<T, N>,
-    s: &SVector<T, N>,
-    phi: T,
-    mu: T,
-    bound: T,
-) -> SVector<T, N> {
-    let g_out = gain.component_mul(&s.map(|x| x - x.clamp(-phi, phi)));
-    let x = h * g_out / mu - g_out;
-    let largest = x.iter().fold(T::zero(), |m, v| m.max(v.abs()));
-    if largest > bound {
-        x * (bound / largest)
-    } else {
-        x
     }
 }
