@@ -6,8 +6,7 @@
 //! - its `e_max_1s` is at most 1.5 times the best other controller's, and
 //!   its `tv_1s` at most 2 times the smoothest other controller's ("other":
 //!   AGITSMC and the four baselines, those that did not diverge);
-//! - it has the best `e_max_1s` in at least 12 scenarios (not met, asserted
-//!   as such, [`BEST_IN_12_MET`]).
+//! - it has the best `e_max_1s` in at least 12 scenarios ([`BEST_IN_12_MET`]).
 //!
 //! The two per-scenario targets are asserted for the scenarios where they
 //! hold; where they do not (listed in `E_MAX_NOT_MET`, `TV_NOT_MET`, with
@@ -25,14 +24,16 @@ const OTHERS: [RunId; 5] = [
     RunId::SMC,
     RunId::STA,
 ];
-/// Scenarios where the e_max_1s target is not met (see docs/baselines.md).
-const E_MAX_NOT_MET: [&str; 2] = ["model_mismatch", "ts_5ms"];
+/// Scenarios where the e_max_1s target is not met (see docs/baselines.md;
+/// ts_5ms met since the reaching term of docs/math.md 4d item 6).
+const E_MAX_NOT_MET: [&str; 1] = ["model_mismatch"];
 /// Scenarios where the tv_1s target is not met (see docs/baselines.md).
 const TV_NOT_MET: [&str; 2] = ["actuator_failure", "sensor_noise"];
-/// Whether the "best e_max_1s in at least 12 scenarios" target is met: it is
-/// not (11: ts_2ms went to the STA when the core width took the stated
-/// inertia uncertainty, docs/math.md 4d item 5).
-const BEST_IN_12_MET: bool = false;
+/// Whether the "best e_max_1s in at least 12 scenarios" target is met: it
+/// is, exactly (12: ts_5ms joined with docs/math.md 4d item 6; ts_2ms went
+/// to the STA when the core width took the stated inertia uncertainty,
+/// item 5).
+const BEST_IN_12_MET: bool = true;
 
 /// `(e_max_1s, tv_1s)` of the worse joint, `None` if diverged.
 fn headline(sc: &Scenario, id: RunId) -> Option<(f64, f64)> {

@@ -85,7 +85,12 @@ fn every_controller_is_stable_at_every_sample_time() {
 
 /// The sampled loop limits the precision of the controllers whose gains sit
 /// near the discrete-time bound (the digital OFASTSMC, the STA): their error
-/// after the transient grows with `Ts` (0.5, 1, 2, 5 ms).
+/// after the transient grows with `Ts` (0.5, 1, 2, 5 ms). For the digital
+/// law it does so while its design keeps the same terms: at 5 ms the gain
+/// cap falls below `K1(0)` and the reaching term of docs/math.md 4d item 6
+/// comes in, which ends the reaching before 1 s (5.7e-4 rad against 7.8e-4
+/// at 2 ms, whose e_max_1s is still the reaching's tail); 5 ms stays above
+/// 1 ms.
 #[test]
 fn precision_degrades_with_the_sample_time() {
     let names = ["ts_0.5ms", "paper", "ts_2ms", "ts_5ms"];
@@ -97,7 +102,11 @@ fn precision_degrades_with_the_sample_time() {
                 r.m[0].e_max_1s.max(r.m[1].e_max_1s)
             })
             .collect();
-        assert!(e.windows(2).all(|w| w[0] < w[1]), "{id}: {e:?}");
+        let same_design = if id == RunId::OFASTSMC_DIGITAL { 3 } else { 4 };
+        assert!(
+            e[..same_design].windows(2).all(|w| w[0] < w[1]) && e[3] > e[1],
+            "{id}: {e:?}"
+        );
     }
 }
 

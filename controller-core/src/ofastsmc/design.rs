@@ -38,6 +38,11 @@ pub struct Design<T> {
     /// Weight `beta = 1 / (1 + inertia_uncertainty)` of the new estimate in
     /// the digital law's compensation (1 for the other laws).
     pub beta: T,
+    /// Weight `w = max(0, (K1(0) - K1_cap) / K1(0))` of the digital law's
+    /// reaching term beyond the boundary layer (`docs/math.md` 4d item 6):
+    /// the share of the paper's initial gain that the sampled-loop cap
+    /// removes; 0 while the cap is above `K1(0)` and for the other laws.
+    pub reach_weight: T,
 }
 
 impl<T: Real> Design<T> {
@@ -87,6 +92,12 @@ impl<T: Real> Design<T> {
     /// // (mu / Ts - lambda) / 2 = 35.83; / (2 * 1.5 * 0.05^-0.5) = 5.342
     /// assert!((d.k1_range.1 - 35.83).abs() < 0.01 && (d.k2_range.1 - 5.342).abs() < 0.001);
     /// assert_eq!(d.dead_zone, p.phi);
+    /// // The cap is above K1(0) = 5: no reaching weight. At 5 ms the cap is
+    /// // (0.0816588 / 0.005 - 10) / 2 = 3.166, the weight (5 - 3.166) / 5.
+    /// assert_eq!(d.reach_weight, 0.0);
+    /// let p5 = OfastsmcParams::<f64> { ts: 5e-3, ..p };
+    /// let d5 = Design::new::<_, 2>(&p5, &Planar2Dof::default()).unwrap();
+    /// assert!((d5.reach_weight - 0.3668).abs() < 1e-4);
     /// ```
     pub fn new<M: Manipulator<T, N>, const N: usize>(
         p: &OfastsmcParams<T>,
@@ -115,6 +126,7 @@ impl<T: Real> Design<T> {
                 log2_eps: p.eps.log2(),
                 eso: p.eso().gains(),
                 beta: T::one(),
+                reach_weight: T::zero(),
             });
         }
         let b = p.loop_gain_bound;
@@ -163,6 +175,7 @@ impl<T: Real> Design<T> {
             log2_eps: p.eps.log2(),
             eso: p.eso().gains(),
             beta: T::one() / (T::one() + p.inertia_uncertainty),
+            reach_weight: ((p.k1_0 - k1_hi) / p.k1_0).max(T::zero()),
         })
     }
 }

@@ -1,7 +1,7 @@
 //! One step of OFASTSMC: the surface (5), the observers (7) or the ESO, the
 //! law (9) and the adaptation (8), as stated in the [module docs](super).
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
 use crate::controller::{
     commanded_torque_within, Controller, Status, StepInput, StepOutput, Telemetry, Terms,
@@ -141,9 +141,18 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
 
         // (9) with boundary-layer smoothing.
         let s_rho = s.map(|x| abs_pow_rho(x, p.rho));
+        let gain = st.k1.add_scalar(p.lambda);
+        let mut linear = gain.component_mul(&s);
+        let weight = self.design.reach_weight;
+        if weight > T::zero() {
+            // The share of K1(0) the sampled-loop cap removes, given back
+            // beyond the layer in the directions of H that allow it.
+            let g = gain * weight;
+            linear += reaching_boost(&d.h, &g, &s, p.phi, self.design.mu, p.observer_bound);
+        }
         let terms = Terms {
             equivalent: d.bias(&dq) + d.h * accel,
-            linear: -st.k1.add_scalar(p.lambda).component_mul(&s),
+            linear: -linear,
             switching: st
                 .k2
                 .zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(x / p.phi)),
@@ -274,5 +283,39 @@ fn smoothed_sig<T: Real>(e: T, log2_e: T, p: T, delta: T, log2_delta: T) -> (T, 
             k * e * ((three - p) - (one - p) * r2) * half,
             k * ((three - p) - three * (one - p) * r2) * half,
         )
+    }
+}
+
+/// The digital law's reaching term beyond the boundary layer
+/// (docs/math.md 4d item 6): with the gains `g = w (lambda + K1)` and
+/// `s_out = s - phi sat(s / phi)`,
+///
+/// ```text
+/// x = (H / mu - I) g s_out,  scaled by min(1, bound / max_i |x_i|)
+/// ```
+///
+/// added to (9)'s `(lambda + K1) s`. `H - mu I` is positive semi-definite,
+/// so `x` only adds to the paper's term, and along an eigenvector of `H`
+/// with eigenvalue `h` the nominal loop's per-sample factor beyond the
+/// layer is `1 - Ts (G + (h / mu - 1) g) / h`, between the paper's
+/// `1 - Ts G / h` and `1 - Ts G / mu`, the one the gain caps allow the
+/// weakest direction. Zero inside the layer. The scaling keeps `x`'s
+/// direction (in acceleration) and bounds each joint's share by `bound`
+/// (`observer_bound`, N m).
+fn reaching_boost<T: Real, const N: usize>(
+    h: &SMatrix<T, N, N>,
+    gain: &SVector<T, N>,
+    s: &SVector<T, N>,
+    phi: T,
+    mu: T,
+    bound: T,
+) -> SVector<T, N> {
+    let g_out = gain.component_mul(&s.map(|x| x - x.clamp(-phi, phi)));
+    let x = h * g_out / mu - g_out;
+    let largest = x.iter().fold(T::zero(), |m, v| m.max(v.abs()));
+    if largest > bound {
+        x * (bound / largest)
+    } else {
+        x
     }
 }
