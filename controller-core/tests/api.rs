@@ -3,10 +3,11 @@
 //! configuration (`OfastsmcParams::sampled`), the `lambda0` bound, the
 //! fault-fallback policy (`WithFallback`) and the telemetry description.
 
+use controller_core::board::MAX_DELAY;
 use controller_core::{
     Agitsmc, AgitsmcParams, Board, ControlLaw, Controller, FaultPolicy, Manipulator, ObserverKind,
     Ofastsmc, OfastsmcParams, ParamError, Pid, PidParams, Planar2Dof, Real, StepInput, Takeover,
-    Telemetry, WithFallback,
+    Telemetry, VelocitySource, WithFallback,
 };
 use nalgebra::Vector2;
 
@@ -160,6 +161,42 @@ fn reset_with_takes_over_without_a_torque_jump() {
     assert!(plain > 1.0);
 }
 
+/// Boards on which the digital law estimates its state: a differenced
+/// velocity from a 16-bit encoder, with every delay from 0 to `MAX_DELAY`
+/// samples (with a delay, the prediction over it depends on the preloaded
+/// estimate).
+fn estimating_boards<T: Real>() -> [Board<T, 2>; MAX_DELAY + 1] {
+    std::array::from_fn(|delay| Board {
+        q_resolution: Vector2::repeat(T::c(2.0 * std::f64::consts::PI / 65536.0)),
+        delay,
+        velocity: VelocitySource::Differenced,
+        ..Board::ideal()
+    })
+}
+
+#[test]
+fn reset_with_takes_over_without_a_torque_jump_through_the_board_estimator() {
+    // The same bounds as on the ideal board (4 roundings of |X| < 64 N m):
+    // without a delay one probe gives the estimate; with one the iteration
+    // stops at its rounding floor, where the residual X(d) - u - d is a
+    // few roundings of X and the torque differs from u by about as much.
+    for board in estimating_boards::<f64>() {
+        assert!(board.needs_estimation());
+        let (bumpless, plain) = takeover_jumps::<f64>(board);
+        let delay = board.delay;
+        assert!(bumpless <= 6e-14, "delay {delay}: jump {bumpless} N m");
+        // The plain reset's first torque is the law's own (about 50 N m
+        // from the torque taken over here).
+        assert!(plain > 1.0, "delay {delay}: plain jumps {plain} N m");
+    }
+    for board in estimating_boards::<f32>() {
+        let (bumpless, plain) = takeover_jumps::<f32>(board);
+        let delay = board.delay;
+        assert!(bumpless <= 3.1e-5, "f32 delay {delay}: jump {bumpless} N m");
+        assert!(plain > 1.0);
+    }
+}
+
 #[test]
 fn reset_with_clamps_the_given_gains_to_their_ranges() {
     let mut c = sampled::<f64>();
@@ -172,6 +209,28 @@ fn reset_with_clamps_the_given_gains_to_their_ranges() {
     let d = *c.design();
     assert_eq!(c.state().k1, Vector2::repeat(d.k1_range.1));
     assert_eq!(c.state().k2, Vector2::repeat(d.k2_range.0));
+}
+
+#[test]
+fn reset_with_a_non_finite_torque_or_gain_is_the_plain_reset() {
+    let mut fresh = sampled::<f64>();
+    fresh.reset();
+    let inp = tracking(0.0);
+    let mut c = sampled::<f64>();
+    let _ = c.step(&inp);
+    c.reset_with(&Takeover {
+        input: inp,
+        torque: Vector2::new(f64::NAN, 0.0),
+        gains: None,
+    });
+    assert_eq!(c.state(), fresh.state());
+    let _ = c.step(&inp);
+    c.reset_with(&Takeover {
+        input: inp,
+        torque: Vector2::zeros(),
+        gains: Some((Vector2::repeat(f64::INFINITY), Vector2::zeros())),
+    });
+    assert_eq!(c.state(), fresh.state());
 }
 
 #[test]

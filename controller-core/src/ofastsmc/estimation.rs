@@ -49,8 +49,10 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             let vb = self.params.velocity_bound;
             (q, v.map(|x| x.clamp(-vb, vb)), dw, e.d_hat)
         } else {
-            // First sample: the position as measured, the board's velocity.
-            (inp.q, inp.dq, SVector::zeros(), SVector::zeros())
+            // First sample: the position as measured, the board's velocity,
+            // the disturbance estimate as reset (zero, or what
+            // `reset_with` preloaded).
+            (inp.q, inp.dq, SVector::zeros(), st.estimate.d_hat)
         };
         let dm = self.model.dynamics(&q_m, &v_m);
         let b = self.params.observer_bound;

@@ -1,10 +1,10 @@
 //! The controller: parameters, design, board and state; its constructors
 //! and the API a firmware drives it with.
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
 use crate::board::{Board, MAX_DELAY};
-use crate::controller::Controller;
+use crate::controller::{Controller, StepInput};
 use crate::differentiator::{bandwidth, DifferentiatorGains};
 use crate::error::ParamError;
 use crate::eso::EsoState;
@@ -16,6 +16,13 @@ use crate::Real;
 use super::design::{core_width, Design};
 use super::params::{ControlLaw, OfastsmcParams};
 use super::state::{OfastsmcState, StateEstimate, Takeover};
+
+/// The most corrections of [`Ofastsmc::reset_with`]'s iteration on a board
+/// with a delay (it stops earlier when the residual stops shrinking): 5
+/// were too few for a delay of 3 samples in the test of
+/// `controller-core/tests/api.rs` (a jump of 5e-11 N m in `f64`), 8 reach
+/// the rounding floor for every delay up to `MAX_DELAY`.
+const TAKEOVER_ITERATIONS: usize = 8;
 
 /// The OFASTSMC controller for an `N`-joint manipulator model `M`.
 ///
@@ -166,23 +173,44 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     /// another controller, a brake or a manual mode): the state is the
     /// initial one, with the gains of `takeover` (clamped to their ranges),
     /// the torque history filled with `takeover.torque`, and the disturbance
-    /// estimate preloaded so that the first step at `takeover.input` commands
-    /// `takeover.torque`: `d_hat = equivalent + linear + switching - torque`
-    /// at that input.
+    /// estimate `d_hat` preloaded so that the first step at
+    /// `takeover.input` commands `takeover.torque`: `d_hat = X(d_hat) -
+    /// torque`, `X` the law's torque without compensation (equivalent +
+    /// linear + switching) at that input.
     ///
     /// Bumpless with [`ObserverKind::Eso`](super::ObserverKind::Eso) (the
-    /// recommended [`OfastsmcParams::sampled`]): the estimate then carries the
-    /// difference and the observer corrects it from the second step on, at
-    /// its own bandwidth. The digital law bounds the estimate by
-    /// `observer_bound`, so a difference beyond it is not absorbed whole.
-    /// Not bumpless: with the printed observer (7) or none (no estimate to
-    /// preload), and with the digital law's state estimator (a board that
-    /// needs estimation: its disturbance estimate also drives the prediction
-    /// over the delay, so it cannot carry a torque difference; the preloaded
-    /// torque history still makes that prediction right). There the first
-    /// torque is the law's own. A non-finite input leaves the plain reset
-    /// state.
+    /// recommended [`OfastsmcParams::sampled`]), on any board: the estimate
+    /// then carries the difference and the observer corrects it from the
+    /// second step on, at its own bandwidth.
+    /// - Measurements used as given (no state estimator): the ESO's `d_hat`;
+    ///   `X` does not depend on it, one probe step gives it.
+    /// - The digital law's state estimator (a board that
+    ///   [needs estimation](crate::Board::needs_estimation)): the
+    ///   estimator's `d_hat`, which also drives the prediction over the
+    ///   board's delay, so `X` depends on it. Without a delay one probe
+    ///   step gives it as above; with one, the equation is solved by a
+    ///   quasi-Newton iteration: the Jacobian of `X` from `N` probe steps
+    ///   of 1 N m, then at most 8 corrections (Broyden's update), kept
+    ///   while the residual shrinks: `N + 3` to `N + 10` probe steps in
+    ///   all, bounded time (on a 2-joint arm, up to 12 steps' work once at
+    ///   the takeover). Tested for every delay up to `MAX_DELAY`: the first
+    ///   torque is the one taken over within 4 roundings of the law's
+    ///   torque (`controller-core/tests/api.rs`).
+    ///
+    /// The digital law bounds the estimate by `observer_bound`, so a
+    /// difference beyond it is not absorbed whole. Not bumpless with the
+    /// printed observer (7) or none (no estimate to preload): there the
+    /// first torque is the law's own. A non-finite torque or gain gives the
+    /// plain reset ([`Controller::reset`]); a non-finite input, or a probe
+    /// step that faults, leaves the reset state with the gains and the
+    /// torque history but no preload.
     pub fn reset_with(&mut self, takeover: &Takeover<T, N>) {
+        let finite = |v: &SVector<T, N>| v.iter().all(|x| x.is_finite());
+        let gains = takeover.gains.as_ref();
+        if !(finite(&takeover.torque) && gains.is_none_or(|(a, b)| finite(a) && finite(b))) {
+            self.reset();
+            return;
+        }
         let mut state = Self::initial_state(&self.design);
         if let Some((k1, k2)) = &takeover.gains {
             let (lo1, hi1) = self.design.k1_range;
@@ -194,14 +222,92 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         for _ in 0..=MAX_DELAY {
             state.history.push(takeover.torque);
         }
-        // The law's torque without compensation at the takeover's input: one
-        // step from this state (whose estimate is zero), then undone.
         self.state = state;
-        let probe = self.step(&takeover.input);
-        self.state = state;
-        if !probe.status.is_fault() && self.estimator.is_none() {
-            self.state.eso.d_hat = probe.terms.sum() - takeover.torque;
+        let u = takeover.torque;
+        let Some(x0) = self.uncompensated(&state, &takeover.input, &SVector::zeros()) else {
+            return;
+        };
+        // d = X - u is exact when X does not depend on d (no prediction).
+        let d0 = x0 - u;
+        match self.estimator {
+            None => self.state.eso.d_hat = d0,
+            Some(_) if self.board.delay == 0 => self.state.estimate.d_hat = d0,
+            Some(_) => {
+                if let Some(d) = self.takeover_estimate(&state, &takeover.input, &u, d0) {
+                    self.state.estimate.d_hat = d;
+                }
+            }
         }
+    }
+
+    /// The law's torque without compensation, `X` = equivalent + linear +
+    /// switching, of one step from `base` with the estimator's `d_hat`
+    /// preloaded to `d` (a probe: the state is `base` again afterwards);
+    /// `None` when that step faults.
+    fn uncompensated(
+        &mut self,
+        base: &OfastsmcState<T, N>,
+        input: &StepInput<T, N>,
+        d: &SVector<T, N>,
+    ) -> Option<SVector<T, N>> {
+        self.state = *base;
+        self.state.estimate.d_hat = *d;
+        let probe = self.step(input);
+        self.state = *base;
+        let t = probe.terms;
+        (!probe.status.is_fault()).then(|| t.equivalent + t.linear + t.switching)
+    }
+
+    /// Solves `X(d) - d = u` for the estimator's `d_hat` on a board with a
+    /// delay (see [`Ofastsmc::reset_with`]), from `d0 = X(0) - u`: the
+    /// quasi-Newton iteration `d += A (X(d) - u - d)`, `A` first
+    /// `(I - J)^-1` with the Jacobian `J` of `X` at `d0` by differences of
+    /// 1 N m (towards zero, within `observer_bound`), then Broyden's update
+    /// of `A` after each correction; it stops when the residual no longer
+    /// shrinks. `None` when a probe faults or `I - J` is singular.
+    fn takeover_estimate(
+        &mut self,
+        base: &OfastsmcState<T, N>,
+        input: &StepInput<T, N>,
+        u: &SVector<T, N>,
+        d0: SVector<T, N>,
+    ) -> Option<SVector<T, N>> {
+        let b = self.params.observer_bound;
+        let mut d = d0.map(|x| x.clamp(-b, b));
+        let mut x = self.uncompensated(base, input, &d)?;
+        let mut jac = SMatrix::<T, N, N>::identity();
+        for (j, mut col) in jac.column_iter_mut().enumerate() {
+            let dj = d.iter().nth(j).copied().unwrap_or_else(T::zero);
+            let h = if dj > T::zero() { -T::one() } else { T::one() };
+            let step = SVector::<T, N>::from_fn(|i, _| if i == j { h } else { T::zero() });
+            let xj = self.uncompensated(base, input, &(d + step))?;
+            // Column j of I - J.
+            col -= (xj - x) / h;
+        }
+        // (I - J)^-1, refined by Broyden's update after each correction.
+        let mut inv = jac.try_inverse()?;
+        let mut residual = x - u - d;
+        let mut best = (residual.amax(), d);
+        for _ in 0..TAKEOVER_ITERATIONS {
+            let next = (d + inv * residual).map(|v| v.clamp(-b, b));
+            x = self.uncompensated(base, input, &next)?;
+            let r_next = x - u - next;
+            let r = r_next.amax();
+            if r.partial_cmp(&best.0) != Some(core::cmp::Ordering::Less) {
+                break;
+            }
+            best = (r, next);
+            // F(d) = d + u - X(d), F' = I - J: step s, change y of F.
+            let s = next - d;
+            let y = residual - r_next;
+            let inv_y = inv * y;
+            let denom = s.dot(&inv_y);
+            if denom != T::zero() && denom.is_finite() {
+                inv += (s - inv_y) * (inv.transpose() * s).transpose() / denom;
+            }
+            (d, residual) = (next, r_next);
+        }
+        Some(best.1)
     }
 
     /// The board the controller was told about.
