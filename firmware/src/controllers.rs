@@ -17,6 +17,28 @@
 //! from the same `Default`s and the file repeats them), so the firmware and
 //! `cargo xtask sil --scalar f32` step identical controllers.
 //!
+//! The controllers are driven through the API a firmware user is told to
+//! use (`controller-core`'s `fallback` module and `Ofastsmc::reset_with`),
+//! with what the host chose at boot ([`Behaviour`], the boot arguments
+//! `fault=` and `start=`; the protocol has no field for them):
+//!
+//! - every controller is wrapped in `WithFallback` with the chosen
+//!   `FaultPolicy` (`fault=zero|hold-last|gravity`; default `zero`, the
+//!   policy's own default and what the controllers do alone);
+//! - OFASTSMC starts bumpless after each reset, that is after every
+//!   `Configure` and `Arm` of the device ([`Start::Bumpless`], `start=`
+//!   `bumpless`, the default): its first step takes over, by
+//!   `reset_with`, the torque the device held until then, zero (the device
+//!   holds zero outside `Armed`), or the sample's measured applied torque
+//!   when it has one (the wire's `Sample` has none). `start=law` gives the
+//!   law's own first torque, as `cargo xtask sil` does, and `cargo xtask
+//!   pil` boots with it. AGITSMC has no takeover and always starts with its
+//!   law's torque.
+//!
+//! `set_params` is not used: the device has no run-time parameter path (a
+//! `Configure` must name the parameter set the controller was built with,
+//! another is refused with `UNKNOWN_PARAM_SET`, `docs/protocol.md` 7.3).
+//!
 //! Which run ids the firmware carries follows from the registry
 //! (`controller_core::registry`): every run whose [`Kind`] it can build
 //! ([`carries`]). `cargo xtask pil` and its tests compile this file too
@@ -26,10 +48,12 @@
 // resolution, delay, velocity source); this crate's `board` is the chip's.
 use controller_core::board::Board as ArmBoard;
 use controller_core::{
-    Agitsmc, AgitsmcParams, Controller, Kind, Ofastsmc, OfastsmcParams, ParamError, Planar2Dof,
-    Real, Registry, RunId, StepInput, StepOutput, Telemetry, VelocitySource,
+    Agitsmc, AgitsmcParams, Controller, FaultPolicy, Kind, Ofastsmc, OfastsmcParams, ParamError,
+    Planar2Dof, Real, Registry, RunId, StepInput, StepOutput, Takeover, Telemetry, VelocitySource,
+    WithFallback,
 };
 use hil_bridge::ControllerId;
+use nalgebra::SVector;
 
 /// The scalar the controllers compute in; the one place that selects it.
 ///
@@ -178,23 +202,134 @@ pub fn board_arg(board: &mut ArmBoard<f32, 2>, arg: &str) -> Result<bool, &'stat
     Ok(true)
 }
 
+/// How OFASTSMC starts after a reset of the device (`Configure`, `Arm`);
+/// see the [module docs](self).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Start {
+    /// The first step after a reset takes over the torque the device held
+    /// (`Ofastsmc::reset_with`): zero, or the sample's measured applied
+    /// torque. The default.
+    #[default]
+    Bumpless,
+    /// The law's own first torque (a plain reset), as `cargo xtask sil`,
+    /// whose simulated arm starts at rest, held at its initial position.
+    Law,
+}
+
+/// What the host chooses at boot about the controller's behaviour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Behaviour {
+    /// The torque of a fault step (`fault=`; default `zero`).
+    pub fault: FaultPolicy,
+    /// How OFASTSMC starts after a reset (`start=`; default `bumpless`).
+    pub start: Start,
+}
+
+/// Applies one behaviour argument of the boot command line to `b`:
+/// `fault=zero|hold-last|gravity` and `start=bumpless|law`. `Ok(false)`:
+/// not a behaviour argument; `Err(key)`: one whose value is not one of
+/// these.
+pub fn behaviour_arg(b: &mut Behaviour, arg: &str) -> Result<bool, &'static str> {
+    let Some((key, value)) = arg.split_once('=') else {
+        return Ok(false);
+    };
+    match key {
+        "fault" => {
+            b.fault = match value {
+                "zero" => FaultPolicy::Zero,
+                "hold-last" => FaultPolicy::HoldLast,
+                "gravity" => FaultPolicy::Gravity,
+                _ => return Err("fault"),
+            }
+        }
+        "start" => {
+            b.start = match value {
+                "bumpless" => Start::Bumpless,
+                "law" => Start::Law,
+                _ => return Err("start"),
+            }
+        }
+        _ => return Ok(false),
+    }
+    Ok(true)
+}
+
 /// `ts_us` in seconds, rounded once to [`Scalar`] from the correctly
 /// rounded `f64` quotient, as the host rounds its `f64` sample time.
 fn seconds(ts_us: u32) -> Scalar {
     Scalar::c(f64::from(ts_us) / 1e6)
 }
 
-/// Any of the firmware's controllers, in [`Scalar`] for the 2-DOF arm.
+/// A controller of the firmware behind the chosen fault policy.
+pub type Fallback<C> = WithFallback<C, Planar2Dof<Scalar>, Scalar, 2>;
+
+/// Any of the firmware's controllers, in [`Scalar`] for the 2-DOF arm,
+/// each behind the fault policy chosen at boot.
 // One instance lives for the whole run and there is no heap to box the
 // larger variant into: the enum is as large as OFASTSMC (with the board
 // estimator's state) whatever its layout.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum FirmwareController {
-    /// OFASTSMC (any law and observer).
-    Ofastsmc(Ofastsmc<Scalar, Planar2Dof<Scalar>, 2>),
+    /// OFASTSMC (any law and observer), with its start.
+    Ofastsmc(Fallback<StartOnReset>),
     /// AGITSMC (reconstruction).
-    Agitsmc(Agitsmc<Scalar, Planar2Dof<Scalar>, 2>),
+    Agitsmc(Fallback<Agitsmc<Scalar, Planar2Dof<Scalar>, 2>>),
+}
+
+/// OFASTSMC with the [`Start`] chosen at boot: after each reset, the first
+/// step with a finite input takes over (`reset_with`) the torque held until
+/// then when the start is [`Start::Bumpless`]. A fault step (a non-finite
+/// input) leaves the takeover to the next step.
+#[derive(Debug, Clone)]
+pub struct StartOnReset {
+    controller: Ofastsmc<Scalar, Planar2Dof<Scalar>, 2>,
+    start: Start,
+    /// The next step with a finite input takes over.
+    take_over: bool,
+}
+
+impl StartOnReset {
+    /// `controller` with `start`; the first takeover waits for a reset (the
+    /// device resets at every `Configure` and `Arm`, before any step).
+    pub fn new(controller: Ofastsmc<Scalar, Planar2Dof<Scalar>, 2>, start: Start) -> Self {
+        Self {
+            controller,
+            start,
+            take_over: false,
+        }
+    }
+}
+
+impl Controller<Scalar, 2> for StartOnReset {
+    #[inline]
+    fn step(&mut self, input: &StepInput<Scalar, 2>) -> StepOutput<Scalar, 2> {
+        if self.take_over && input.is_finite() {
+            self.take_over = false;
+            // The device held zero torque outside `Armed`; a board that
+            // measures the applied torque says so itself.
+            let torque = input.tau_applied.unwrap_or_else(SVector::zeros);
+            self.controller.reset_with(&Takeover {
+                input: *input,
+                torque,
+                gains: None,
+            });
+        }
+        self.controller.step(input)
+    }
+
+    fn reset(&mut self) {
+        self.controller.reset();
+        self.take_over = self.start == Start::Bumpless;
+    }
+
+    fn sample_time(&self) -> Scalar {
+        self.controller.sample_time()
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        self.controller.telemetry()
+    }
 }
 
 /// The protocol id of run id `name`, `None` for an unknown name or one
@@ -221,7 +356,8 @@ pub fn run_id(id: ControllerId) -> &'static str {
 impl FirmwareController {
     /// Builds the controller `id` with the paper's parameters at sample
     /// time `ts_us` (see [`param_set`]), told its hardware `board`
-    /// (`with_board`; [`ArmBoard::ideal`] for the paper's simulation);
+    /// (`with_board`; [`ArmBoard::ideal`] for the paper's simulation), with
+    /// the default [`Behaviour`] (see [`FirmwareController::with_behaviour`]);
     /// `None` for an id this firmware does not carry.
     pub fn build(
         id: ControllerId,
@@ -231,6 +367,18 @@ impl FirmwareController {
         Self::build_run(Registry::STANDARD.by_protocol_id(id.0)?, ts_us, board)
     }
 
+    /// The same controller with `behaviour` (before its first step).
+    pub fn with_behaviour(mut self, behaviour: Behaviour) -> Self {
+        match &mut self {
+            Self::Ofastsmc(c) => {
+                c.set_policy(behaviour.fault);
+                c.inner_mut().start = behaviour.start;
+            }
+            Self::Agitsmc(c) => c.set_policy(behaviour.fault),
+        }
+        self
+    }
+
     /// Builds run `id` (of any registry) as [`FirmwareController::build`]
     /// does; `None` when this firmware does not carry its kind.
     pub fn build_run(
@@ -238,6 +386,8 @@ impl FirmwareController {
         ts_us: u32,
         board: ArmBoard<f32, 2>,
     ) -> Option<Result<Self, ParamError>> {
+        let Behaviour { fault, start } = Behaviour::default();
+        let model = Planar2Dof::default();
         let ts = seconds(ts_us);
         // The wire's `f32` board in the controllers' scalar (the identity
         // for `f32`; for `Q32` through `f64`, once at boot).
@@ -250,18 +400,21 @@ impl FirmwareController {
                     observer,
                     ..Default::default()
                 };
-                Ofastsmc::new(params, Planar2Dof::default())
+                Ofastsmc::new(params, model)
                     .and_then(|c| c.with_board(board))
-                    .map(Self::Ofastsmc)
+                    .map(|c| {
+                        let c = StartOnReset::new(c, start);
+                        Self::Ofastsmc(WithFallback::new(c, model, fault))
+                    })
             }
             Kind::Agitsmc => {
                 let params = AgitsmcParams::<Scalar> {
                     ts,
                     ..Default::default()
                 };
-                Agitsmc::new(params, Planar2Dof::default())
+                Agitsmc::new(params, model)
                     .and_then(|c| c.with_board(board))
-                    .map(Self::Agitsmc)
+                    .map(|c| Self::Agitsmc(WithFallback::new(c, model, fault)))
             }
             _ => return None,
         })
@@ -298,5 +451,150 @@ impl Controller<f32, 2> for FirmwareController {
             Self::Ofastsmc(c) => c.telemetry(),
             Self::Agitsmc(c) => c.telemetry(),
         }
+    }
+}
+
+// Run on the host by `cargo test -p xtask` (which compiles this file; the
+// firmware itself has no test harness).
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use controller_core::Manipulator;
+    use nalgebra::Vector2;
+
+    /// A sample where the law commands tens of N m (the arm held away from
+    /// the reference).
+    fn sample(t: f32) -> StepInput<f32, 2> {
+        StepInput {
+            t,
+            q: Vector2::new(0.4, -0.3),
+            dq: Vector2::new(0.2, 0.1),
+            qd: Vector2::new(0.42, -0.28),
+            dqd: Vector2::zeros(),
+            ddqd: Vector2::zeros(),
+            tau_applied: None,
+        }
+    }
+
+    fn build(id: ControllerId, behaviour: Behaviour) -> FirmwareController {
+        let c = FirmwareController::build(id, PAPER_TS_US, ArmBoard::ideal());
+        c.and_then(Result::ok)
+            .expect("carried")
+            .with_behaviour(behaviour)
+    }
+
+    const LAW: Behaviour = Behaviour {
+        fault: FaultPolicy::Zero,
+        start: Start::Law,
+    };
+
+    #[test]
+    fn the_law_start_steps_as_the_plain_controller_sil_runs() {
+        // What `cargo xtask pil` relies on (it boots with `start=law`).
+        let params = OfastsmcParams::<f32> {
+            law: controller_core::ControlLaw::Digital,
+            observer: controller_core::ObserverKind::Eso,
+            ..Default::default()
+        };
+        let mut plain = Ofastsmc::new(params, Planar2Dof::default()).unwrap();
+        let mut c = build(ControllerId::OFASTSMC_DIGITAL, LAW);
+        c.reset();
+        for k in 0..300 {
+            let x = sample(k as f32 * 1e-3);
+            assert_eq!(c.step(&x), plain.step(&x), "step {k}");
+        }
+    }
+
+    #[test]
+    fn the_bumpless_start_takes_over_the_held_zero_torque_after_every_reset() {
+        let mut law = build(ControllerId::OFASTSMC_DIGITAL, LAW);
+        let mut c = build(ControllerId::OFASTSMC_DIGITAL, Behaviour::default());
+        assert_eq!(Behaviour::default().start, Start::Bumpless);
+        for _ in 0..2 {
+            law.reset();
+            c.reset();
+            let first = c.step(&sample(0.0)).torque;
+            // X - fl(X - 0) within 4 roundings of |X| < 64 N m in f32
+            // (controller-core/tests/api.rs): 3.1e-5 N m.
+            assert!(first.amax() <= 3.1e-5, "first torque {first}");
+            // The law's own first torque is far from zero.
+            assert!(law.step(&sample(0.0)).torque.amax() > 1.0);
+            // Then the observer lets the law's torque in: it moves off zero.
+            let second = c.step(&sample(1e-3)).torque;
+            assert!(second.amax() > first.amax(), "second torque {second}");
+        }
+    }
+
+    #[test]
+    fn a_bumpless_start_waits_for_a_finite_sample() {
+        let mut c = build(ControllerId::OFASTSMC_DIGITAL, Behaviour::default());
+        c.reset();
+        let mut bad = sample(0.0);
+        bad.q.x = f32::NAN;
+        assert!(c.step(&bad).status.is_fault());
+        assert!(c.step(&sample(0.0)).torque.amax() <= 3.1e-5);
+    }
+
+    #[test]
+    fn agitsmc_starts_with_its_law_whatever_the_start() {
+        let mut a = build(ControllerId::AGITSMC, LAW);
+        let mut b = build(ControllerId::AGITSMC, Behaviour::default());
+        a.reset();
+        b.reset();
+        for k in 0..50 {
+            let x = sample(k as f32 * 1e-3);
+            assert_eq!(a.step(&x), b.step(&x), "step {k}");
+        }
+    }
+
+    #[test]
+    fn a_fault_step_commands_the_policy_chosen_at_boot() {
+        let good = sample(0.0);
+        let mut bad = sample(1e-3);
+        bad.dq.y = f32::INFINITY;
+        let g = Planar2Dof::<f32>::default()
+            .dynamics(&bad.q, &Vector2::zeros())
+            .g;
+        for id in [ControllerId::OFASTSMC_DIGITAL, ControllerId::AGITSMC] {
+            for fault in [
+                FaultPolicy::Zero,
+                FaultPolicy::HoldLast,
+                FaultPolicy::Gravity,
+            ] {
+                let mut c = build(id, Behaviour { fault, ..LAW });
+                c.reset();
+                let last = c.step(&good).torque;
+                assert!(last.amax() > 1.0);
+                let out = c.step(&bad);
+                assert!(out.status.is_fault());
+                let want = match fault {
+                    FaultPolicy::HoldLast => last,
+                    FaultPolicy::Gravity => g,
+                    _ => Vector2::zeros(),
+                };
+                assert_eq!(out.torque, want, "{id:?} {fault:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn behaviour_arguments_parse_and_name_a_bad_value() {
+        let mut b = Behaviour::default();
+        assert_eq!(behaviour_arg(&mut b, "fault=hold-last"), Ok(true));
+        assert_eq!(behaviour_arg(&mut b, "start=law"), Ok(true));
+        assert_eq!(
+            b,
+            Behaviour {
+                fault: FaultPolicy::HoldLast,
+                start: Start::Law
+            }
+        );
+        assert_eq!(behaviour_arg(&mut b, "fault=gravity"), Ok(true));
+        assert_eq!(b.fault, FaultPolicy::Gravity);
+        assert_eq!(behaviour_arg(&mut b, "fault=hold"), Err("fault"));
+        assert_eq!(behaviour_arg(&mut b, "start=soft"), Err("start"));
+        assert_eq!(behaviour_arg(&mut b, "delay=2"), Ok(false));
+        assert_eq!(behaviour_arg(&mut b, "ofastsmc-eso"), Ok(false));
+        assert_eq!(b.fault, FaultPolicy::Gravity);
     }
 }

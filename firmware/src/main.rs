@@ -17,8 +17,11 @@
 //! `ts_us=N` for the sample time, 1000 by default; `watchdog=N` for the
 //! watchdog in sample periods, 3 by default; the board the controller is
 //! told, `torque_limit=`, `q_resolution=`, `delay=`, `velocity=`, see
-//! [`controllers::board_arg`]; the paper's ideal board by default;
-//! `link=semihosting` for the semihosting link), see [`controllers`]. The
+//! [`controllers::board_arg`]; the paper's ideal board by default; the
+//! fault policy and the start, `fault=zero|hold-last|gravity` and
+//! `start=bumpless|law`, see [`controllers::behaviour_arg`], `zero` and
+//! `bumpless` by default; `link=semihosting` for the semihosting link),
+//! see [`controllers`]. The
 //! panic handler and the HardFault handler set the
 //! torque output to zero and end the emulation with a non-zero exit code
 //! (101 and 102); a boot failure exits with 2 or 3. `defmt` logs go to the
@@ -84,6 +87,8 @@ struct BootArgs {
     watchdog: NonZeroU32,
     /// The board the controller is told ([`controllers::board_arg`]).
     board: controller_core::Board<f32, 2>,
+    /// The fault policy and the start ([`controllers::behaviour_arg`]).
+    behaviour: controllers::Behaviour,
     /// `link=semihosting`: frames over semihosting ([`link`]), not the
     /// UART.
     semihosting_link: bool,
@@ -95,6 +100,7 @@ fn boot_args() -> BootArgs {
     let mut ts_us = controllers::PAPER_TS_US;
     let mut watchdog = DeviceConfig::DEFAULT_WATCHDOG_PERIODS;
     let mut board = controller_core::Board::ideal();
+    let mut behaviour = controllers::Behaviour::default();
     let mut semihosting_link = false;
     let mut buf = [0u8; 256];
     let line = semihost::cmdline(&mut buf).unwrap_or_default();
@@ -108,10 +114,13 @@ fn boot_args() -> BootArgs {
             semihosting_link = true;
         } else if let Some(v) = arg.strip_prefix("watchdog=") {
             watchdog = v.parse().unwrap_or(watchdog);
-        } else if controllers::board_arg(&mut board, arg).unwrap_or_else(|key| {
-            defmt::error!("boot argument {}: the value does not parse", key);
-            fatal(EXIT_BAD_CONTROLLER)
-        }) {
+        } else if controllers::board_arg(&mut board, arg)
+            .and_then(|b| Ok(b || controllers::behaviour_arg(&mut behaviour, arg)?))
+            .unwrap_or_else(|key| {
+                defmt::error!("boot argument {}: the value does not parse", key);
+                fatal(EXIT_BAD_CONTROLLER)
+            })
+        {
         } else if id.is_none() {
             id = controllers::controller_id(arg);
         }
@@ -122,6 +131,7 @@ fn boot_args() -> BootArgs {
         ts_us,
         watchdog,
         board,
+        behaviour,
         semihosting_link,
     }
 }
@@ -153,6 +163,7 @@ fn main() -> ! {
         ts_us,
         watchdog,
         board: arm_board,
+        behaviour,
         semihosting_link,
     } = boot_args();
     let run_id = controllers::run_id(id);
@@ -161,7 +172,7 @@ fn main() -> ! {
         fatal(EXIT_BAD_CONTROLLER)
     };
     let mut controller = match FirmwareController::build(id, ts_us, arm_board) {
-        Some(Ok(c)) => c,
+        Some(Ok(c)) => c.with_behaviour(behaviour),
         Some(Err(e)) => {
             defmt::error!("{}: invalid parameters: {}", run_id, e.field());
             fatal(EXIT_BAD_CONTROLLER)
@@ -184,12 +195,14 @@ fn main() -> ! {
     // From here on the high-water mark covers the whole firmware.
     stack::paint();
     defmt::info!(
-        "firmware up: {} (controller id {}, Ts {} us, parameter set {}, watchdog {} periods), step stack {} B, tick read {} ticks",
+        "firmware up: {} (controller id {}, Ts {} us, parameter set {}, watchdog {} periods, fault policy {}, bumpless start {}), step stack {} B, tick read {} ticks",
         run_id,
         id.0,
         ts_us,
         param_set,
         watchdog.get(),
+        behaviour.fault,
+        behaviour.start == controllers::Start::Bumpless,
         step_stack_bytes,
         cycles_read_overhead
     );

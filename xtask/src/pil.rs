@@ -597,6 +597,9 @@ impl Pil {
                 id.as_str().into(),
                 format!("ts_us={ts_us}"),
                 WATCHDOG_OFF.into(),
+                // The law's own first torque, as the SIL run it is compared
+                // with (the firmware's default is the bumpless start).
+                "start=law".into(),
             ]
             .into_iter()
             .chain(board_args.iter().cloned())
