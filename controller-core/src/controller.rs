@@ -45,6 +45,21 @@ impl<T: Real, const N: usize> StepInput<T, N> {
             && all(&self.ddqd)
             && self.tau_applied.as_ref().is_none_or(all)
     }
+
+    /// The same sample in another scalar type: `f` applied to every value
+    /// (a rounding to `f32`, a widening, a fixed-point conversion).
+    pub fn map_scalar<U: Real>(&self, f: impl Fn(T) -> U) -> StepInput<U, N> {
+        let v = |x: &SVector<T, N>| x.map(&f);
+        StepInput {
+            t: f(self.t),
+            q: v(&self.q),
+            dq: v(&self.dq),
+            qd: v(&self.qd),
+            dqd: v(&self.dqd),
+            ddqd: v(&self.ddqd),
+            tau_applied: self.tau_applied.as_ref().map(v),
+        }
+    }
 }
 
 bitflags::bitflags! {
@@ -119,6 +134,16 @@ impl<T: Real, const N: usize> Terms<T, N> {
     /// The sum of the terms: the unsaturated torque.
     pub fn sum(&self) -> SVector<T, N> {
         self.equivalent + self.linear + self.switching + self.observer
+    }
+
+    /// The same terms in another scalar type: `f` applied to every value.
+    pub fn map_scalar<U: Real>(&self, f: impl Fn(T) -> U) -> Terms<U, N> {
+        Terms {
+            equivalent: self.equivalent.map(&f),
+            linear: self.linear.map(&f),
+            switching: self.switching.map(&f),
+            observer: self.observer.map(&f),
+        }
     }
 }
 
@@ -199,6 +224,25 @@ impl<T: Real, const N: usize> StepOutput<T, N> {
             p1: z,
             p2: z,
             status,
+        }
+    }
+
+    /// The same output in another scalar type: `f` applied to every value,
+    /// the status kept.
+    pub fn map_scalar<U: Real>(&self, f: impl Fn(T) -> U) -> StepOutput<U, N> {
+        let v = |x: &SVector<T, N>| x.map(&f);
+        StepOutput {
+            torque: v(&self.torque),
+            terms: self.terms.map_scalar(&f),
+            e1: v(&self.e1),
+            e2: v(&self.e2),
+            s: v(&self.s),
+            gain1: v(&self.gain1),
+            gain2: v(&self.gain2),
+            tau_hat: v(&self.tau_hat),
+            p1: v(&self.p1),
+            p2: v(&self.p2),
+            status: self.status,
         }
     }
 }

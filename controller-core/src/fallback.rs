@@ -106,21 +106,11 @@ impl<C: Controller<T, N>, M: Manipulator<T, N>, T: Real, const N: usize> WithFal
     pub fn inner_mut(&mut self) -> &mut C {
         &mut self.inner
     }
-}
 
-impl<C: Controller<T, N>, M: Manipulator<T, N>, T: Real, const N: usize> Controller<T, N>
-    for WithFallback<C, M, T, N>
-{
-    fn step(&mut self, input: &StepInput<T, N>) -> StepOutput<T, N> {
-        let mut out = self.inner.step(input);
-        if input.q.iter().all(|x| x.is_finite()) {
-            self.last_q = Some(input.q);
-        }
-        if !out.status.is_fault() {
-            self.last_torque = out.torque;
-            return out;
-        }
-        out.torque = match self.policy {
+    /// The torque of a fault step under the policy.
+    #[cold]
+    fn fallback(&self) -> SVector<T, N> {
+        match self.policy {
             FaultPolicy::Zero => SVector::zeros(),
             FaultPolicy::HoldLast => self.last_torque,
             FaultPolicy::Gravity => self
@@ -128,7 +118,29 @@ impl<C: Controller<T, N>, M: Manipulator<T, N>, T: Real, const N: usize> Control
                 .map(|q| self.model.dynamics(&q, &SVector::zeros()).g)
                 .filter(|g| g.iter().all(|x| x.is_finite()))
                 .unwrap_or_else(SVector::zeros),
-        };
+        }
+    }
+}
+
+impl<C: Controller<T, N>, M: Manipulator<T, N>, T: Real, const N: usize> Controller<T, N>
+    for WithFallback<C, M, T, N>
+{
+    #[inline]
+    fn step(&mut self, input: &StepInput<T, N>) -> StepOutput<T, N> {
+        if input.q.iter().all(|x| x.is_finite()) {
+            self.last_q = Some(input.q);
+        }
+        let out = self.inner.step(input);
+        if out.status.is_fault() {
+            // A fault step's output is the safe one (zero diagnostics): a
+            // new one, so that `out` is never changed and the inner step
+            // can write the caller's output directly.
+            return StepOutput {
+                torque: self.fallback(),
+                ..StepOutput::safe(out.status)
+            };
+        }
+        self.last_torque = out.torque;
         out
     }
 

@@ -301,19 +301,29 @@ impl StartOnReset {
     }
 }
 
+impl StartOnReset {
+    /// The takeover at `input`, once per reset: out of line, so that the
+    /// other steps do not carry its code.
+    #[cold]
+    #[inline(never)]
+    fn take_over(&mut self, input: &StepInput<Scalar, 2>) {
+        self.take_over = false;
+        // The device held zero torque outside `Armed`; a board that
+        // measures the applied torque says so itself.
+        let torque = input.tau_applied.unwrap_or_else(SVector::zeros);
+        self.controller.reset_with(&Takeover {
+            input: *input,
+            torque,
+            gains: None,
+        });
+    }
+}
+
 impl Controller<Scalar, 2> for StartOnReset {
     #[inline]
     fn step(&mut self, input: &StepInput<Scalar, 2>) -> StepOutput<Scalar, 2> {
         if self.take_over && input.is_finite() {
-            self.take_over = false;
-            // The device held zero torque outside `Armed`; a board that
-            // measures the applied torque says so itself.
-            let torque = input.tau_applied.unwrap_or_else(SVector::zeros);
-            self.controller.reset_with(&Takeover {
-                input: *input,
-                torque,
-                gains: None,
-            });
+            self.take_over(input);
         }
         self.controller.step(input)
     }
@@ -422,7 +432,9 @@ impl FirmwareController {
 }
 
 impl Controller<f32, 2> for FirmwareController {
-    #[inline]
+    // Inlined into the device loop, as before the wrappers: a call here
+    // made the caller copy the 108-byte output, ~130 instructions a step.
+    #[inline(always)]
     fn step(&mut self, input: &StepInput<f32, 2>) -> StepOutput<f32, 2> {
         let input = wire_in(input);
         wire_out(match self {

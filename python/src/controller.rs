@@ -199,19 +199,7 @@ impl Controller {
         };
         Ok(StepOutput(match &mut self.inner {
             Inner::F64(c) => c.step(&input),
-            Inner::F32(c) => {
-                let f = |v: Vector2<f64>| v.map(|x| x as f32);
-                let out = c.step(&StepInput {
-                    t: t as f32,
-                    q: f(input.q),
-                    dq: f(input.dq),
-                    qd: f(input.qd),
-                    dqd: f(input.dqd),
-                    ddqd: f(input.ddqd),
-                    tau_applied: None,
-                });
-                widen(&out)
-            }
+            Inner::F32(c) => c.step(&input.map_scalar(|x| x as f32)).map_scalar(f64::from),
         }))
     }
 
@@ -271,29 +259,6 @@ impl Controller {
             self.scalar.as_str(),
             self.config.timing.ts
         )
-    }
-}
-
-/// `out` in `f64` (exact).
-fn widen(out: &controller_core::StepOutput<f32, 2>) -> controller_core::StepOutput<f64, 2> {
-    let w = |v: &nalgebra::SVector<f32, 2>| v.map(f64::from);
-    controller_core::StepOutput {
-        torque: w(&out.torque),
-        terms: controller_core::Terms {
-            equivalent: w(&out.terms.equivalent),
-            linear: w(&out.terms.linear),
-            switching: w(&out.terms.switching),
-            observer: w(&out.terms.observer),
-        },
-        e1: w(&out.e1),
-        e2: w(&out.e2),
-        s: w(&out.s),
-        gain1: w(&out.gain1),
-        gain2: w(&out.gain2),
-        tau_hat: w(&out.tau_hat),
-        p1: w(&out.p1),
-        p2: w(&out.p2),
-        status: out.status,
     }
 }
 

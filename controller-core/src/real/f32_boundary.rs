@@ -7,10 +7,8 @@
 //! host runs the same type for the SIL run a PIL run is compared with, so
 //! both evaluate the same integer arithmetic on the same `f32` inputs.
 
-use nalgebra::SVector;
-
 use super::Q32;
-use crate::controller::{Controller, StepInput, StepOutput, Telemetry, Terms};
+use crate::controller::{Controller, StepInput, StepOutput, Telemetry};
 
 /// `C` (a controller in [`Q32`]) stepped on `f32` samples, answering `f32`
 /// outputs.
@@ -42,47 +40,14 @@ impl<C> F32Boundary<C> {
     }
 }
 
-fn to_q<const N: usize>(v: &SVector<f32, N>) -> SVector<Q32, N> {
-    v.map(Q32::from_f32)
-}
-
-fn to_f<const N: usize>(v: &SVector<Q32, N>) -> SVector<f32, N> {
-    v.map(Q32::to_f32)
-}
-
 /// The `f32` sample in [`Q32`] ([`Q32::from_f32`] per value).
 pub fn input_from_f32<const N: usize>(input: &StepInput<f32, N>) -> StepInput<Q32, N> {
-    StepInput {
-        t: Q32::from_f32(input.t),
-        q: to_q(&input.q),
-        dq: to_q(&input.dq),
-        qd: to_q(&input.qd),
-        dqd: to_q(&input.dqd),
-        ddqd: to_q(&input.ddqd),
-        tau_applied: input.tau_applied.as_ref().map(to_q),
-    }
+    input.map_scalar(Q32::from_f32)
 }
 
 /// The [`Q32`] output in `f32` ([`Q32::to_f32`] per value).
 pub fn output_to_f32<const N: usize>(out: &StepOutput<Q32, N>) -> StepOutput<f32, N> {
-    StepOutput {
-        torque: to_f(&out.torque),
-        terms: Terms {
-            equivalent: to_f(&out.terms.equivalent),
-            linear: to_f(&out.terms.linear),
-            switching: to_f(&out.terms.switching),
-            observer: to_f(&out.terms.observer),
-        },
-        e1: to_f(&out.e1),
-        e2: to_f(&out.e2),
-        s: to_f(&out.s),
-        gain1: to_f(&out.gain1),
-        gain2: to_f(&out.gain2),
-        tau_hat: to_f(&out.tau_hat),
-        p1: to_f(&out.p1),
-        p2: to_f(&out.p2),
-        status: out.status,
-    }
+    out.map_scalar(Q32::to_f32)
 }
 
 impl<C: Controller<Q32, N>, const N: usize> Controller<f32, N> for F32Boundary<C> {
