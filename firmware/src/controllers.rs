@@ -302,11 +302,16 @@ impl StartOnReset {
 }
 
 impl StartOnReset {
-    /// The takeover at `input`, once per reset: out of line, so that the
-    /// other steps do not carry its code.
+    /// The takeover at `input` when it is finite, once per reset: out of
+    /// line, with its finiteness check, so that the other steps carry
+    /// neither (the check inlined cost ~50 instructions a step on the
+    /// Cortex-M4F: the compiler evaluated it before the flag).
     #[cold]
     #[inline(never)]
     fn take_over(&mut self, input: &StepInput<Scalar, 2>) {
+        if !input.is_finite() {
+            return;
+        }
         self.take_over = false;
         // The device held zero torque outside `Armed`; a board that
         // measures the applied torque says so itself.
@@ -322,7 +327,7 @@ impl StartOnReset {
 impl Controller<Scalar, 2> for StartOnReset {
     #[inline]
     fn step(&mut self, input: &StepInput<Scalar, 2>) -> StepOutput<Scalar, 2> {
-        if self.take_over && input.is_finite() {
+        if self.take_over {
             self.take_over(input);
         }
         self.controller.step(input)
