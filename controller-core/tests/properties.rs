@@ -443,30 +443,12 @@ fn model() -> impl Strategy<Value = Planar2Dof<f64>> {
 
 /// The sample in another scalar type (rounded to nearest).
 fn cast_input<U: Real>(i: &StepInput<f64, 2>) -> StepInput<U, 2> {
-    let c = |v: &V2| v.map(U::c);
-    StepInput {
-        t: U::c(i.t),
-        q: c(&i.q),
-        dq: c(&i.dq),
-        qd: c(&i.qd),
-        dqd: c(&i.dqd),
-        ddqd: c(&i.ddqd),
-        tau_applied: i.tau_applied.as_ref().map(c),
-    }
+    i.map_scalar(U::c)
 }
 
 /// A sample widened to `f64` (exact).
 fn widen<T: Real>(i: &StepInput<T, 2>) -> StepInput<f64, 2> {
-    let w = |v: &Vector2<T>| v.map(|x| x.to_f64());
-    StepInput {
-        t: i.t.to_f64(),
-        q: w(&i.q),
-        dq: w(&i.dq),
-        qd: w(&i.qd),
-        dqd: w(&i.dqd),
-        ddqd: w(&i.ddqd),
-        tau_applied: i.tau_applied.as_ref().map(w),
-    }
+    i.map_scalar(|x| x.to_f64())
 }
 
 fn all_finite<T: Real>(v: &Vector2<T>) -> bool {

@@ -513,12 +513,17 @@ mod tests {
             observer: controller_core::ObserverKind::Eso,
             ..Default::default()
         };
-        let mut plain = Ofastsmc::new(params, Planar2Dof::default()).unwrap();
-        let mut c = build(ControllerId::OFASTSMC_DIGITAL, LAW);
-        c.reset();
-        for k in 0..300 {
+        let plain = Ofastsmc::new(params, Planar2Dof::default()).unwrap();
+        same_steps(build(ControllerId::OFASTSMC_DIGITAL, LAW), plain, 300);
+    }
+
+    /// `a` and `b`, reset, give the same outputs for `n` steps.
+    fn same_steps(mut a: impl Controller<f32, 2>, mut b: impl Controller<f32, 2>, n: usize) {
+        a.reset();
+        b.reset();
+        for k in 0..n {
             let x = sample(k as f32 * 1e-3);
-            assert_eq!(c.step(&x), plain.step(&x), "step {k}");
+            assert_eq!(a.step(&x), b.step(&x), "step {k}");
         }
     }
 
@@ -554,14 +559,8 @@ mod tests {
 
     #[test]
     fn agitsmc_starts_with_its_law_whatever_the_start() {
-        let mut a = build(ControllerId::AGITSMC, LAW);
-        let mut b = build(ControllerId::AGITSMC, Behaviour::default());
-        a.reset();
-        b.reset();
-        for k in 0..50 {
-            let x = sample(k as f32 * 1e-3);
-            assert_eq!(a.step(&x), b.step(&x), "step {k}");
-        }
+        let a = build(ControllerId::AGITSMC, LAW);
+        same_steps(a, build(ControllerId::AGITSMC, Behaviour::default()), 50);
     }
 
     #[test]
