@@ -199,7 +199,9 @@ impl Controller {
         };
         Ok(StepOutput(match &mut self.inner {
             Inner::F64(c) => c.step(&input),
-            Inner::F32(c) => c.step(&input.map_scalar(|x| x as f32)).map_scalar(f64::from),
+            Inner::F32(c) => c
+                .step(&input.map_scalar(|x| x as f32))
+                .map_scalar(f64::from),
         }))
     }
 
