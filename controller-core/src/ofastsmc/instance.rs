@@ -14,7 +14,7 @@ use crate::predictor::TorqueHistory;
 use crate::Real;
 
 use super::design::{core_width, Design};
-use super::params::{ControlLaw, OfastsmcParams};
+use super::params::{ControlLaw, ObserverKind, OfastsmcParams};
 use super::state::{OfastsmcState, StateEstimate, Takeover};
 
 /// The most corrections of [`Ofastsmc::reset_with`]'s iteration on a board
@@ -178,7 +178,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     /// torque`, `X` the law's torque without compensation (equivalent +
     /// linear + switching) at that input.
     ///
-    /// Bumpless with [`ObserverKind::Eso`](super::ObserverKind::Eso) (the
+    /// Bumpless with [`ObserverKind::Eso`] (the
     /// recommended [`OfastsmcParams::sampled`]), on any board: the estimate
     /// then carries the difference and the observer corrects it from the
     /// second step on, at its own bandwidth.
@@ -223,6 +223,11 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             state.history.push(takeover.torque);
         }
         self.state = state;
+        if self.params.observer != ObserverKind::Eso {
+            // No estimate to preload (and the estimator's `d_hat` would
+            // only move the prediction).
+            return;
+        }
         let u = takeover.torque;
         let Some(x0) = self.uncompensated(&state, &takeover.input, &SVector::zeros()) else {
             return;
