@@ -25,15 +25,17 @@
 //! - every controller is wrapped in `WithFallback` with the chosen
 //!   `FaultPolicy` (`fault=zero|hold-last|gravity`; default `zero`, the
 //!   policy's own default and what the controllers do alone);
-//! - OFASTSMC starts bumpless after each reset, that is after every
+//! - OFASTSMC takes over after each reset, that is after every
 //!   `Configure` and `Arm` of the device ([`Start::Bumpless`], `start=`
 //!   `bumpless`, the default): its first step takes over, by
 //!   `reset_with`, the torque the device held until then, zero (the device
 //!   holds zero outside `Armed`), or the sample's measured applied torque
 //!   when it has one (the wire's `Sample` has none). `start=law` gives the
 //!   law's own first torque, as `cargo xtask sil` does, and `cargo xtask
-//!   pil` boots with it. AGITSMC has no takeover and always starts with its
-//!   law's torque.
+//!   pil` boots with it. The takeover is bumpless with the ESO
+//!   (`ofastsmc-eso`, `ofastsmc-digital`); with the printed observer (7)
+//!   `reset_with` has no estimate to preload, and AGITSMC has no takeover:
+//!   those start with their law's torque.
 //!
 //! `set_params` is not used: the device has no run-time parameter path (a
 //! `Configure` must name the parameter set the controller was built with,
@@ -558,9 +560,14 @@ mod tests {
     }
 
     #[test]
-    fn agitsmc_starts_with_its_law_whatever_the_start() {
-        let a = build(ControllerId::AGITSMC, LAW);
-        same_steps(a, build(ControllerId::AGITSMC, Behaviour::default()), 50);
+    fn agitsmc_and_the_printed_observer_start_with_their_law_whatever_the_start() {
+        for id in [
+            ControllerId::AGITSMC,
+            ControllerId::OFASTSMC_PAPER,
+            ControllerId::OFASTSMC_CORRECTED,
+        ] {
+            same_steps(build(id, LAW), build(id, Behaviour::default()), 50);
+        }
     }
 
     #[test]
