@@ -43,6 +43,16 @@ pub struct Design<T> {
     /// the share of the paper's initial gain that the sampled-loop cap
     /// removes; 0 while the cap is above `K1(0)` and for the other laws.
     pub reach_weight: T,
+    /// Reciprocals derived once, so that the digital law's step multiplies
+    /// instead of dividing: `1 / delta` (0 unless [`ControlLaw::Digital`]),
+    /// `1 / mu` and `1 / phi`.
+    pub inv_delta: T,
+    /// `1 / mu`.
+    pub inv_mu: T,
+    /// `1 / phi`.
+    pub inv_phi: T,
+    /// The adaptation rates per sample of (8), `(Ts gamma1, Ts gamma2)`.
+    pub ts_gamma: (T, T),
 }
 
 impl<T: Real> Design<T> {
@@ -127,6 +137,10 @@ impl<T: Real> Design<T> {
                 eso: p.eso().gains(),
                 beta: T::one(),
                 reach_weight: T::zero(),
+                inv_delta: T::zero(),
+                inv_mu: mu.recip(),
+                inv_phi: p.phi.recip(),
+                ts_gamma: (p.ts * p.gamma1, p.ts * p.gamma2),
             });
         }
         let b = p.loop_gain_bound;
@@ -176,6 +190,10 @@ impl<T: Real> Design<T> {
             eso: p.eso().gains(),
             beta: T::one() / (T::one() + p.inertia_uncertainty),
             reach_weight: ((p.k1_0 - k1_hi) / p.k1_0).max(T::zero()),
+            inv_delta: delta.recip(),
+            inv_mu: mu.recip(),
+            inv_phi: p.phi.recip(),
+            ts_gamma: (p.ts * p.gamma1, p.ts * p.gamma2),
         })
     }
 }

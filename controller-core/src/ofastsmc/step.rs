@@ -49,14 +49,13 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         };
         let (s, accel) = if p.law == ControlLaw::Digital {
             // Smoothed surface and its slope, and Psi on it.
-            let delta = self.design.delta;
-            let log2_delta = self.design.log2_delta;
-            let g1 = e1.zip_zip_map(&log2_e, &p1, |e, l, p| {
-                smoothed_sig(e, l, p, delta, log2_delta)
-            });
-            let g2 = e1.zip_zip_map(&log2_e, &p2, |e, l, p| {
-                smoothed_sig(e, l, p, delta, log2_delta)
-            });
+            let core = Core {
+                delta: self.design.delta,
+                inv_delta: self.design.inv_delta,
+                log2_delta: self.design.log2_delta,
+            };
+            let g1 = e1.zip_zip_map(&log2_e, &p1, |e, l, p| smoothed_sig(e, l, p, &core));
+            let g2 = e1.zip_zip_map(&log2_e, &p2, |e, l, p| smoothed_sig(e, l, p, &core));
             let s = e2 + g1.map(|g| g.0) * p.alpha1 + g2.map(|g| g.0) * p.alpha2;
             let slope = g1.map(|g| g.1) * p.alpha1 + g2.map(|g| g.1) * p.alpha2;
             (s, inp.ddqd - clamped_psi(&slope, &e2, p.psi_max))
@@ -148,14 +147,24 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             // The share of K1(0) the sampled-loop cap removes, given back
             // beyond the layer in the directions of H that allow it.
             let g = gain * weight;
-            linear += reaching_boost(&d.h, &g, &s, p.phi, self.design.mu, p.observer_bound);
+            linear += reaching_boost(&d.h, &g, &s, p.phi, self.design.inv_mu, p.observer_bound);
         }
+        // s / phi; the digital law multiplies by the stored reciprocal, the
+        // printed laws keep the division they state.
+        let inv_phi = self.design.inv_phi;
+        let per_phi = |x: T| {
+            if p.law == ControlLaw::Digital {
+                x * inv_phi
+            } else {
+                x / p.phi
+            }
+        };
         let terms = Terms {
             equivalent: d.bias(&dq) + d.h * accel,
             linear: -linear,
             switching: st
                 .k2
-                .zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(x / p.phi)),
+                .zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(per_phi(x))),
             observer: -compensation,
         };
         let (torque, clipped, status) = match commanded_torque_within(&terms, &self.limits) {
@@ -185,8 +194,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         for ((k1, k2), ((&si, &ri), &clip)) in joints.zip(signals) {
             let a = si.abs();
             if a > dz.dead_zone && !clip {
-                *k1 = (*k1 + p.ts * p.gamma1 * a).clamp(dz.k1_range.0, dz.k1_range.1);
-                *k2 = (*k2 + p.ts * p.gamma2 * ri).clamp(dz.k2_range.0, dz.k2_range.1);
+                *k1 = (*k1 + dz.ts_gamma.0 * a).clamp(dz.k1_range.0, dz.k1_range.1);
+                *k2 = (*k2 + dz.ts_gamma.1 * ri).clamp(dz.k2_range.0, dz.k2_range.1);
             }
         }
         let (estimate, history) = match &est {
@@ -267,16 +276,18 @@ fn clamped_psi<T: Real, const N: usize>(
 ///
 /// continuous in value and slope at `|e| = delta`, odd, with the finite slope
 /// `g'(0) = (3 - p) delta^(p-1) / 2`. One `exp2` per call:
-/// `max(|e|, delta)^p` serves both branches.
-fn smoothed_sig<T: Real>(e: T, log2_e: T, p: T, delta: T, log2_delta: T) -> (T, T) {
-    let m = pow_from_log2(log2_e.max(log2_delta), p);
+/// `max(|e|, delta)^p` serves both branches; inside the core no division
+/// (`1 / delta` is stored).
+fn smoothed_sig<T: Real>(e: T, log2_e: T, p: T, core: &Core<T>) -> (T, T) {
+    let m = pow_from_log2(log2_e.max(core.log2_delta), p);
     let a = e.abs();
-    if a >= delta {
+    if a >= core.delta {
         (sign(e) * m, p * m / a)
     } else {
         let half = T::c(0.5);
-        let k = m / delta;
-        let r2 = (e / delta) * (e / delta);
+        let k = m * core.inv_delta;
+        let r = e * core.inv_delta;
+        let r2 = r * r;
         let one = T::one();
         let three = T::c(3.0);
         (
@@ -286,12 +297,20 @@ fn smoothed_sig<T: Real>(e: T, log2_e: T, p: T, delta: T, log2_delta: T) -> (T, 
     }
 }
 
+/// The smoothed core of [`smoothed_sig`]: `delta`, `1 / delta`, `log2 delta`.
+struct Core<T> {
+    delta: T,
+    inv_delta: T,
+    log2_delta: T,
+}
+
 /// The digital law's reaching term beyond the boundary layer
 /// (docs/math.md 4d item 6): with the gains `g = w (lambda + K1)` and
 /// `s_out = s - phi sat(s / phi)`,
 ///
 /// ```text
 /// x = (H / mu - I) g s_out,  scaled by min(1, bound / max_i |x_i|)
+/// (`1 / mu` given, `inv_mu`)
 /// ```
 ///
 /// added to (9)'s `(lambda + K1) s`. `H - mu I` is positive semi-definite,
@@ -307,11 +326,11 @@ fn reaching_boost<T: Real, const N: usize>(
     gain: &SVector<T, N>,
     s: &SVector<T, N>,
     phi: T,
-    mu: T,
+    inv_mu: T,
     bound: T,
 ) -> SVector<T, N> {
     let g_out = gain.component_mul(&s.map(|x| x - x.clamp(-phi, phi)));
-    let x = h * g_out / mu - g_out;
+    let x = h * g_out * inv_mu - g_out;
     let largest = x.iter().fold(T::zero(), |m, v| m.max(v.abs()));
     if largest > bound {
         x * (bound / largest)

@@ -345,10 +345,16 @@ mod tests {
         for e in 0..63 {
             let lo = 1i64 << e;
             let step = (lo >> 12).max(1);
+            // Checked stepping: the top binade ends at i64::MAX, where
+            // `x + step` would overflow (a panic in a debug build).
+            let end = lo.saturating_mul(2);
             let mut x = lo;
-            while x < lo.saturating_mul(2) && x > 0 {
+            loop {
                 check_log2(x);
-                x += step;
+                match x.checked_add(step) {
+                    Some(next) if next < end => x = next,
+                    _ => break,
+                }
             }
         }
         check_log2(i64::MAX);
@@ -377,10 +383,16 @@ mod tests {
         for e in 0..63 {
             let lo = 1i64 << e;
             let step = (lo >> 10).max(1);
+            // Checked stepping: the top binade ends at i64::MAX, where
+            // `x + step` would overflow (a panic in a debug build).
+            let end = lo.saturating_mul(2);
             let mut x = lo;
-            while x < lo.saturating_mul(2) && x > 0 {
+            loop {
                 check_sqrt(x);
-                x += step;
+                match x.checked_add(step) {
+                    Some(next) if next < end => x = next,
+                    _ => break,
+                }
             }
         }
         for k in [0.25, 1.0, 4.0, 9.0, 1e6, 0.0625] {
