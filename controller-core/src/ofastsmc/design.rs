@@ -198,6 +198,16 @@ impl<T: Real> Design<T> {
     }
 }
 
+impl<T: Real> Design<T> {
+    /// Sets the core width `delta` and the constants derived from it
+    /// (`log2 delta`, `1 / delta`) together.
+    pub(super) fn set_core_width(&mut self, delta: T) {
+        self.delta = delta;
+        self.log2_delta = delta.log2();
+        self.inv_delta = delta.recip();
+    }
+}
+
 /// `delta = base^(1 / (1 - p_min))`, at least [`DELTA_FLOOR`], with
 /// `base = (alpha1 + alpha2) (3 - p_min) / (2 Omega)` for the slope bound
 /// `Omega` (`b / Ts` for the sampled loop).

@@ -158,8 +158,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             // A core wider than 0.9^1.5 = 0.85 rad would leave no finite-time
             // part of the surface within the reference's range: the width is
             // held there (a coarser encoder then gives more ripple).
-            design.delta = core_width(base.min(T::c(0.9)), p_min);
-            design.log2_delta = design.delta.log2();
+            design.set_core_width(core_width(base.min(T::c(0.9)), p_min));
         }
         let estimator = (digital && board.needs_estimation()).then(|| {
             let jerk = p.eso_rate_bound / design.mu;
