@@ -7,6 +7,8 @@
 //!   and the results the report is written from.
 //! - [`pipeline`]: runs a scenario through a [`Runner`] and writes the CSV
 //!   logs, `metrics.json`, `report.md` and the figures.
+//! - [`arm_report`]: `report.md` on another arm (the PUMA 560): the
+//!   per-joint table and the promises of issue 16.
 //! - [`report`]: `report.md`, the paper's claims with their verdicts, the
 //!   targets of the digital design, the terminal summary.
 //! - [`figures`]: the PNG figures (the paper's Fig. 2-9, gains, observer)
@@ -19,6 +21,7 @@
 //! Nothing here depends on the wall clock or on machine load: the same
 //! runs give the same bytes.
 
+pub mod arm_report;
 pub mod figures;
 pub mod hil;
 pub mod output;
@@ -29,7 +32,7 @@ pub mod runs;
 pub mod scenarios;
 pub mod sweep;
 
-pub use runs::{Options, RunResult, Runner, SampleTimeRuns};
+pub use runs::{ArmRunner, Options, RunResult, Runner, SampleTimeRuns};
 
 /// Scalar type the controllers run in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

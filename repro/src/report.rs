@@ -25,7 +25,7 @@ pub fn num(x: f64) -> String {
     }
 }
 
-fn opt(x: Option<f64>) -> String {
+pub(crate) fn opt(x: Option<f64>) -> String {
     x.map_or_else(|| "-".into(), num)
 }
 
@@ -46,7 +46,7 @@ const METRICS: [(&str, &str, Getter); 12] = [
     ("obs_nrmse_total", "-", |m| m.obs_nrmse_total),
 ];
 
-fn label(id: RunId) -> String {
+pub(crate) fn label(id: RunId) -> String {
     if id == RunId::AGITSMC {
         "agitsmc (reconstruction)".into()
     } else {
@@ -236,14 +236,14 @@ pub fn markdown_text(s: &str) -> String {
     out
 }
 
-/// The full `report.md`.
-pub fn markdown(
-    sc: &Scenario,
+/// The top of `report.md`, whatever the arm: the title, the scenario,
+/// the command that reproduces it, the run set, the AGITSMC note and the
+/// runs that diverged.
+pub(crate) fn header<const N: usize, A>(
+    sc: &Scenario<N, A>,
     opts: &Options,
     runner: &dyn Runner,
-    results: &[RunResult],
-    sample_times: &[SampleTimeRuns],
-    figs: &[PathBuf],
+    results: &[RunResult<N>],
 ) -> String {
     let mut md = String::new();
     let _ = writeln!(
@@ -287,29 +287,56 @@ pub fn markdown(
             );
         }
     }
+    md
+}
 
+/// The metrics table of `report.md` (SPEC section 6): a row per metric, a
+/// column per controller and joint.
+pub(crate) fn metrics_table<const N: usize>(md: &mut String, results: &[RunResult<N>]) {
     let _ = writeln!(md, "## Metrics (SPEC section 6)\n");
     let _ = write!(md, "| metric | unit |");
     for r in results {
-        let _ = write!(md, " {} j1 | {} j2 |", label(r.id), label(r.id));
+        for j in 1..=N {
+            let _ = write!(md, " {} j{j} |", label(r.id));
+        }
     }
     let _ = write!(md, "\n|---|---|");
     for _ in results {
-        let _ = write!(md, "---:|---:|");
+        md.push_str(&"---:|".repeat(N));
     }
     md.push('\n');
     for (name, unit, get) in METRICS {
         let _ = write!(md, "| {name} | {unit} |");
         for r in results {
-            let _ = write!(
-                md,
-                " {} | {} |",
-                opt(get(&r.metrics[0])),
-                opt(get(&r.metrics[1]))
-            );
+            for m in &r.metrics {
+                let _ = write!(md, " {} |", opt(get(m)));
+            }
         }
         md.push('\n');
     }
+}
+
+/// The figures section of `report.md`: each figure inline.
+pub(crate) fn figures_section(md: &mut String, figs: &[PathBuf]) {
+    let _ = writeln!(md, "## Figures\n");
+    for f in figs {
+        if let Some(name) = f.file_name().map(|n| n.to_string_lossy()) {
+            let _ = writeln!(md, "![{name}]({name})\n");
+        }
+    }
+}
+
+/// The full `report.md` of the paper's 2-link arm.
+pub fn markdown(
+    sc: &Scenario,
+    opts: &Options,
+    runner: &dyn Runner,
+    results: &[RunResult],
+    sample_times: &[SampleTimeRuns],
+    figs: &[PathBuf],
+) -> String {
+    let mut md = header(sc, opts, runner, results);
+    metrics_table(&mut md, results);
 
     let _ = writeln!(md, "\n## The paper's claims\n");
     let base = results.iter().find(|r| r.id == RunId::AGITSMC);
@@ -342,12 +369,7 @@ pub fn markdown(
 
     digital_sections(&mut md, sc, results, sample_times);
 
-    let _ = writeln!(md, "## Figures\n");
-    for f in figs {
-        if let Some(name) = f.file_name().map(|n| n.to_string_lossy()) {
-            let _ = writeln!(md, "![{name}]({name})\n");
-        }
-    }
+    figures_section(&mut md, figs);
     md
 }
 

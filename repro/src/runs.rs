@@ -4,8 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
+use controller_core::Planar2Dof;
 use plant_sim::metrics::JointMetrics;
-use plant_sim::{Log, RunId, Scenario};
+use plant_sim::{Log, Puma560, RunId, Scenario};
 
 use crate::Scalar;
 
@@ -40,14 +41,14 @@ pub fn resolve(given: Option<PathBuf>, default: &str) -> PathBuf {
     }
 }
 
-/// One controller's run, as read back from its CSV.
-pub struct RunResult {
+/// One controller's run of an arm of `N` joints, as read back from its CSV.
+pub struct RunResult<const N: usize = 2> {
     /// The run id.
     pub id: RunId,
     /// The log as read back from the CSV.
-    pub log: Log,
-    /// The metrics of joints 1 and 2 (SPEC section 6), from `log`.
-    pub metrics: [JointMetrics; 2],
+    pub log: Log<N>,
+    /// The metrics of each joint (SPEC section 6), from `log`.
+    pub metrics: [JointMetrics; N],
     /// Set when the plant diverged before `T`: the time and the reason.
     pub diverged: Option<String>,
 }
@@ -66,6 +67,26 @@ pub trait Runner {
         id: RunId,
         scalar: Scalar,
     ) -> Result<(Log, Option<String>), String>;
+
+    /// Runs controller `id` (in `scalar`) on a scenario of the 6-joint
+    /// PUMA 560, as [`Runner::simulate`] does on the 2-link arm; a runner
+    /// that cannot (the emulated target's firmware is built for 2 joints)
+    /// keeps this default, an error saying so.
+    fn simulate_puma560(
+        &mut self,
+        _sc: &Scenario<6, Puma560>,
+        id: RunId,
+        _scalar: Scalar,
+    ) -> Result<(Log<6>, Option<String>), String> {
+        Err(format!(
+            "{id}: this command runs the 2-link arm only, not the 6-joint PUMA 560"
+        ))
+    }
+
+    /// [`Runner::check`] for a scenario of the PUMA 560.
+    fn check_puma560(&self, _sc: &Scenario<6, Puma560>) -> Result<(), String> {
+        Ok(())
+    }
 
     /// The command that reproduces the report, given the scenario path (as
     /// shown), the run ids and the scalar type.
@@ -94,9 +115,54 @@ pub trait Runner {
 }
 
 /// The runs of one sample time of the study.
-pub struct SampleTimeRuns {
+pub struct SampleTimeRuns<const N: usize = 2> {
     /// The sample time (s).
     pub ts: f64,
     /// The runs at it, in the study's order.
-    pub runs: Vec<RunResult>,
+    pub runs: Vec<RunResult<N>>,
+}
+
+/// A [`Runner`] seen as the runner of one arm (`N` joints, model `A`):
+/// what the pipeline, generic over the arm, calls.
+pub trait ArmRunner<const N: usize, A> {
+    /// [`Runner::simulate`] on this arm.
+    fn simulate_arm(
+        &mut self,
+        sc: &Scenario<N, A>,
+        id: RunId,
+        scalar: Scalar,
+    ) -> Result<(Log<N>, Option<String>), String>;
+
+    /// [`Runner::check`] on this arm.
+    fn check_arm(&self, sc: &Scenario<N, A>) -> Result<(), String>;
+}
+
+impl ArmRunner<2, Planar2Dof<f64>> for dyn Runner + '_ {
+    fn simulate_arm(
+        &mut self,
+        sc: &Scenario,
+        id: RunId,
+        scalar: Scalar,
+    ) -> Result<(Log, Option<String>), String> {
+        self.simulate(sc, id, scalar)
+    }
+
+    fn check_arm(&self, sc: &Scenario) -> Result<(), String> {
+        self.check(sc)
+    }
+}
+
+impl ArmRunner<6, Puma560> for dyn Runner + '_ {
+    fn simulate_arm(
+        &mut self,
+        sc: &Scenario<6, Puma560>,
+        id: RunId,
+        scalar: Scalar,
+    ) -> Result<(Log<6>, Option<String>), String> {
+        self.simulate_puma560(sc, id, scalar)
+    }
+
+    fn check_arm(&self, sc: &Scenario<6, Puma560>) -> Result<(), String> {
+        self.check_puma560(sc)
+    }
 }

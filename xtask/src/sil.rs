@@ -3,7 +3,7 @@
 //! [`repro::pipeline::run_and_report`]).
 
 use controller_core::real::Q32;
-use plant_sim::{run, Log, RunId, Scenario};
+use plant_sim::{run, ArmModel, Log, Puma560, RunId, Scenario};
 
 pub use repro::pipeline::{phi_of, run_and_report, windows_of};
 pub use repro::runs::{resolve, workspace_root, Options, Runner};
@@ -22,6 +22,15 @@ impl Runner for Direct {
         simulate(sc, id, scalar)
     }
 
+    fn simulate_puma560(
+        &mut self,
+        sc: &Scenario<6, Puma560>,
+        id: RunId,
+        scalar: Scalar,
+    ) -> Result<(Log<6>, Option<String>), String> {
+        simulate(sc, id, scalar)
+    }
+
     fn command(&self, scenario: &str, ids: &str, scalar: Scalar) -> String {
         format!(
             "cargo xtask sil --scenario {scenario} --controllers {ids} --scalar {}",
@@ -30,8 +39,12 @@ impl Runner for Direct {
     }
 }
 
-/// Runs `id` directly on the host.
-pub fn simulate(sc: &Scenario, id: RunId, scalar: Scalar) -> Result<(Log, Option<String>), String> {
+/// Runs `id` directly on the host, on an arm of any joint count.
+pub fn simulate<const N: usize, A: ArmModel<N>>(
+    sc: &Scenario<N, A>,
+    id: RunId,
+    scalar: Scalar,
+) -> Result<(Log<N>, Option<String>), String> {
     let setup = sc.plant_setup();
     let param_err = |e: plant_sim::ScenarioError| e.to_string();
     let result = match scalar {

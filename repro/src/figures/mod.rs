@@ -35,12 +35,18 @@ pub use font::{ensure_font, FAMILY};
 /// `fig7_s2.png` (sliding surfaces and the boundary layer), `fig8_u1.png`,
 /// `fig9_u2.png` (torques), `gains.png` (adaptive gains) and `observer.png`
 /// (disturbance estimates against the true `tau_d + tau_f`). Each log is one
-/// line per panel, labelled with [`Log::controller`].
+/// line per panel, labelled with [`Log::controller`]. On an arm of `N != 2`
+/// joints the per-joint figures are `q<j>.png`, `e<j>.png`, `s<j>.png` and
+/// `u<j>.png` for each joint `j`, the gains and observer figures a column
+/// per joint.
 ///
 /// # Errors
 /// If the bundled font is invalid, or a file or `dir` cannot be written; the
 /// message names the path.
-pub fn write_figures(dir: &Path, logs: &[Log]) -> Result<Vec<PathBuf>, Box<dyn Error>> {
+pub fn write_figures<const N: usize>(
+    dir: &Path,
+    logs: &[Log<N>],
+) -> Result<Vec<PathBuf>, Box<dyn Error>> {
     ensure_font()?;
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let figures = series::figure_set(logs);

@@ -1,7 +1,7 @@
 //! The figure set of a run set: which series of the logs go into which
 //! figure (the paper's Fig. 2-9, the adaptive gains, the observer).
 
-use plant_sim::{Log, JOINTS};
+use plant_sim::Log;
 
 use super::layout::{Figure, Line, Panel, Pen};
 use super::torque::torque_figure;
@@ -10,7 +10,7 @@ use super::torque::torque_figure;
 const ZOOM_FROM: f64 = 1.0;
 
 /// `(t, column[joint])` of a log for `t >= from`.
-fn points(log: &Log, column: &str, joint: usize, from: f64) -> Vec<(f64, f64)> {
+fn points<const N: usize>(log: &Log<N>, column: &str, joint: usize, from: f64) -> Vec<(f64, f64)> {
     let t = log.series("t", 0);
     let v = log.series(column, joint);
     // NaN times are kept: they break the line where they are.
@@ -21,7 +21,7 @@ fn points(log: &Log, column: &str, joint: usize, from: f64) -> Vec<(f64, f64)> {
 }
 
 /// One line per log of `column[joint]` for `t >= from`.
-fn per_controller(logs: &[Log], column: &str, joint: usize, from: f64) -> Vec<Line> {
+fn per_controller<const N: usize>(logs: &[Log<N>], column: &str, joint: usize, from: f64) -> Vec<Line> {
     logs.iter()
         .enumerate()
         .map(|(n, log)| Line {
@@ -33,7 +33,7 @@ fn per_controller(logs: &[Log], column: &str, joint: usize, from: f64) -> Vec<Li
 }
 
 /// The reference `column[joint]` of the first non-empty log, black dashed.
-fn reference(logs: &[Log], column: &str, joint: usize, label: String) -> Option<Line> {
+fn reference<const N: usize>(logs: &[Log<N>], column: &str, joint: usize, label: String) -> Option<Line> {
     logs.iter()
         .find(|log| !log.rows.is_empty())
         .map(|log| Line {
@@ -48,23 +48,40 @@ fn sub(n: usize) -> char {
     char::from_u32(0x2080 + n as u32).unwrap_or('?')
 }
 
-/// All figures of a run set.
-pub(super) fn figure_set(logs: &[Log]) -> Vec<Figure> {
+/// The file name and title number of a joint's figure: on the 2-link arm
+/// the paper's (`fig<paper + joint - 1>_<kind><joint>.png`, "Fig. k - "),
+/// on another arm `<kind><joint>.png` and no number.
+fn numbered<const N: usize>(paper: usize, kind: &str, joint: usize) -> (String, String) {
+    if N == 2 {
+        let k = paper + joint - 1;
+        (format!("fig{k}_{kind}{joint}.png"), format!("Fig. {k} - "))
+    } else {
+        (format!("{kind}{joint}.png"), String::new())
+    }
+}
+
+/// All figures of a run set: per joint its angle, error, sliding surface
+/// and torque, then the gains and the observer.
+pub(super) fn figure_set<const N: usize>(logs: &[Log<N>]) -> Vec<Figure> {
     let mut figures = Vec::new();
     let lines = |column, joint| per_controller(logs, column, joint, f64::NEG_INFINITY);
     let zoomed = |column, joint| per_controller(logs, column, joint, ZOOM_FROM);
-    for j in 0..JOINTS {
+    for j in 0..N {
         let (i, n) = (sub(j + 1), j + 1);
+        let (q_file, q_fig) = numbered::<N>(2, "q", n);
+        let (e_file, e_fig) = numbered::<N>(4, "e", n);
+        let (s_file, s_fig) = numbered::<N>(6, "s", n);
+        let (u_file, u_fig) = numbered::<N>(8, "u", n);
         let mut angles = lines("q", j);
         angles.extend(reference(logs, "qd", j, format!("reference qd{i}")));
         figures.push(Figure::new(
-            format!("fig{}_q{n}.png", 2 + j),
-            format!("Fig. {} - Angle of joint {n}", 2 + j),
+            q_file,
+            format!("{q_fig}Angle of joint {n}"),
             vec![Panel::new(format!("q{i} (rad)"), angles)],
         ));
         figures.push(Figure::new(
-            format!("fig{}_e{n}.png", 4 + j),
-            format!("Fig. {} - Tracking error of joint {n}", 4 + j),
+            e_file,
+            format!("{e_fig}Tracking error of joint {n}"),
             vec![
                 Panel::new(format!("e{i} (rad)"), lines("e", j)),
                 Panel::new(format!("|e{i}| (rad)"), zoomed("e", j))
@@ -74,8 +91,8 @@ pub(super) fn figure_set(logs: &[Log]) -> Vec<Figure> {
             ],
         ));
         figures.push(Figure::new(
-            format!("fig{}_s{n}.png", 6 + j),
-            format!("Fig. {} - Sliding surface of joint {n}", 6 + j),
+            s_file,
+            format!("{s_fig}Sliding surface of joint {n}"),
             vec![
                 Panel::new(format!("s{i} (rad/s)"), lines("s", j)).boundary_layer(),
                 Panel::new(format!("s{i} (rad/s)"), zoomed("s", j))
@@ -87,25 +104,26 @@ pub(super) fn figure_set(logs: &[Log]) -> Vec<Figure> {
         figures.push(torque_figure(
             lines("u", j),
             format!("u{i} (N m)"),
-            format!("fig{}_u{n}.png", 8 + j),
-            format!("Fig. {} - Control torque of joint {n}", 8 + j),
+            u_file,
+            format!("{u_fig}Control torque of joint {n}"),
         ));
     }
     figures.push(gains_figure(logs));
     figures.push(observer_figure(logs));
-    // Figure-number order: fig2 ... fig9, then gains and observer.
+    // Figure-number order: fig2 ... fig9, then gains and observer (on
+    // another arm: by name).
     figures.sort_by(|a, b| a.file.cmp(&b.file));
     figures
 }
 
 /// The adaptive gains, one panel per gain and joint.
-fn gains_figure(logs: &[Log]) -> Figure {
+fn gains_figure<const N: usize>(logs: &[Log<N>]) -> Figure {
     let mut panels = Vec::new();
     for (column, name, unit) in [
         ("k1", "K1 (AGITSMC: K_hat)", "N m s/rad; N m"),
         ("k2", "K2", "N m (s/rad)^½"),
     ] {
-        for j in 0..JOINTS {
+        for j in 0..N {
             let lines = per_controller(logs, column, j, f64::NEG_INFINITY);
             panels.push(
                 Panel::new(format!("{column} ({unit})"), lines)
@@ -114,7 +132,7 @@ fn gains_figure(logs: &[Log]) -> Figure {
         }
     }
     Figure {
-        columns: JOINTS,
+        columns: N,
         ..Figure::new("gains.png", "Adaptive gains", panels)
     }
 }
@@ -122,14 +140,14 @@ fn gains_figure(logs: &[Log]) -> Figure {
 /// The disturbance estimate of every controller with an observer against
 /// its own true `tau_d + tau_f` (the fault depends on the controller's
 /// torque), one panel per such controller and joint.
-fn observer_figure(logs: &[Log]) -> Figure {
+fn observer_figure<const N: usize>(logs: &[Log<N>]) -> Figure {
     let mut panels = Vec::new();
     for (n, log) in logs.iter().enumerate() {
         let has_observer = log.rows.iter().any(|r| r.tau_hat.iter().any(|&v| v != 0.0));
         if !has_observer {
             continue;
         }
-        for j in 0..JOINTS {
+        for j in 0..N {
             let i = sub(j + 1);
             let truth = log
                 .rows
@@ -159,7 +177,7 @@ fn observer_figure(logs: &[Log]) -> Figure {
         panels.push(Panel::new("τ (N m)", Vec::new()).caption("no controller has an observer"));
     }
     Figure {
-        columns: panels.len().min(JOINTS),
+        columns: panels.len().min(N),
         ..Figure::new(
             "observer.png",
             "Disturbance observer: estimate vs true τd + τf",
