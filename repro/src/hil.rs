@@ -31,9 +31,9 @@ pub struct LinkRecord {
     /// The device's last status report, if it gave one.
     pub device: Option<StatusReport>,
     /// The metrics of the same controller run directly in `f32`.
-    pub direct: [JointMetrics; 2],
+    pub direct: Vec<JointMetrics>,
     /// The metrics of the run over the link.
-    pub bridged: [JointMetrics; 2],
+    pub bridged: Vec<JointMetrics>,
 }
 
 /// Where the device runs, as the report describes the link.
@@ -219,10 +219,14 @@ pub fn report_sections(setup: &LinkSetup, records: &[LinkRecord]) -> String {
             tripped.join(", "),
         );
     }
+    let joints = match records.first().map_or(2, |r| r.direct.len()) {
+        2 => "joint 1 / joint 2".to_string(),
+        n => format!("joint 1 / ... / joint {n}"),
+    };
     let _ = writeln!(
         md,
         "\n### Against the direct run\n\nEach metric over the link against the same \
-         controller run directly in `f32` (`cargo xtask sil --scalar f32`), joint 1 / joint 2; \
+         controller run directly in `f32` (`cargo xtask sil --scalar f32`), {joints}; \
          change in % of the direct value.\n"
     );
     let _ = writeln!(
@@ -240,7 +244,12 @@ pub fn report_sections(setup: &LinkSetup, records: &[LinkRecord]) -> String {
     ];
     for r in records {
         for (name, get) in metrics {
-            let pair = |m: &[JointMetrics; 2]| format!("{:.3e} / {:.3e}", get(&m[0]), get(&m[1]));
+            let joints = |m: &[JointMetrics]| {
+                m.iter()
+                    .map(|m| format!("{:.3e}", get(m)))
+                    .collect::<Vec<_>>()
+                    .join(" / ")
+            };
             let change = |j: usize| {
                 let d = get(&r.direct[j]);
                 let b = get(&r.bridged[j]);
@@ -256,13 +265,15 @@ pub fn report_sections(setup: &LinkSetup, records: &[LinkRecord]) -> String {
             };
             let _ = writeln!(
                 md,
-                "| {} | {} | {name} | {} | {} | {} / {} |",
+                "| {} | {} | {name} | {} | {} | {} |",
                 r.id,
                 r.ts * 1e3,
-                pair(&r.direct),
-                pair(&r.bridged),
-                change(0),
-                change(1)
+                joints(&r.direct),
+                joints(&r.bridged),
+                (0..r.direct.len().min(r.bridged.len()))
+                    .map(change)
+                    .collect::<Vec<String>>()
+                    .join(" / ")
             );
         }
     }
@@ -356,8 +367,8 @@ mod tests {
             to_device: None,
             to_host: None,
             device: None,
-            direct: [joint(direct), joint(0.0)],
-            bridged: [joint(bridged), joint(0.0)],
+            direct: vec![joint(direct), joint(0.0)],
+            bridged: vec![joint(bridged), joint(0.0)],
         }
     }
 

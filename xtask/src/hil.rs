@@ -15,7 +15,7 @@ use hil_bridge::host::{
 };
 use hil_bridge::{ControllerId, DeviceConfig, StatusReport};
 use plant_sim::metrics::log_metrics;
-use plant_sim::{Log, RunId, Scenario};
+use plant_sim::{ArmModel, Log, Puma560, RunId, Scenario};
 use repro::hil::{self, DeviceKind, LinkRecord, LinkSetup};
 
 use crate::sil::{self, Runner};
@@ -51,7 +51,7 @@ pub const BAUD_RATES: std::ops::RangeInclusive<u32> = 1200..=4_000_000;
 /// The protocol's `sample_time_us` of a scenario's `[timing].ts`: a whole
 /// number of microseconds in `[1, u32::MAX]` (docs/protocol.md section
 /// 6.2), or an error naming the key and its line.
-pub fn sample_time_us(sc: &Scenario) -> Result<u32, String> {
+pub fn sample_time_us<const N: usize, A>(sc: &Scenario<N, A>) -> Result<u32, String> {
     let ts = sc.timing.ts;
     let us = (ts * 1e6).round();
     let whole = (us * 1e-6 - ts).abs() <= 1e-9 * ts;
@@ -274,7 +274,10 @@ impl Bridge {
 /// Disarms the device at the end of a run (docs/protocol.md 8.4), so that
 /// its watchdog does not trip while the next run is set up (a failure
 /// counts as a failed link), and returns why the link failed, if it did.
-fn end_session<T: Transport>(bridge: &mut BridgeController<T>, max_missing: f64) -> Option<String> {
+fn end_session<T: Transport, const N: usize>(
+    bridge: &mut BridgeController<T, N>,
+    max_missing: f64,
+) -> Option<String> {
     if let Err(e) = bridge.disarm() {
         bridge.count_io_error(&format_args!("disarm at the end: {e}"));
     }
@@ -290,17 +293,17 @@ fn host_end<T: Transport + 'static>(t: T, faults: FaultConfig) -> Box<dyn Transp
     }
 }
 
-impl Runner for Bridge {
-    fn check(&self, sc: &Scenario) -> Result<(), String> {
-        sample_time_us(sc).map(drop)
-    }
-
-    fn simulate(
+impl Bridge {
+    /// Runs `id` over the link on an arm of `N` joints: the device holds
+    /// an `N`-joint controller in f32 (protocol v2 frames of `N` joints).
+    fn simulate_over_link<const N: usize, A: ArmModel<N>>(
         &mut self,
-        sc: &Scenario,
+        sc: &Scenario<N, A>,
         id: RunId,
-        _scalar: Scalar,
-    ) -> Result<(Log, Option<String>), String> {
+    ) -> Result<(Log<N>, Option<String>), String>
+    where
+        plant_sim::RunController<f32, N, A>: Send + 'static,
+    {
         let setup = sc.plant_setup();
         let controller = sc.controller::<f32>(id).map_err(|e| format!("{id}: {e}"))?;
         let cid = ControllerId::of(id);
@@ -412,8 +415,8 @@ impl Runner for Bridge {
         // The direct f32 run of the same scenario, the reference of the
         // degradation table.
         let (direct, _) = sil::simulate(sc, id, Scalar::F32)?;
-        let windows = sil::windows_of(sc);
-        let phi = sil::phi_of(sc, id);
+        let windows = plant_sim::metrics::Windows::of_scenario(sc);
+        let phi = sc.phi(id);
         self.records.push(LinkRecord {
             id,
             ts: sc.timing.ts,
@@ -423,10 +426,38 @@ impl Runner for Bridge {
             to_device: link_end.to_device,
             to_host: link_end.to_host,
             device: link_end.device,
-            direct: log_metrics(&direct, phi, &windows, id.has_observer()),
-            bridged: log_metrics(&log, phi, &windows, id.has_observer()),
+            direct: log_metrics(&direct, phi, &windows, id.has_observer()).to_vec(),
+            bridged: log_metrics(&log, phi, &windows, id.has_observer()).to_vec(),
         });
         Ok((log, diverged))
+    }
+}
+
+impl Runner for Bridge {
+    fn check(&self, sc: &Scenario) -> Result<(), String> {
+        sample_time_us(sc).map(drop)
+    }
+
+    fn check_puma560(&self, sc: &Scenario<6, Puma560>) -> Result<(), String> {
+        sample_time_us(sc).map(drop)
+    }
+
+    fn simulate(
+        &mut self,
+        sc: &Scenario,
+        id: RunId,
+        _scalar: Scalar,
+    ) -> Result<(Log, Option<String>), String> {
+        self.simulate_over_link(sc, id)
+    }
+
+    fn simulate_puma560(
+        &mut self,
+        sc: &Scenario<6, Puma560>,
+        id: RunId,
+        _scalar: Scalar,
+    ) -> Result<(Log<6>, Option<String>), String> {
+        self.simulate_over_link(sc, id)
     }
 
     fn command(&self, scenario: &str, ids: &str, _scalar: Scalar) -> String {

@@ -5,7 +5,7 @@
 use controller_core::real::Q32;
 use plant_sim::{run, ArmModel, Log, Puma560, RunId, Scenario};
 
-pub use repro::pipeline::{phi_of, run_and_report, windows_of};
+pub use repro::pipeline::run_and_report;
 pub use repro::runs::{resolve, workspace_root, Options, Runner};
 use repro::Scalar;
 
