@@ -18,8 +18,8 @@ use std::path::{Path, PathBuf};
 
 use crate::firmware_build;
 use crate::pil_counts;
-use repro::pil::{spread, Spread};
 use crate::qemu::{self, Board, Launch, Serial, ICOUNT_SHIFT};
+use repro::pil::{spread, Spread};
 
 /// Issue 16's budget: instructions per `N = 6` step of `ofastsmc-digital`
 /// (at one cycle per instruction 8.9 % of a 1 ms period at 168 MHz; the

@@ -21,7 +21,12 @@ fn points<const N: usize>(log: &Log<N>, column: &str, joint: usize, from: f64) -
 }
 
 /// One line per log of `column[joint]` for `t >= from`.
-fn per_controller<const N: usize>(logs: &[Log<N>], column: &str, joint: usize, from: f64) -> Vec<Line> {
+fn per_controller<const N: usize>(
+    logs: &[Log<N>],
+    column: &str,
+    joint: usize,
+    from: f64,
+) -> Vec<Line> {
     logs.iter()
         .enumerate()
         .map(|(n, log)| Line {
@@ -33,7 +38,12 @@ fn per_controller<const N: usize>(logs: &[Log<N>], column: &str, joint: usize, f
 }
 
 /// The reference `column[joint]` of the first non-empty log, black dashed.
-fn reference<const N: usize>(logs: &[Log<N>], column: &str, joint: usize, label: String) -> Option<Line> {
+fn reference<const N: usize>(
+    logs: &[Log<N>],
+    column: &str,
+    joint: usize,
+    label: String,
+) -> Option<Line> {
     logs.iter()
         .find(|log| !log.rows.is_empty())
         .map(|log| Line {
