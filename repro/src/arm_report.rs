@@ -33,8 +33,11 @@ pub struct Promise {
     pub evidence: String,
 }
 
+/// Reads one metric of a joint.
+type Metric = fn(&JointMetrics) -> f64;
+
 /// The joints' values of `get` as `a / b / ...`.
-fn joints<const N: usize>(r: &RunResult<N>, get: fn(&JointMetrics) -> f64) -> String {
+fn joints<const N: usize>(r: &RunResult<N>, get: Metric) -> String {
     r.metrics
         .iter()
         .map(|m| num(get(m)))
@@ -50,7 +53,7 @@ pub fn promises<const N: usize>(run: &RunResult<N>, base: Option<&RunResult<N>>)
         holds: Some(reach),
         evidence: format!("t_reach {} s", joints(run, |m| m.t_reach)),
     }];
-    let metrics: [(&'static str, &'static str, fn(&JointMetrics) -> f64); 2] = [
+    let metrics: [(&'static str, &'static str, Metric); 2] = [
         (
             "e_max_1s at least 40 % below AGITSMC's on every joint",
             "e_max_1s",
@@ -157,9 +160,8 @@ pub fn arm_summary<const N: usize, A>(sc: &Scenario<N, A>, results: &[RunResult<
         "{:<26} {:>15} {:>15} {:>15} {:>15}",
         "controller (worst joint)", "e_max_1s rad", "e_max_fault rad", "t_reach s", "obs_nrmse"
     );
-    let worst = |r: &RunResult<N>, get: fn(&JointMetrics) -> f64| {
-        r.metrics.iter().map(get).fold(f64::NEG_INFINITY, f64::max)
-    };
+    let worst =
+        |r: &RunResult<N>, get: Metric| r.metrics.iter().map(get).fold(f64::NEG_INFINITY, f64::max);
     for r in results {
         let obs = r
             .metrics

@@ -160,16 +160,20 @@ fn check_controllers<const N: usize, A: ArmModel<N>>(
 /// ([`report::markdown`]); on another arm the promises of issue 16
 /// ([`arm_report::arm_markdown`]).
 struct ArmReport<const N: usize, A> {
-    markdown: fn(
-        &Scenario<N, A>,
-        &Options,
-        &dyn Runner,
-        &[RunResult<N>],
-        &[SampleTimeRuns<N>],
-        &[PathBuf],
-    ) -> String,
+    markdown: Markdown<N, A>,
     summary: fn(&Scenario<N, A>, &[RunResult<N>]) -> String,
 }
+
+/// `report.md` of a run set from its scenario, options, runner, runs,
+/// sample-time study and figures.
+type Markdown<const N: usize, A> = fn(
+    &Scenario<N, A>,
+    &Options,
+    &dyn Runner,
+    &[RunResult<N>],
+    &[SampleTimeRuns<N>],
+    &[PathBuf],
+) -> String;
 
 /// Runs the scenario for every requested controller through `runner` and
 /// writes all outputs: `<id>.csv`, `metrics.json`, `report.md`, figures.
@@ -279,15 +283,4 @@ where
         );
     }
     Ok(())
-}
-
-/// The metric windows of `sc`: the paper's, with the fault window from the
-/// first fault's onset.
-pub fn windows_of(sc: &Scenario) -> Windows {
-    Windows::of_scenario(sc)
-}
-
-/// The boundary layer of run `id`, the band of `t_reach`.
-pub fn phi_of(sc: &Scenario, id: RunId) -> f64 {
-    sc.phi(id)
 }
