@@ -83,9 +83,11 @@ pub trait Runner {
         ))
     }
 
-    /// [`Runner::check`] for a scenario of the PUMA 560.
+    /// [`Runner::check`] for a scenario of the PUMA 560; the default (of a
+    /// runner that keeps the default [`Runner::simulate_puma560`]) refuses
+    /// it, so that the command stops before anything runs.
     fn check_puma560(&self, _sc: &Scenario<6, Puma560>) -> Result<(), String> {
-        Ok(())
+        Err("this command runs the 2-link arm only, not the 6-joint PUMA 560".into())
     }
 
     /// The command that reproduces the report, given the scenario path (as

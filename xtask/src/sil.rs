@@ -22,6 +22,10 @@ impl Runner for Direct {
         simulate(sc, id, scalar)
     }
 
+    fn check_puma560(&self, _sc: &Scenario<6, Puma560>) -> Result<(), String> {
+        Ok(())
+    }
+
     fn simulate_puma560(
         &mut self,
         sc: &Scenario<6, Puma560>,
