@@ -305,17 +305,29 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
         dq: &SVector<T, N>,
         ddq: &SVector<T, N>,
     ) -> SVector<T, N> {
-        let ks = self.kinematics(q, dq);
+        self.newton_euler(&self.kinematics(q, dq), dq, ddq)
+    }
+
+    /// The recursive Newton-Euler algorithm on the forward pass `ks`:
+    /// `a_i = a_{i-1} + s_i q''_i + s'_i q'_i` from `a_0` (gravity),
+    /// `f_i = I_i a_i + v_i x* I_i v_i`, `tau_j = s_j . sum_{i >= j} f_i`,
+    /// plus armature and viscous friction.
+    fn newton_euler(
+        &self,
+        ks: &[LinkState<T>; N],
+        dq: &SVector<T, N>,
+        ddq: &SVector<T, N>,
+    ) -> SVector<T, N> {
         let mut a = self.base_acceleration();
         let mut forces = [Spatial::zeros(); N];
-        for ((f, st), (&dqi, &ddqi)) in forces.iter_mut().zip(&ks).zip(dq.iter().zip(ddq.iter())) {
+        for ((f, st), (&dqi, &ddqi)) in forces.iter_mut().zip(ks).zip(dq.iter().zip(ddq.iter())) {
             a += st.s * ddqi + st.s_dot * dqi;
             let momentum = st.inertia.apply(&st.v);
             *f = st.inertia.apply(&a) + st.v.cross_force(&momentum);
         }
         let mut total = Spatial::zeros();
         let mut tau = [T::zero(); N];
-        for ((t, f), st) in tau.iter_mut().zip(&forces).zip(&ks).rev() {
+        for ((t, f), st) in tau.iter_mut().zip(&forces).zip(ks).rev() {
             total += *f;
             *t = st.s.dot(&total);
         }
@@ -328,6 +340,18 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
             *t += link.armature * ddqi + link.viscous * dqi;
         }
         out
+    }
+
+    /// `I^c_j s_j` for every joint: the composite inertias of the
+    /// composite-rigid-body algorithm applied to the joint axes.
+    fn composite_axes(ks: &[LinkState<T>; N]) -> [Spatial<T>; N] {
+        let mut inertia = RigidInertia::zeros();
+        let mut axes = [Spatial::zeros(); N];
+        for (axis, st) in axes.iter_mut().zip(ks).rev() {
+            inertia += st.inertia;
+            *axis = inertia.apply(&st.s);
+        }
+        axes
     }
 }
 
@@ -453,6 +477,25 @@ impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
             g: self.gravity_torque(&axes),
             fv: self.viscous(),
         }
+    }
+
+    /// Forward dynamics with only what it needs: the bias
+    /// `C q' + G + Fv q'` by one recursive Newton-Euler pass at `q'' = 0`
+    /// with gravity as the base's acceleration ([`Self::inverse_dynamics`]
+    /// at `q'' = 0`), `H` by the composite-rigid-body algorithm, and a
+    /// Cholesky solve; no `C^T q'` and no separate gravity pass. The same
+    /// `q''` as [`Manipulator::terms`] with a Cholesky solve up to rounding
+    /// (`tests/serial_chain.rs`).
+    fn acceleration(
+        &self,
+        q: &SVector<T, N>,
+        dq: &SVector<T, N>,
+        tau: &SVector<T, N>,
+    ) -> Option<SVector<T, N>> {
+        let ks = self.kinematics(q, dq);
+        let rhs = tau - self.newton_euler(&ks, dq, &SVector::zeros());
+        let h = self.inertia_matrix(&ks, &Self::composite_axes(&ks));
+        h.cholesky().map(|ch| ch.solve(&rhs))
     }
 
     /// `P = -g . sum_i m_i c_i`, zero-referenced at the base origin.

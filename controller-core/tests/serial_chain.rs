@@ -334,3 +334,30 @@ fn every_controller_builds_and_steps_with_the_puma560_as_its_model() {
         SuperTwisting::new(Default::default(), arm()).expect("valid"),
     );
 }
+
+// Tolerance: 1e-12 relative (max norm) on q''. The override and the
+// default (`terms`, then a Cholesky solve of `tau - C q' - G - Fv q'`)
+// share the forward kinematics and `H` (the same code), so they differ
+// only by the rounding of the bias (one Newton-Euler pass with gravity
+// against `C q'` and `G` summed apart, a few ulp of |bias| < 300 N m),
+// amplified by `H^-1`; the worst found is printed.
+#[test]
+fn puma560_acceleration_equals_the_terms_solve_to_1e_12_relative_at_5000_states() {
+    let arm = puma560::<f64>();
+    let mut worst = 0.0_f64;
+    for k in 0..5000 {
+        let [q, dq, tau] = state::<6>(k);
+        // Torques up to 100 N m, the size of the PUMA's gravity load.
+        let tau = tau * 10.0;
+        let t = arm.terms(&q, &dq);
+        let expected =
+            t.h.cholesky()
+                .expect("H positive definite")
+                .solve(&(tau - t.bias(&dq)));
+        let got = arm.acceleration(&q, &dq, &tau).expect("solvable");
+        let e = (got - expected).amax() / expected.amax();
+        assert!(e <= 1e-12, "state {k}: relative error {e:e}");
+        worst = worst.max(e);
+    }
+    println!("PUMA 560 acceleration vs terms + Cholesky, max relative error {worst:.1e}");
+}
