@@ -12,7 +12,9 @@
 
 use core::fmt::Debug;
 
-use controller_core::{puma560, Dynamics, Manipulator, ParamError, Planar2Dof, Real, SerialChain};
+use controller_core::{
+    puma560, Dynamics, Manipulator, ModelTerms, ParamError, Planar2Dof, Real, SerialChain,
+};
 use nalgebra::SVector;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Deserializer};
@@ -150,6 +152,20 @@ impl<'de> Deserialize<'de> for Puma560 {
 impl Manipulator<f64, 6> for Puma560 {
     fn dynamics(&self, q: &SVector<f64, 6>, dq: &SVector<f64, 6>) -> Dynamics<f64, 6> {
         self.0.dynamics(q, dq)
+    }
+    /// The chain's `O(N)` velocity terms, not the default through `C`.
+    fn terms(&self, q: &SVector<f64, 6>, dq: &SVector<f64, 6>) -> ModelTerms<f64, 6> {
+        self.0.terms(q, dq)
+    }
+    /// The chain's forward dynamics (one Newton-Euler bias pass, `H`, a
+    /// Cholesky solve), not the default through `terms`.
+    fn acceleration(
+        &self,
+        q: &SVector<f64, 6>,
+        dq: &SVector<f64, 6>,
+        tau: &SVector<f64, 6>,
+    ) -> Option<SVector<f64, 6>> {
+        self.0.acceleration(q, dq, tau)
     }
     fn potential_energy(&self, q: &SVector<f64, 6>) -> f64 {
         self.0.potential_energy(q)
