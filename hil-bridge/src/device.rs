@@ -20,7 +20,8 @@ use core::num::{NonZeroU32, NonZeroU64};
 use controller_core::{Controller, Status, StepInput};
 
 use crate::accumulator::{Accumulator, Feed};
-use crate::frame::{joint_byte, Frame};
+use crate::frame::Frame;
+use crate::message::joint_byte;
 use crate::message::{
     Command, Configure, ControllerId, DeviceState, ErrorCode, ErrorReport, LinkFlags, Message,
     Options, Sample, StatusReport, Telemetry,

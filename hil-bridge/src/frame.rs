@@ -13,7 +13,7 @@
 
 use crc::{Algorithm, Crc, CRC_32_ISO_HDLC};
 
-pub use crate::message::FrameError;
+pub use crate::message::{FrameError, MAX_JOINTS};
 use crate::message::{Message, MessageType, Writer};
 
 /// The protocol version this crate speaks, the first header byte. A frame
@@ -27,26 +27,6 @@ pub const HEADER_LEN: usize = 1 + 1 + 4;
 
 /// CRC length: a CRC-32, little-endian.
 pub const CRC_LEN: usize = 4;
-
-/// The most joints a frame may carry: 8 (a 6-DOF arm, a 7-DOF redundant
-/// arm, one spare). The bound keeps every payload (at most
-/// `max_payload_len(8)` = 181 bytes = 1448 bits) within the lengths for
-/// which CRC-32/ISO-HDLC detects every error of up to 4 bits (Hamming
-/// distance 5 up to 2974 data bits) and within one COBS block (254 bytes),
-/// and sizes the crate's internal buffers. A `Frame<N>` with `N` of 0 or
-/// above this fails to compile.
-pub const MAX_JOINTS: usize = 8;
-
-/// The joint-count byte of `N` joints; a compile-time error (where a
-/// `Message<N>` is encoded or decoded) unless `1 <= n <= MAX_JOINTS`.
-pub(crate) const fn joint_byte(n: usize) -> u8 {
-    assert!(
-        n >= 1 && n <= MAX_JOINTS,
-        "the joint count must be 1..=MAX_JOINTS"
-    );
-    // In range: at most 8.
-    n as u8
-}
 
 /// The longest body of any message for `joints` joints
 /// ([`MessageType::max_body_len`]): `max(11 + 20 joints, 50)`, the longer

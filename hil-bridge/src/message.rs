@@ -26,6 +26,26 @@ pub use bodies::{Command, Configure, ErrorReport, Sample, StatusReport, Telemetr
 pub(crate) use codec::Writer;
 pub use registry::{ControllerId, DeviceState, DropCounts, ErrorCode, LinkFlags, Options};
 
+/// The most joints a frame may carry: 8 (a 6-DOF arm, a 7-DOF redundant
+/// arm, one spare). The bound keeps every payload (at most
+/// `max_payload_len(8)` = 181 bytes = 1448 bits) within the lengths for
+/// which CRC-32/ISO-HDLC detects every error of up to 4 bits (Hamming
+/// distance 5 up to 2974 data bits) and within one COBS block (254 bytes),
+/// and sizes the crate's internal buffers. A `Frame<N>` with `N` of 0 or
+/// above this fails to compile.
+pub const MAX_JOINTS: usize = 8;
+
+/// The joint-count byte of `N` joints; a compile-time error (where a
+/// `Message<N>` is encoded or decoded) unless `1 <= n <= MAX_JOINTS`.
+pub(crate) const fn joint_byte(n: usize) -> u8 {
+    assert!(
+        n >= 1 && n <= MAX_JOINTS,
+        "the joint count must be 1..=MAX_JOINTS"
+    );
+    // In range: at most 8.
+    n as u8
+}
+
 /// Why a received frame was dropped (here, below [`crate::frame`], since
 /// decoding a message body fails with it too).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -17,7 +17,8 @@ pub use config::{link_status, BridgeConfig, BridgeError};
 use super::pipe::Transport;
 use super::stats::{LinkStats, Rtt};
 use crate::accumulator::{Accumulator, Feed};
-use crate::frame::{joint_byte, Frame};
+use crate::frame::Frame;
+use crate::message::joint_byte;
 use crate::message::{
     Command, Configure, DeviceState, ErrorCode, ErrorReport, LinkFlags, Message, Options, Sample,
     StatusReport,

@@ -4,11 +4,11 @@
 
 use controller_core::Status;
 
+use super::joint_byte;
 use super::{
     Command, Configure, ControllerId, DeviceState, DropCounts, ErrorCode, ErrorReport, FrameError,
     LinkFlags, Message, MessageType, Options, Sample, StatusReport, Telemetry,
 };
-use crate::frame::joint_byte;
 
 impl<const N: usize> Message<N> {
     /// The joint-count byte of the per-joint bodies.
