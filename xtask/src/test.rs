@@ -288,6 +288,13 @@ pub fn main() -> Result<(), String> {
             controllers: vec![plant_sim::RunId::OFASTSMC_DIGITAL],
             out: out.join(format!("{}-fixed", board.machine())),
         })?;
+        // Issue 16: the 6-joint (PUMA 560) `ofastsmc-digital` step on the
+        // Cortex-M4F; fails on a step over its 15 000-instruction budget, a
+        // fault, or a stress pass that does not repeat.
+        println!("==> the 6-joint step on mps2-an386 (cargo xtask pil-chain)");
+        crate::chain_count::main(&crate::chain_count::Options {
+            out: out.join("pil-chain"),
+        })?;
     } else {
         println!(
             "PIL test skipped: qemu-system-arm not found (install: apt-get install -y qemu-system-arm)"
