@@ -233,21 +233,14 @@ impl Counts {
 /// Builds the `chain-count` firmware (release) and returns its ELF.
 fn build() -> Result<PathBuf, String> {
     let features = format!("{},chain-count", BOARD.feature());
-    firmware_build::firmware_cargo_in(
+    firmware_build::build_bin(
         BOARD,
         &format!(
             "cargo build --release --bin chain-count ({})",
             BOARD.machine()
         ),
-        &[
-            "build",
-            "--release",
-            "--no-default-features",
-            "--features",
-            &features,
-            "--bin",
-            "chain-count",
-        ],
+        &features,
+        "chain-count",
         BOARD.target_dir(),
     )?;
     Ok(qemu::firmware_dir()

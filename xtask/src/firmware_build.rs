@@ -48,6 +48,32 @@ pub(crate) fn firmware_cargo_in(
     }
 }
 
+/// `cargo build --release` of the firmware's binary `bin` for `board`, its
+/// default features off and `features` on, into `firmware/<target_dir>`
+/// (through [`firmware_cargo_in`]: warnings denied).
+pub(crate) fn build_bin(
+    board: Board,
+    what: &str,
+    features: &str,
+    bin: &str,
+    target_dir: &str,
+) -> Result<(), String> {
+    firmware_cargo_in(
+        board,
+        what,
+        &[
+            "build",
+            "--release",
+            "--no-default-features",
+            "--features",
+            features,
+            "--bin",
+            bin,
+        ],
+        target_dir,
+    )
+}
+
 /// Builds the firmware for `board` in release for the target, warnings
 /// denied, with the controllers in `scalar` (`f32`, or `Q32` with the
 /// firmware's `scalar-fixed` feature); returns the ELF path.
@@ -56,22 +82,15 @@ pub fn build_firmware(board: Board, scalar: Scalar) -> Result<PathBuf, String> {
         Scalar::Fixed => format!("{},scalar-fixed", board.feature()),
         _ => board.feature().to_string(),
     };
-    firmware_cargo_in(
+    build_bin(
         board,
         &format!(
             "cargo build --release (firmware for {}, {})",
             board.machine(),
             board.target()
         ),
-        &[
-            "build",
-            "--release",
-            "--no-default-features",
-            "--features",
-            &features,
-            "--bin",
-            "ofastsmc-firmware",
-        ],
+        &features,
+        "ofastsmc-firmware",
         board.target_dir(),
     )?;
     Ok(board.elf())
@@ -123,40 +142,26 @@ pub fn check_firmware() -> Result<(), String> {
                 "ofastsmc-firmware",
             ),
         ] {
-            firmware_cargo_in(
+            build_bin(
                 board,
                 &format!(
                     "no-panic proof on {} ({what}): links only if no panic path remains",
                     board.machine()
                 ),
-                &[
-                    "build",
-                    "--release",
-                    "--no-default-features",
-                    "--features",
-                    &features,
-                    "--bin",
-                    bin,
-                ],
+                &features,
+                bin,
                 &format!("{}-no-panic-proof", board.target_dir()),
             )?;
         }
         // Issue 15: the fixed-point controllers (Q32) on the core without an
         // FPU, the same proof.
         if board == Board::Mps2An385 {
-            firmware_cargo_in(
+            build_bin(
                 board,
                 "no-panic proof on mps2-an385 in fixed point (the controllers' new, step and \
                  reset in Q32): links only if no panic path remains",
-                &[
-                    "build",
-                    "--release",
-                    "--no-default-features",
-                    "--features",
-                    &format!("{features},scalar-fixed"),
-                    "--bin",
-                    "no-panic-proof",
-                ],
+                &format!("{features},scalar-fixed"),
+                "no-panic-proof",
                 &format!("{}-no-panic-proof-fixed", board.target_dir()),
             )?;
         }
