@@ -149,6 +149,11 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             let g = gain * weight;
             linear += reaching_boost(&d.h, &g, &s, p.phi, self.design.inv_mu, p.observer_bound);
         }
+        if p.law == ControlLaw::Digital && p.reach_bound > T::zero() {
+            // The same direction at the paper's whole gain, always on, each
+            // joint's share within reach_bound (docs/math.md 4d item 6).
+            linear += reaching_boost(&d.h, &gain, &s, p.phi, self.design.inv_mu, p.reach_bound);
+        }
         // s / phi; the digital law multiplies by the stored reciprocal, the
         // printed laws keep the division they state.
         let inv_phi = self.design.inv_phi;
