@@ -25,14 +25,16 @@ const OTHERS: [RunId; 5] = [
     RunId::STA,
 ];
 /// Scenarios where the e_max_1s target is not met (see docs/baselines.md;
-/// ts_5ms met since the reaching term of docs/math.md 4d item 6).
+/// ts_5ms met since the reaching term of docs/math.md 4d item 6;
+/// model_mismatch not, at `reach_bound` = 5 N m: ratio 0.35, see there
+/// for what would meet it and what that trades).
 const E_MAX_NOT_MET: [&str; 1] = ["model_mismatch"];
 /// Scenarios where the tv_1s target is not met (see docs/baselines.md).
 const TV_NOT_MET: [&str; 2] = ["actuator_failure", "sensor_noise"];
 /// Whether the "best e_max_1s in at least 12 scenarios" target is met: it
-/// is, exactly (12: ts_5ms joined with docs/math.md 4d item 6; ts_2ms went
-/// to the STA when the core width took the stated inertia uncertainty,
-/// item 5).
+/// is, in 14 (all but actuator_failure and model_mismatch; ts_2ms and
+/// sensor_noise joined with the bounded always-on reaching term of
+/// docs/math.md 4d item 6).
 const BEST_IN_12_MET: bool = true;
 
 /// `(e_max_1s, tv_1s)` of the worse joint, `None` if diverged.
