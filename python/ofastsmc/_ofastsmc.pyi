@@ -118,6 +118,7 @@ class Controller:
         torque_ripple: float = ...,
         velocity_bound: float = ...,
         observer_bound: float = ...,
+        reach_bound: float = ...,
         inertia_uncertainty: float = ...,
     ) -> None: ...  # OFASTSMC (law and observer chosen by the id)
     @overload
