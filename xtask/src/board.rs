@@ -18,11 +18,22 @@ pub enum Board {
     /// software; the AN386's CMSDK UART and memory map, 25 MHz).
     #[value(name = "mps2-an385")]
     Mps2An385,
+    /// BBC micro:bit: an nRF51822 (Cortex-M0, ARMv6-M, no FPU, 16 MHz);
+    /// the firmware has no UART driver for it: `--link semihosting` only.
+    #[value(name = "microbit")]
+    Microbit,
 }
 
 impl Board {
-    /// Every board.
+    /// Every board with a UART link (every board but [`Board::Microbit`],
+    /// whose firmware talks over semihosting only).
     pub const ALL: [Board; 3] = [Board::Mps2An386, Board::Netduinoplus2, Board::Mps2An385];
+
+    /// `false` for the board whose firmware has no UART driver (the
+    /// semihosting link only).
+    pub fn has_uart(self) -> bool {
+        self != Board::Microbit
+    }
 
     /// The `-machine` name (also the CLI name).
     pub fn machine(self) -> &'static str {
@@ -30,6 +41,7 @@ impl Board {
             Board::Mps2An386 => "mps2-an386",
             Board::Netduinoplus2 => "netduinoplus2",
             Board::Mps2An385 => "mps2-an385",
+            Board::Microbit => "microbit",
         }
     }
 
@@ -38,16 +50,17 @@ impl Board {
         match self {
             Board::Mps2An386 => Some("cortex-m4"),
             Board::Mps2An385 => Some("cortex-m3"),
-            Board::Netduinoplus2 => None,
+            Board::Netduinoplus2 | Board::Microbit => None,
         }
     }
 
-    /// The firmware's target triple: hard-float Cortex-M4F, or the
-    /// Cortex-M3 without an FPU (soft-float ABI, `f32` in software).
+    /// The firmware's target triple: hard-float Cortex-M4F, the Cortex-M3
+    /// without an FPU (soft-float ABI, `f32` in software), or ARMv6-M.
     pub fn target(self) -> &'static str {
         match self {
             Board::Mps2An386 | Board::Netduinoplus2 => "thumbv7em-none-eabihf",
             Board::Mps2An385 => "thumbv7m-none-eabi",
+            Board::Microbit => "thumbv6m-none-eabi",
         }
     }
 
@@ -56,13 +69,14 @@ impl Board {
         match self {
             Board::Mps2An386 | Board::Netduinoplus2 => "cortex-m4",
             Board::Mps2An385 => "cortex-m3",
+            Board::Microbit => "cortex-m0",
         }
     }
 
     /// `true` when the core has a single-precision FPU (the controllers'
     /// `f32` in hardware).
     pub fn has_fpu(self) -> bool {
-        self != Board::Mps2An385
+        !matches!(self, Board::Mps2An385 | Board::Microbit)
     }
 
     /// The chip, for reports.
@@ -71,6 +85,7 @@ impl Board {
             Board::Mps2An386 => "Cortex-M4 of the AN386 image",
             Board::Netduinoplus2 => "STM32F405RG",
             Board::Mps2An385 => "Cortex-M3 of the AN385 image, no FPU",
+            Board::Microbit => "nRF51822 (Cortex-M0, no FPU)",
         }
     }
 
@@ -79,6 +94,7 @@ impl Board {
         match self {
             Board::Mps2An386 | Board::Mps2An385 => 25e6,
             Board::Netduinoplus2 => 168e6,
+            Board::Microbit => 16e6,
         }
     }
 
@@ -88,6 +104,7 @@ impl Board {
             Board::Mps2An386 => "target",
             Board::Netduinoplus2 => "target-stm32f405",
             Board::Mps2An385 => "target-mps2-an385",
+            Board::Microbit => "target-microbit",
         }
     }
 
@@ -97,6 +114,7 @@ impl Board {
             Board::Mps2An386 => "board-mps2-an386",
             Board::Netduinoplus2 => "board-stm32f405",
             Board::Mps2An385 => "board-mps2-an385",
+            Board::Microbit => "board-microbit",
         }
     }
 
@@ -109,6 +127,8 @@ impl Board {
             Board::Mps2An386 | Board::Netduinoplus2 => (1 << 20, 128 << 10),
             // mps2-an385: a Cortex-M3 part's, the STM32F103xE.
             Board::Mps2An385 => (512 << 10, 64 << 10),
+            // The nRF51822-QFAA's.
+            Board::Microbit => (256 << 10, 16 << 10),
         }
     }
 
@@ -117,6 +137,7 @@ impl Board {
         match self {
             Board::Mps2An386 | Board::Netduinoplus2 => (168e6, "168 MHz (STM32F405/F407)"),
             Board::Mps2An385 => (72e6, "72 MHz (STM32F103)"),
+            Board::Microbit => (16e6, "16 MHz (nRF51822)"),
         }
     }
 

@@ -289,6 +289,12 @@ pub fn main(opts: &Options) -> Result<(), String> {
     if !qemu_available() {
         return Err(QEMU_MISSING.into());
     }
+    if !opts.board.has_uart() && opts.link == Link::Uart {
+        return Err(format!(
+            "--board {}: the firmware has no UART driver for this board; use --link semihosting",
+            opts.board.machine()
+        ));
+    }
     let elf = build_firmware(opts.board, opts.scalar)?;
     // `f32_math::sqrt`'s `vsqrt.f32` is for hard-float targets only; on a
     // core without an FPU it would fault.

@@ -11,10 +11,11 @@
 //! (the default: QEMU's `mps2-an386`, a Cortex-M4 with the CMSDK
 //! peripherals, [`mps2_an386`]), `board-mps2-an385` (QEMU's `mps2-an385`:
 //! the same MPS2 board and peripherals with a Cortex-M3, so the same
-//! module) or `board-stm32f405` (the STM32F405RG, on a motor board or
-//! QEMU's `netduinoplus2`). [`ActiveBoard`] is the chosen one. All share
-//! the receive ring buffer ([`rx_ring`]) and the SysTick time base
-//! ([`systick`]).
+//! module), `board-stm32f405` (the STM32F405RG, on a motor board or
+//! QEMU's `netduinoplus2`) or `board-microbit` (QEMU's `microbit`, a
+//! Cortex-M0, semihosting link only, [`microbit`]). [`ActiveBoard`] is the
+//! chosen one. The UART boards share the receive ring buffer ([`rx_ring`]);
+//! all share the SysTick time base ([`systick`]).
 
 use hil_bridge::TickSource;
 
@@ -22,23 +23,36 @@ use hil_bridge::TickSource;
     all(feature = "board-mps2-an386", feature = "board-mps2-an385"),
     all(feature = "board-mps2-an386", feature = "board-stm32f405"),
     all(feature = "board-mps2-an385", feature = "board-stm32f405"),
+    all(feature = "board-microbit", feature = "board-mps2-an386"),
+    all(feature = "board-microbit", feature = "board-mps2-an385"),
+    all(feature = "board-microbit", feature = "board-stm32f405"),
 ))]
-compile_error!("choose one board feature: board-mps2-an386, board-mps2-an385 or board-stm32f405");
+compile_error!(
+    "choose one board feature: board-mps2-an386, board-mps2-an385, board-stm32f405 or board-microbit"
+);
 #[cfg(not(any(
     feature = "board-mps2-an386",
     feature = "board-mps2-an385",
-    feature = "board-stm32f405"
+    feature = "board-stm32f405",
+    feature = "board-microbit"
 )))]
-compile_error!("choose a board feature: board-mps2-an386, board-mps2-an385 or board-stm32f405");
+compile_error!(
+    "choose a board feature: board-mps2-an386, board-mps2-an385, board-stm32f405 or board-microbit"
+);
 
 // The MPS2 board with either image (AN386 or AN385): one module for both.
+#[cfg(feature = "board-microbit")]
+pub mod microbit;
 #[cfg(any(feature = "board-mps2-an386", feature = "board-mps2-an385"))]
 pub mod mps2_an386;
+#[cfg(not(feature = "board-microbit"))]
 pub mod rx_ring;
 #[cfg(feature = "board-stm32f405")]
 pub mod stm32f405;
 pub mod systick;
 
+#[cfg(feature = "board-microbit")]
+pub use microbit::Microbit as ActiveBoard;
 #[cfg(any(feature = "board-mps2-an386", feature = "board-mps2-an385"))]
 pub use mps2_an386::Mps2An386 as ActiveBoard;
 #[cfg(feature = "board-stm32f405")]
@@ -52,7 +66,11 @@ pub enum StepCounter {
     SysTickTicks,
     /// CPU cycles of the DWT cycle counter (silicon).
     #[cfg_attr(
-        any(feature = "board-mps2-an386", feature = "board-mps2-an385"),
+        any(
+            feature = "board-mps2-an386",
+            feature = "board-mps2-an385",
+            feature = "board-microbit"
+        ),
         allow(dead_code)
     )]
     DwtCycles,

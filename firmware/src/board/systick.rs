@@ -77,5 +77,11 @@ pub fn clear_of_wrap() {
 
 #[exception]
 fn SysTick() {
-    SYST_WRAPS.fetch_add(1, Ordering::Relaxed);
+    // A load and a store, not `fetch_add`: ARMv6-M (the Cortex-M0 of
+    // `board-microbit`) has no atomic read-modify-write, and this handler
+    // is the only writer (the main loop only loads).
+    SYST_WRAPS.store(
+        SYST_WRAPS.load(Ordering::Relaxed).wrapping_add(1),
+        Ordering::Relaxed,
+    );
 }
