@@ -14,20 +14,70 @@ use super::{NEG_OVERFLOW, POS_OVERFLOW};
 /// control steps but a saturating torque, `docs/fixed-point.md`) the sum
 /// cannot overflow and is formed in `i64`; otherwise in `i128` (additions
 /// with carry) and clamped. Both paths give the same bits.
+///
+/// With the crate feature `armv6m` (a Cortex-M0/M0+, whose only multiply
+/// is `muls`, `32 x 32 -> 32`) the low product and, on the `i64` path,
+/// the three others are formed from `16 x 16` products inline
+/// ([`umul_32`], [`smul_16_32`]) instead of calls to the library's
+/// `64 x 64` multiplication; the same bits.
 #[inline(always)]
 pub fn mul(a: i64, b: i64) -> i64 {
     let (ah, al) = ((a >> 32) as i32, a as u32);
     let (bh, bl) = ((b >> 32) as i32, b as u32);
     // al bl < 2^64 - 2^33: the rounding term cannot overflow.
-    let lo = (u64::from(al) * u64::from(bl) + (1 << 31)) >> 32;
+    let lo = (umul_32(al, bl) + (1 << 31)) >> 32;
+    let small = i32::from(ah as i16) == ah && i32::from(bh as i16) == bh;
+    #[cfg(feature = "armv6m")]
+    if small {
+        // |ah|, |bh| <= 2^15: ah bh fits in i32, and the bounds below hold.
+        return (i64::from(ah * bh) << 32) + smul_16_32(ah, bl) + smul_16_32(bh, al) + lo as i64;
+    }
     let hh = i64::from(ah) * i64::from(bh);
     let (m1, m2) = (i64::from(ah) * i64::from(bl), i64::from(al) * i64::from(bh));
-    if i32::from(ah as i16) == ah && i32::from(bh as i16) == bh {
+    if small {
         // |ah|, |bh| <= 2^15: |hh 2^32| <= 2^62, |m1|, |m2| < 2^47, lo < 2^32.
         (hh << 32) + m1 + m2 + lo as i64
     } else {
         mul_wide_sum(hh, m1, m2, lo)
     }
+}
+
+/// `a b` exactly (`32 x 32 -> 64`): one `umull` where the core has it;
+/// with the feature `armv6m`, [`umul_32_halves`].
+#[inline(always)]
+fn umul_32(a: u32, b: u32) -> u64 {
+    #[cfg(feature = "armv6m")]
+    {
+        umul_32_halves(a, b)
+    }
+    #[cfg(not(feature = "armv6m"))]
+    {
+        u64::from(a) * u64::from(b)
+    }
+}
+
+/// `a b` exactly from four `16 x 16 -> 32` products (each below `2^32`):
+/// `a1 b1 2^32 + (a1 b0 + a0 b1) 2^16 + a0 b0`, the middle sum's carry
+/// and the low word's carry added to the high word.
+#[cfg(any(test, feature = "armv6m"))]
+#[inline(always)]
+fn umul_32_halves(a: u32, b: u32) -> u64 {
+    let (a1, a0) = (a >> 16, a & 0xFFFF);
+    let (b1, b0) = (b >> 16, b & 0xFFFF);
+    let (mid, mid_carry) = (a1 * b0).overflowing_add(a0 * b1);
+    let (low, low_carry) = (a0 * b0).overflowing_add(mid << 16);
+    // a b < 2^64: the high word cannot overflow.
+    let high = a1 * b1 + (mid >> 16) + (u32::from(mid_carry) << 16) + u32::from(low_carry);
+    (u64::from(high) << 32) | u64::from(low)
+}
+
+/// `h l` exactly for `|h| <= 2^15` (as `i16` holds it) and any `l`, from
+/// two `16 x 16` products: `h l1 2^16 + h l0`, each `|h l_i| < 2^31`.
+#[cfg(any(test, feature = "armv6m"))]
+#[inline(always)]
+fn smul_16_32(h: i32, l: u32) -> i64 {
+    let (l1, l0) = ((l >> 16) as i32, (l & 0xFFFF) as i32);
+    (i64::from(h * l1) << 16) + i64::from(h * l0)
 }
 
 /// The sum of [`mul`]'s partial products `hh 2^32 + m1 + m2 + lo` in
@@ -306,6 +356,23 @@ mod tests {
             let top = v - 1;
             let want = ((u64::from(top) << 32) | (u & 0xFFFF_FFFF)) / u64::from(v);
             prop_assert_eq!(u64::from(div_64_32(top, u as u32, v)), want);
+        }
+
+        /// The ARMv6-M products (feature `armv6m`) against `u64`'s and
+        /// `i64`'s, over every magnitude (tested in every build).
+        #[test]
+        fn the_16_bit_products_are_exact(
+            a in any::<u32>(),
+            b in any::<u32>(),
+            h in any::<i16>(),
+            sa in 0u32..32,
+        ) {
+            let a = a >> sa;
+            prop_assert_eq!(umul_32_halves(a, b), u64::from(a) * u64::from(b));
+            prop_assert_eq!(umul_32_halves(u32::MAX, b), u64::from(u32::MAX) * u64::from(b));
+            prop_assert_eq!(smul_16_32(i32::from(h), b), i64::from(h) * i64::from(b));
+            prop_assert_eq!(smul_16_32(-32768, b), -32768 * i64::from(b));
+            prop_assert_eq!(smul_16_32(32767, u32::MAX), 32767 * i64::from(u32::MAX));
         }
 
         #[test]
