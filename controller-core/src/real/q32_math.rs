@@ -82,7 +82,7 @@ const HALF_PI_Q62: i128 = 7244019458077122842;
 /// nearest.
 #[inline(always)]
 fn mul31(a: i32, b: i32) -> i32 {
-    ((i64::from(a) * i64::from(b) + (1 << 30)) >> 31) as i32
+    ((arith::smul_32(a, b) + (1 << 30)) >> 31) as i32
 }
 
 /// `log2(x)` of a Q32.32 `x` (bits), in Q32.32; [`NEG_OVERFLOW`] for
@@ -114,7 +114,7 @@ pub fn log2(x: i64) -> i64 {
     };
     let i = ((m >> 26) & 31) as usize;
     // m r in [2^62, 2^62 (1 + 1/32) + 2^33): t in Q0.32, below 2^27 + 2.
-    let prod = u64::from(m) * u64::from(LOG2_RECIP[i]);
+    let prod = arith::umul_32(m, LOG2_RECIP[i]);
     let t = ((prod - (1 << 62) + (1 << 29)) >> 30) as i64;
     let c = &LOG2_SERIES;
     let mut h = i64::from(c[5]);

@@ -2,6 +2,9 @@
 //! multiplication and the division (saturating, exact up to the stated
 //! rounding), from `32 x 32 -> 64` products and `32 / 32` divisions only
 //! (the operations a Cortex-M3 has in hardware: `umull`, `smull`, `udiv`).
+//! ARMv6-M (Cortex-M0/M0+) has none of the `32 x 32 -> 64` products: with
+//! the crate feature `armv6m` they are built inline from `16 x 16`
+//! products ([`umul_32`], [`smul_32`]), the same bits.
 
 use super::{NEG_OVERFLOW, POS_OVERFLOW};
 
@@ -26,15 +29,14 @@ pub fn mul(a: i64, b: i64) -> i64 {
     let (bh, bl) = ((b >> 32) as i32, b as u32);
     // al bl < 2^64 - 2^33: the rounding term cannot overflow.
     let lo = (umul_32(al, bl) + (1 << 31)) >> 32;
-    let small = i32::from(ah as i16) == ah && i32::from(bh as i16) == bh;
     #[cfg(feature = "armv6m")]
-    if small {
+    if i32::from(ah as i16) == ah && i32::from(bh as i16) == bh {
         // |ah|, |bh| <= 2^15: ah bh fits in i32, and the bounds below hold.
         return (i64::from(ah * bh) << 32) + smul_16_32(ah, bl) + smul_16_32(bh, al) + lo as i64;
     }
     let hh = i64::from(ah) * i64::from(bh);
     let (m1, m2) = (i64::from(ah) * i64::from(bl), i64::from(al) * i64::from(bh));
-    if small {
+    if i32::from(ah as i16) == ah && i32::from(bh as i16) == bh {
         // |ah|, |bh| <= 2^15: |hh 2^32| <= 2^62, |m1|, |m2| < 2^47, lo < 2^32.
         (hh << 32) + m1 + m2 + lo as i64
     } else {
@@ -45,7 +47,7 @@ pub fn mul(a: i64, b: i64) -> i64 {
 /// `a b` exactly (`32 x 32 -> 64`): one `umull` where the core has it;
 /// with the feature `armv6m`, [`umul_32_halves`].
 #[inline(always)]
-fn umul_32(a: u32, b: u32) -> u64 {
+pub(super) fn umul_32(a: u32, b: u32) -> u64 {
     #[cfg(feature = "armv6m")]
     {
         umul_32_halves(a, b)
@@ -69,6 +71,37 @@ fn umul_32_halves(a: u32, b: u32) -> u64 {
     // a b < 2^64: the high word cannot overflow.
     let high = a1 * b1 + (mid >> 16) + (u32::from(mid_carry) << 16) + u32::from(low_carry);
     (u64::from(high) << 32) | u64::from(low)
+}
+
+/// `a b` exactly, signed (`32 x 32 -> 64`): one `smull` where the core has
+/// it; with the feature `armv6m`, the unsigned product of the two's
+/// complement words less `2^32 b` if `a < 0` and `2^32 a` if `b < 0`
+/// (modulo `2^64`, where the signed product lies).
+#[inline(always)]
+pub(super) fn smul_32(a: i32, b: i32) -> i64 {
+    #[cfg(feature = "armv6m")]
+    {
+        smul_32_halves(a, b)
+    }
+    #[cfg(not(feature = "armv6m"))]
+    {
+        i64::from(a) * i64::from(b)
+    }
+}
+
+/// [`smul_32`] from [`umul_32_halves`] and two corrections (see [`smul_32`]).
+#[cfg(any(test, feature = "armv6m"))]
+#[inline(always)]
+fn smul_32_halves(a: i32, b: i32) -> i64 {
+    let (ua, ub) = (a as u32, b as u32);
+    let mut p = umul_32_halves(ua, ub);
+    if a < 0 {
+        p = p.wrapping_sub(u64::from(ub) << 32);
+    }
+    if b < 0 {
+        p = p.wrapping_sub(u64::from(ua) << 32);
+    }
+    p as i64
 }
 
 /// `h l` exactly for `|h| <= 2^15` (as `i16` holds it) and any `l`, from
@@ -198,8 +231,7 @@ fn quotient_digit(hi: u64, lo: u64, d: u64) -> (u32, u64) {
         div_64_32(t2, (lo >> 32) as u32, d1)
     };
     let t = (u128::from(t2) << 64) | u128::from(lo);
-    let prod = u128::from(u64::from(digit) * (d & 0xFFFF_FFFF))
-        + (u128::from(u64::from(digit) * u64::from(d1)) << 32);
+    let prod = u128::from(umul_32(digit, d as u32)) + (u128::from(umul_32(digit, d1)) << 32);
     // t - digit d lies in (-2d, d): the wrapped difference as i128 is exact.
     let mut r = t.wrapping_sub(prod) as i128;
     for _ in 0..2 {
@@ -371,6 +403,10 @@ mod tests {
             prop_assert_eq!(umul_32_halves(a, b), u64::from(a) * u64::from(b));
             prop_assert_eq!(umul_32_halves(u32::MAX, b), u64::from(u32::MAX) * u64::from(b));
             prop_assert_eq!(smul_16_32(i32::from(h), b), i64::from(h) * i64::from(b));
+            let (sa, sb) = (a as i32, b as i32);
+            prop_assert_eq!(smul_32_halves(sa, sb), i64::from(sa) * i64::from(sb));
+            prop_assert_eq!(smul_32_halves(i32::MIN, sb), i64::from(i32::MIN) * i64::from(sb));
+            prop_assert_eq!(smul_32_halves(i32::MIN, i32::MIN), 1 << 62);
             prop_assert_eq!(smul_16_32(-32768, b), -32768 * i64::from(b));
             prop_assert_eq!(smul_16_32(32767, u32::MAX), 32767 * i64::from(u32::MAX));
         }
