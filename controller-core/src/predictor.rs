@@ -71,11 +71,28 @@ pub fn acceleration<T: Real, const N: usize>(
     h_inv * (u + d_hat - d.bias(v))
 }
 
+/// The outcome of [`present`]: the predicted state and the acceleration of
+/// its first sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prediction<T: Real, const N: usize> {
+    /// Position `n` samples after the estimate (rad).
+    pub q: SVector<T, N>,
+    /// Velocity `n` samples after the estimate (rad/s).
+    pub v: SVector<T, N>,
+    /// The acceleration over the first predicted sample, at the estimate's
+    /// velocity under `u_{k-n}` (rad/s^2); `None` when `n = 0`. It is the
+    /// estimator's `a_next` once the newest torque is recorded (the torque
+    /// then `n` samples old is `u_{k-n}`), so the caller need not compute it
+    /// again.
+    pub a_first: Option<SVector<T, N>>,
+}
+
 /// The state `n` samples after `(q, v)` under the torques of `history`
 /// (`u_{k-n}` at age `n - 1`, ..., `u_{k-1}` at age 0) and `d_hat`, with the
 /// model terms frozen at `d` (inverse inertia `h_inv`). `n = 0` returns
-/// `(q, v)`.
+/// `(q, v)` and no work.
 #[allow(clippy::too_many_arguments)]
+#[inline]
 pub fn present<T: Real, const N: usize>(
     ts: T,
     d: &Dynamics<T, N>,
@@ -85,13 +102,25 @@ pub fn present<T: Real, const N: usize>(
     d_hat: &SVector<T, N>,
     history: &TorqueHistory<T, N>,
     n: usize,
-) -> (SVector<T, N>, SVector<T, N>) {
-    let (mut q, mut v) = (*q, *v);
-    for age in (0..n.min(MAX_DELAY)).rev() {
+) -> Prediction<T, N> {
+    let Some(oldest) = n.min(MAX_DELAY).checked_sub(1) else {
+        return Prediction {
+            q: *q,
+            v: *v,
+            a_first: None,
+        };
+    };
+    let a_first = acceleration(d, h_inv, v, &history.get(oldest), d_hat);
+    let (mut q, mut v) = differentiator::predict(ts, q, v, &a_first);
+    for age in (0..oldest).rev() {
         let a = acceleration(d, h_inv, &v, &history.get(age), d_hat);
         (q, v) = differentiator::predict(ts, &q, &v, &a);
     }
-    (q, v)
+    Prediction {
+        q,
+        v,
+        a_first: Some(a_first),
+    }
 }
 
 #[cfg(test)]
@@ -133,17 +162,20 @@ mod tests {
             v += a * ts;
             history.push(u);
         }
-        let (qp, vp) = present(ts, &d, &h_inv, &q0, &v0, &Vector2::zeros(), &history, 4);
+        let p = present(ts, &d, &h_inv, &q0, &v0, &Vector2::zeros(), &history, 4);
+        let (qp, vp) = (p.q, p.v);
         // Rounding only: a few ulps of |q| ~ 1.
         assert!(
             (qp - q).amax() < 1e-14 && (vp - v).amax() < 1e-12,
             "{qp} {q} {vp} {v}"
         );
+        // The first sample's acceleration is the one under the oldest
+        // torque, bit for bit what `acceleration` gives.
+        let a0 = acceleration(&d, &h_inv, &v0, &torques[0], &Vector2::zeros());
+        assert_eq!(p.a_first, Some(a0));
         // n = 0 is the measurement itself.
-        assert_eq!(
-            present(ts, &d, &h_inv, &q0, &v0, &Vector2::zeros(), &history, 0),
-            (q0, v0)
-        );
+        let p0 = present(ts, &d, &h_inv, &q0, &v0, &Vector2::zeros(), &history, 0);
+        assert_eq!((p0.q, p0.v, p0.a_first), (q0, v0, None));
     }
 
     #[test]

@@ -7,10 +7,11 @@ use nalgebra::{SMatrix, SVector};
 use crate::controller::StepInput;
 use crate::differentiator::{self, DifferentiatorGains};
 use crate::model::{Dynamics, Manipulator};
-use crate::predictor;
+use crate::predictor::{self, TorqueHistory};
 use crate::Real;
 
 use super::instance::Ofastsmc;
+use super::state::StateEstimate;
 
 /// One sample of the digital law's state estimation (see
 /// [`Ofastsmc::with_board`]).
@@ -25,6 +26,31 @@ pub(super) struct Estimated<T: Real, const N: usize> {
     /// The present state predicted over the delay.
     pub(super) q_now: SVector<T, N>,
     pub(super) v_now: SVector<T, N>,
+    /// The prediction's first acceleration (with a delay): the next
+    /// `a_next`.
+    a_first: Option<SVector<T, N>>,
+}
+
+impl<T: Real, const N: usize> Estimated<T, N> {
+    /// The estimate the next sample starts from, once the torque just sent
+    /// is in `history`: `a_next` is the acceleration over the sample after
+    /// the estimate's time, under the torque applied then (the one `delay`
+    /// samples old; `u_k` when there is no delay). With a delay that is the
+    /// prediction's first acceleration, already computed.
+    pub(super) fn next(&self, history: &TorqueHistory<T, N>, delay: usize) -> StateEstimate<T, N> {
+        let u = history.get(delay);
+        let a_next = self.a_first.unwrap_or_else(|| {
+            predictor::acceleration(&self.dm, &self.h_inv, &self.v_m, &u, &self.d_hat)
+        });
+        StateEstimate {
+            q: self.q_m,
+            v: self.v_m,
+            d_hat: self.d_hat,
+            a_next,
+            u_next: u,
+            h_inv: self.h_inv,
+        }
+    }
 }
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
@@ -58,7 +84,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         let b = self.params.observer_bound;
         let d_hat = (d_prev + dm.h * dw).map(|x| x.clamp(-b, b));
         let h_inv = dm.h.try_inverse()?;
-        let (q_now, v_now) = predictor::present(
+        let now = predictor::present(
             g.ts,
             &dm,
             &h_inv,
@@ -69,14 +95,15 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             self.board.delay,
         );
         let finite = |v: &SVector<T, N>| v.iter().all(|x| x.is_finite());
-        (finite(&q_now) && finite(&v_now) && finite(&d_hat)).then_some(Estimated {
+        (finite(&now.q) && finite(&now.v) && finite(&d_hat)).then_some(Estimated {
             q_m,
             v_m,
             d_hat,
             dm,
             h_inv,
-            q_now,
-            v_now,
+            q_now: now.q,
+            v_now: now.v,
+            a_first: now.a_first,
         })
     }
 }

@@ -8,13 +8,12 @@ use crate::controller::{
 };
 use crate::eso;
 use crate::model::Manipulator;
-use crate::predictor;
 use crate::real::{abs_pow_rho, exp_neg_abs, log2_abs, pow_from_log2, sat, sign};
 use crate::Real;
 
 use super::instance::Ofastsmc;
 use super::params::{ControlLaw, ObserverKind};
-use super::state::{OfastsmcState, StateEstimate};
+use super::state::OfastsmcState;
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsmc<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {
@@ -202,19 +201,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             Some(e) => {
                 let mut history = st.history;
                 history.push(torque);
-                // The acceleration over the sample after the estimate's time,
-                // under the torque applied then (u_k when there is no delay).
-                let u = history.get(self.board.delay);
-                let a_next = predictor::acceleration(&e.dm, &e.h_inv, &e.v_m, &u, &e.d_hat);
-                let estimate = StateEstimate {
-                    q: e.q_m,
-                    v: e.v_m,
-                    d_hat: e.d_hat,
-                    a_next,
-                    u_next: u,
-                    h_inv: e.h_inv,
-                };
-                (estimate, history)
+                (e.next(&history, self.board.delay), history)
             }
             None => (st.estimate, st.history),
         };
