@@ -107,3 +107,55 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector2;
+
+    use crate::board::{Board, VelocitySource, MAX_DELAY};
+    use crate::controller::{Controller, StepInput};
+    use crate::model::{Manipulator, Planar2Dof};
+    use crate::ofastsmc::{Ofastsmc, OfastsmcParams};
+    use crate::predictor;
+
+    #[test]
+    fn stored_acceleration_is_the_model_at_the_stored_estimate_for_every_delay() {
+        // Whether `a_next` comes from the prediction's first sample (a
+        // delay) or is evaluated after the law (none), it must be
+        // H^-1 (u_next + d_hat - bias(v)) at the stored estimate, bit for
+        // bit: the same function on the same operands.
+        for delay in 0..=MAX_DELAY {
+            let board = Board {
+                torque_limit: Some(Vector2::repeat(80.0)),
+                q_resolution: Vector2::repeat(9.587379924285257e-5),
+                delay,
+                velocity: VelocitySource::Differenced,
+            };
+            let arm = Planar2Dof::<f64>::default();
+            let mut c = Ofastsmc::new(OfastsmcParams::sampled(), arm)
+                .and_then(|c| c.with_board(board))
+                .unwrap();
+            assert!(c.estimator().is_some());
+            for k in 0..20 {
+                let t = f64::from(k) * 1e-3;
+                let q = Vector2::new(0.1 + 0.5 * t, -0.2 + t * t);
+                let out = c.step(&StepInput {
+                    t,
+                    q,
+                    dq: Vector2::zeros(),
+                    qd: Vector2::new(0.5, 1.0),
+                    dqd: Vector2::zeros(),
+                    ddqd: Vector2::zeros(),
+                    tau_applied: None,
+                });
+                assert!(!out.status.is_fault(), "delay {delay}, step {k}");
+                let e = c.state().estimate;
+                let dm = arm.dynamics(&e.q, &e.v);
+                let h_inv = dm.h.try_inverse().unwrap();
+                let a = predictor::acceleration(&dm, &h_inv, &e.v, &e.u_next, &e.d_hat);
+                assert_eq!(e.a_next, a, "delay {delay}, step {k}");
+                assert_eq!(e.u_next, c.state().history.get(delay), "delay {delay}");
+            }
+        }
+    }
+}
