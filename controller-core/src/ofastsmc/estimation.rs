@@ -7,10 +7,11 @@ use nalgebra::{SMatrix, SVector};
 use crate::controller::StepInput;
 use crate::differentiator::{self, DifferentiatorGains};
 use crate::model::{Dynamics, Manipulator};
-use crate::predictor;
+use crate::predictor::{self, TorqueHistory};
 use crate::Real;
 
 use super::instance::Ofastsmc;
+use super::state::StateEstimate;
 
 /// One sample of the digital law's state estimation (see
 /// [`Ofastsmc::with_board`]).
@@ -25,6 +26,31 @@ pub(super) struct Estimated<T: Real, const N: usize> {
     /// The present state predicted over the delay.
     pub(super) q_now: SVector<T, N>,
     pub(super) v_now: SVector<T, N>,
+    /// The prediction's first acceleration (with a delay): the next
+    /// `a_next`.
+    a_first: Option<SVector<T, N>>,
+}
+
+impl<T: Real, const N: usize> Estimated<T, N> {
+    /// The estimate the next sample starts from, once the torque just sent
+    /// is in `history`: `a_next` is the acceleration over the sample after
+    /// the estimate's time, under the torque applied then (the one `delay`
+    /// samples old; `u_k` when there is no delay). With a delay that is the
+    /// prediction's first acceleration, already computed.
+    pub(super) fn next(&self, history: &TorqueHistory<T, N>, delay: usize) -> StateEstimate<T, N> {
+        let u = history.get(delay);
+        let a_next = self.a_first.unwrap_or_else(|| {
+            predictor::acceleration(&self.dm, &self.h_inv, &self.v_m, &u, &self.d_hat)
+        });
+        StateEstimate {
+            q: self.q_m,
+            v: self.v_m,
+            d_hat: self.d_hat,
+            a_next,
+            u_next: u,
+            h_inv: self.h_inv,
+        }
+    }
 }
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
@@ -58,7 +84,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         let b = self.params.observer_bound;
         let d_hat = (d_prev + dm.h * dw).map(|x| x.clamp(-b, b));
         let h_inv = dm.h.try_inverse()?;
-        let (q_now, v_now) = predictor::present(
+        let now = predictor::present(
             g.ts,
             &dm,
             &h_inv,
@@ -69,14 +95,67 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             self.board.delay,
         );
         let finite = |v: &SVector<T, N>| v.iter().all(|x| x.is_finite());
-        (finite(&q_now) && finite(&v_now) && finite(&d_hat)).then_some(Estimated {
+        (finite(&now.q) && finite(&now.v) && finite(&d_hat)).then_some(Estimated {
             q_m,
             v_m,
             d_hat,
             dm,
             h_inv,
-            q_now,
-            v_now,
+            q_now: now.q,
+            v_now: now.v,
+            a_first: now.a_first,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector2;
+
+    use crate::board::{Board, VelocitySource, MAX_DELAY};
+    use crate::controller::{Controller, StepInput};
+    use crate::model::{Manipulator, Planar2Dof};
+    use crate::ofastsmc::{Ofastsmc, OfastsmcParams};
+    use crate::predictor;
+
+    #[test]
+    fn stored_acceleration_is_the_model_at_the_stored_estimate_for_every_delay() {
+        // Whether `a_next` comes from the prediction's first sample (a
+        // delay) or is evaluated after the law (none), it must be
+        // H^-1 (u_next + d_hat - bias(v)) at the stored estimate, bit for
+        // bit: the same function on the same operands.
+        for delay in 0..=MAX_DELAY {
+            let board = Board {
+                torque_limit: Some(Vector2::repeat(80.0)),
+                q_resolution: Vector2::repeat(9.587379924285257e-5),
+                delay,
+                velocity: VelocitySource::Differenced,
+            };
+            let arm = Planar2Dof::<f64>::default();
+            let mut c = Ofastsmc::new(OfastsmcParams::sampled(), arm)
+                .and_then(|c| c.with_board(board))
+                .unwrap();
+            assert!(c.estimator().is_some());
+            for k in 0..20 {
+                let t = f64::from(k) * 1e-3;
+                let q = Vector2::new(0.1 + 0.5 * t, -0.2 + t * t);
+                let out = c.step(&StepInput {
+                    t,
+                    q,
+                    dq: Vector2::zeros(),
+                    qd: Vector2::new(0.5, 1.0),
+                    dqd: Vector2::zeros(),
+                    ddqd: Vector2::zeros(),
+                    tau_applied: None,
+                });
+                assert!(!out.status.is_fault(), "delay {delay}, step {k}");
+                let e = c.state().estimate;
+                let dm = arm.dynamics(&e.q, &e.v);
+                let h_inv = dm.h.try_inverse().unwrap();
+                let a = predictor::acceleration(&dm, &h_inv, &e.v, &e.u_next, &e.d_hat);
+                assert_eq!(e.a_next, a, "delay {delay}, step {k}");
+                assert_eq!(e.u_next, c.state().history.get(delay), "delay {delay}");
+            }
+        }
     }
 }
