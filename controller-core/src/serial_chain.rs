@@ -80,6 +80,7 @@
 //! branches outside `sin_cos`.
 
 mod link;
+mod link_frames;
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -90,6 +91,7 @@ use crate::spatial::{RigidInertia, Spatial};
 use crate::Real;
 pub use link::Link;
 use link::{LATER_LINK_NAMES, LINK_NAMES};
+use link_frames::BodyFrame;
 
 /// `R I R^T` for a symmetric `I`: `Y = R I`, then only the six distinct
 /// entries of `Y R^T` (27 + 18 multiplications instead of 27 + 27).
@@ -122,6 +124,9 @@ pub struct SerialChain<T: Real, const N: usize> {
     links: [Link<T>; N],
     /// `(sin alpha_i, cos alpha_i)`, computed once.
     twist: [(T, T); N],
+    /// The link-coordinate constants of [`Manipulator::acceleration`],
+    /// computed once.
+    frames: [BodyFrame<T>; N],
     gravity: Vector3<T>,
     inertia_lower_bound: T,
 }
@@ -188,6 +193,9 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
         Self {
             links,
             twist: links.map(|l| l.alpha.sin_cos_r()),
+            frames: core::array::from_fn(|i| {
+                BodyFrame::new(&links[i], i.checked_sub(1).and_then(|p| links.get(p)))
+            }),
             gravity: Vector3::from(gravity),
             inertia_lower_bound,
         }
@@ -341,18 +349,6 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
         }
         out
     }
-
-    /// `I^c_j s_j` for every joint: the composite inertias of the
-    /// composite-rigid-body algorithm applied to the joint axes.
-    fn composite_axes(ks: &[LinkState<T>; N]) -> [Spatial<T>; N] {
-        let mut inertia = RigidInertia::zeros();
-        let mut axes = [Spatial::zeros(); N];
-        for (axis, st) in axes.iter_mut().zip(ks).rev() {
-            inertia += st.inertia;
-            *axis = inertia.apply(&st.s);
-        }
-        axes
-    }
 }
 
 impl<T: Real> SerialChain<T, 2> {
@@ -479,23 +475,21 @@ impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
         }
     }
 
-    /// Forward dynamics with only what it needs: the bias
-    /// `C q' + G + Fv q'` by one recursive Newton-Euler pass at `q'' = 0`
-    /// with gravity as the base's acceleration ([`Self::inverse_dynamics`]
-    /// at `q'' = 0`), `H` by the composite-rigid-body algorithm, and a
-    /// Cholesky solve; no `C^T q'` and no separate gravity pass. The same
-    /// `q''` as [`Manipulator::terms`] with a Cholesky solve up to rounding
-    /// (`tests/serial_chain.rs`).
+    /// Forward dynamics in link coordinates (`serial_chain/link_frames.rs`):
+    /// the bias `C q' + G + Fv q'` by one recursive Newton-Euler pass at
+    /// `q'' = 0` with gravity as the base's acceleration, `H` by the
+    /// composite-rigid-body algorithm, and a Cholesky solve; each link's
+    /// inertia a constant of its own frame and the transforms between
+    /// neighbours with the Denavit-Hartenberg structure's few non-zeros.
+    /// The same `q''` as [`Manipulator::terms`] (world frame) with a
+    /// Cholesky solve up to rounding (`tests/serial_chain.rs`).
     fn acceleration(
         &self,
         q: &SVector<T, N>,
         dq: &SVector<T, N>,
         tau: &SVector<T, N>,
     ) -> Option<SVector<T, N>> {
-        let ks = self.kinematics(q, dq);
-        let rhs = tau - self.newton_euler(&ks, dq, &SVector::zeros());
-        let h = self.inertia_matrix(&ks, &Self::composite_axes(&ks));
-        h.cholesky().map(|ch| ch.solve(&rhs))
+        link_frames::acceleration(&self.links, &self.frames, &self.gravity, q, dq, tau)
     }
 
     /// `P = -g . sum_i m_i c_i`, zero-referenced at the base origin.
