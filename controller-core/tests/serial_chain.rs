@@ -335,12 +335,14 @@ fn every_controller_builds_and_steps_with_the_puma560_as_its_model() {
     );
 }
 
-// Tolerance: 1e-12 relative (max norm) on q''. The override and the
-// default (`terms`, then a Cholesky solve of `tau - C q' - G - Fv q'`)
-// share the forward kinematics and `H` (the same code), so they differ
-// only by the rounding of the bias (one Newton-Euler pass with gravity
-// against `C q'` and `G` summed apart, a few ulp of |bias| < 300 N m),
-// amplified by `H^-1`; the worst found is printed.
+// Tolerance: 1e-12 relative (max norm) on q''. The override
+// (`serial_chain/link_frames.rs`: link coordinates, constant body inertias)
+// and the default (`terms` in world coordinates, then a Cholesky solve of
+// `tau - C q' - G - Fv q'`) are independent evaluations of the same
+// equations in f64, so they differ by the rounding of `H` and of the bias
+// (a few ulp of |H| < 10 kg m^2, |bias| < 300 N m), amplified by
+// `cond(H) <~ 100` in the solve: ~1e-14; 1e-12 leaves two decades. The
+// worst found is printed.
 #[test]
 fn puma560_acceleration_equals_the_terms_solve_to_1e_12_relative_at_5000_states() {
     let arm = puma560::<f64>();
@@ -360,4 +362,54 @@ fn puma560_acceleration_equals_the_terms_solve_to_1e_12_relative_at_5000_states(
         worst = worst.max(e);
     }
     println!("PUMA 560 acceleration vs terms + Cholesky, max relative error {worst:.1e}");
+}
+
+/// A 6-link chain with every parameter non-zero and generic (no right
+/// angles, joint offsets, products of inertia, centres of mass off every
+/// axis), so that no term of the link-coordinate transforms is multiplied
+/// away by a zero of the PUMA 560's table.
+fn general_chain() -> SerialChain<f64, 6> {
+    let links = core::array::from_fn(|i| {
+        let x = i as f64;
+        controller_core::Link {
+            d: 0.1 + 0.03 * x,
+            a: 0.25 - 0.02 * x,
+            alpha: 0.4 + 0.35 * x,
+            offset: 0.2 - 0.15 * x,
+            mass: 3.0 - 0.4 * x,
+            com: [0.05 - 0.01 * x, -0.03 + 0.02 * x, 0.07],
+            // Diagonally dominant: positive definite.
+            inertia: [0.05, 0.04 + 0.001 * x, 0.03, 0.004, -0.003, 0.002],
+            armature: 0.1 + 0.01 * x,
+            viscous: 0.2,
+        }
+    });
+    let bound = SerialChain::armature_bound(&links);
+    SerialChain::new(links, [0.3, -0.5, -9.81], bound).expect("valid chain")
+}
+
+// Tolerance: as for the PUMA 560 above (two independent f64 evaluations,
+// |H| < 5, |bias| < 200 N m here).
+#[test]
+fn general_chain_acceleration_equals_the_terms_solve_to_1e_12_relative_at_5000_states() {
+    let arm = general_chain();
+    let mut worst = 0.0_f64;
+    for k in 0..5000 {
+        let [q, dq, tau] = state::<6>(k);
+        let tau = tau * 10.0;
+        let t = arm.terms(&q, &dq);
+        let expected =
+            t.h.cholesky()
+                .expect("H positive definite")
+                .solve(&(tau - t.bias(&dq)));
+        let got = arm.acceleration(&q, &dq, &tau).expect("solvable");
+        let e = (got - expected).amax() / expected.amax();
+        assert!(e <= 1e-12, "state {k}: relative error {e:e}");
+        worst = worst.max(e);
+        // And against the Newton-Euler inverse dynamics: tau back
+        // (relative above 1 N m, absolute below: `tau` is 0 at state 0).
+        let e_tau = mixed(&arm.inverse_dynamics(&q, &dq, &got), &tau);
+        assert!(e_tau <= 1e-12, "state {k}: torque error {e_tau:e}");
+    }
+    println!("general chain acceleration vs terms + Cholesky, max relative error {worst:.1e}");
 }

@@ -175,6 +175,17 @@ impl<T: Real> Joint<T> {
         Spatial::new(ang, lin)
     }
 
+    /// The `z` component of [`Self::force`]'s moment alone,
+    /// `(E n)_z + a (E f)_y`.
+    #[inline]
+    fn moment_z(&self, f: &Spatial<T>) -> T {
+        let ((sa, ca), (s, c)) = (self.twist, self.angle);
+        let (n, l) = (&f.ang, &f.lin);
+        let e_n_z = sa * (s * n.x + c * n.y) + ca * n.z;
+        let e_f_y = ca * (s * l.x + c * l.y) - sa * l.z;
+        e_n_z + self.a * e_f_y
+    }
+
     /// An inertia in `B_i` moved to `B_{i-1}` (module docs).
     #[inline]
     fn inertia(&self, b: &RigidInertia<T>) -> RigidInertia<T> {
@@ -299,11 +310,18 @@ pub(super) fn acceleration<T: Real, const N: usize>(
         composite += frames[i].inertia();
         rhs[i] -= force.ang.z + links[i].viscous * dq[i];
         h[(i, i)] = composite.rot.m33 + links[i].armature;
+        // I^c_i s carried down to bodies i - 1, ..., 1, then the last
+        // entry (body 0's) from the moment's z alone.
         let mut column = inertia_axis(&composite);
-        for j in (0..i).rev() {
+        for j in (1..i).rev() {
             column = joints[j + 1].force(&column);
             h[(i, j)] = column.ang.z;
             h[(j, i)] = column.ang.z;
+        }
+        if i > 0 {
+            let x = joints[1].moment_z(&column);
+            h[(i, 0)] = x;
+            h[(0, i)] = x;
         }
         if i > 0 {
             force = joints[i].force(&force);
