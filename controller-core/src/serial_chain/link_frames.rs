@@ -299,8 +299,8 @@ pub(super) fn acceleration<T: Real, const N: usize>(
         let momentum = inertia.apply(&v);
         *f = inertia.apply(&a) + v.cross_force(&momentum);
     }
-    // Backward: the bias F_i . s + Fv_i q'_i and the composites' columns
-    // of H.
+    // Backward: the bias F_i . s + Fv_i q'_i and, from the composites,
+    // the lower triangle of H (all that the Cholesky factorisation reads).
     let mut h = SMatrix::<T, N, N>::zeros();
     let mut rhs = *tau;
     let mut force = Spatial::zeros();
@@ -316,12 +316,9 @@ pub(super) fn acceleration<T: Real, const N: usize>(
         for j in (1..i).rev() {
             column = joints[j + 1].force(&column);
             h[(i, j)] = column.ang.z;
-            h[(j, i)] = column.ang.z;
         }
         if i > 0 {
-            let x = joints[1].moment_z(&column);
-            h[(i, 0)] = x;
-            h[(0, i)] = x;
+            h[(i, 0)] = joints[1].moment_z(&column);
         }
         if i > 0 {
             force = joints[i].force(&force);
