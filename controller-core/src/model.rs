@@ -97,6 +97,20 @@ pub trait Manipulator<T: Real, const N: usize> {
         self.dynamics(q, dq).terms(dq)
     }
 
+    /// Inverse dynamics: the torque `H q'' + C q' + G + Fv q'` of (1) at
+    /// the joint state `(q, dq)` and acceleration `ddq`. By default from
+    /// [`Self::terms`] (the same numbers as from [`Self::dynamics`]); a
+    /// model with a cheaper form overrides it.
+    fn inverse_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        dq: &SVector<T, N>,
+        ddq: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        let d = self.terms(q, dq);
+        d.h * ddq + d.bias(dq)
+    }
+
     /// The potential energy `P(q)` whose gradient is `G(q)`; used by the
     /// physics tests and for energy bookkeeping.
     fn potential_energy(&self, q: &SVector<T, N>) -> T;

@@ -68,11 +68,16 @@
 //!   Newton-Euler algorithm at `q'' = 0` without gravity, `C q'`; so
 //!   `(C^T q')_j = s'_j . P_j`. Two passes and `O(N)` work (plus the
 //!   entries of `H`), against the `O(N^2)` spatial products of `C`.
-//! - **Inverse dynamics** ([`SerialChain::inverse_dynamics`]), the full
-//!   recursive Newton-Euler algorithm, `a_i = a_{i-1} + s_i q''_i + s'_i q'_i`,
-//!   `f_i = I_i a_i + v_i x* I_i v_i`, `tau_j = s_j . sum_{i >= j} f_i`
-//!   (plus armature and viscous friction): an independent evaluation of
-//!   `H q'' + C q' + G + Fv q'` for the tests and the simulator.
+//! - **Forward and inverse dynamics** ([`Manipulator::acceleration`],
+//!   [`Manipulator::inverse_dynamics`]): the same equations in link
+//!   coordinates (`serial_chain/link_frames.rs`, what the simulator
+//!   evaluates at every integration stage): the recursive Newton-Euler
+//!   algorithm with gravity as the base's acceleration for
+//!   `H q'' + C q' + G + Fv q'` (at `q'' = 0`: the bias), the
+//!   composite-rigid-body algorithm for `H`, a Cholesky solve; each link's
+//!   inertia a constant of its own frame. An evaluation independent of the
+//!   world-frame composites above (`tests/serial_chain.rs` checks one
+//!   against the other).
 //!
 //! Each evaluation is two or three passes over the links, `N` `sin_cos`
 //! calls and `O(N^2)` arithmetic (`O(N)` but for `H` in
@@ -303,52 +308,6 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
     fn viscous(&self) -> SVector<T, N> {
         SVector::from(self.links.map(|l| l.viscous))
     }
-
-    /// The joint torques `H q'' + C q' + G + Fv q'` by the recursive
-    /// Newton-Euler algorithm (independent of [`Manipulator::dynamics`]'s
-    /// composite form; see the module docs).
-    pub fn inverse_dynamics(
-        &self,
-        q: &SVector<T, N>,
-        dq: &SVector<T, N>,
-        ddq: &SVector<T, N>,
-    ) -> SVector<T, N> {
-        self.newton_euler(&self.kinematics(q, dq), dq, ddq)
-    }
-
-    /// The recursive Newton-Euler algorithm on the forward pass `ks`:
-    /// `a_i = a_{i-1} + s_i q''_i + s'_i q'_i` from `a_0` (gravity),
-    /// `f_i = I_i a_i + v_i x* I_i v_i`, `tau_j = s_j . sum_{i >= j} f_i`,
-    /// plus armature and viscous friction.
-    fn newton_euler(
-        &self,
-        ks: &[LinkState<T>; N],
-        dq: &SVector<T, N>,
-        ddq: &SVector<T, N>,
-    ) -> SVector<T, N> {
-        let mut a = self.base_acceleration();
-        let mut forces = [Spatial::zeros(); N];
-        for ((f, st), (&dqi, &ddqi)) in forces.iter_mut().zip(ks).zip(dq.iter().zip(ddq.iter())) {
-            a += st.s * ddqi + st.s_dot * dqi;
-            let momentum = st.inertia.apply(&st.v);
-            *f = st.inertia.apply(&a) + st.v.cross_force(&momentum);
-        }
-        let mut total = Spatial::zeros();
-        let mut tau = [T::zero(); N];
-        for ((t, f), st) in tau.iter_mut().zip(&forces).zip(ks).rev() {
-            total += *f;
-            *t = st.s.dot(&total);
-        }
-        let mut out = SVector::from(tau);
-        for ((t, link), (&dqi, &ddqi)) in out
-            .iter_mut()
-            .zip(&self.links)
-            .zip(dq.iter().zip(ddq.iter()))
-        {
-            *t += link.armature * ddqi + link.viscous * dqi;
-        }
-        out
-    }
 }
 
 impl<T: Real> SerialChain<T, 2> {
@@ -490,6 +449,18 @@ impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
         tau: &SVector<T, N>,
     ) -> Option<SVector<T, N>> {
         link_frames::acceleration(&self.links, &self.frames, &self.gravity, q, dq, tau)
+    }
+
+    /// The recursive Newton-Euler algorithm in link coordinates
+    /// (`serial_chain/link_frames.rs`), independent of
+    /// [`Manipulator::dynamics`]'s world-frame composites.
+    fn inverse_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        dq: &SVector<T, N>,
+        ddq: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        link_frames::inverse_dynamics(&self.links, &self.frames, &self.gravity, q, dq, ddq)
     }
 
     /// `P = -g . sum_i m_i c_i`, zero-referenced at the base origin.

@@ -56,7 +56,7 @@ const PLANAR_TOL: f64 = 1e-12;
 fn planar_chain_equals_planar2dof_at_5000_states() {
     let closed = Planar2Dof::<f64>::default();
     let chain = SerialChain::from_planar(&closed).expect("valid arm");
-    let mut worst = [0.0_f64; 8];
+    let mut worst = [0.0_f64; 9];
     for k in 0..5000 {
         let [q, dq, tau] = state::<2>(k);
         let tau = tau * 5.0;
@@ -75,6 +75,11 @@ fn planar_chain_equals_planar2dof_at_5000_states() {
                 &chain.acceleration(&q, &dq, &tau).expect("solvable"),
                 &closed.acceleration(&q, &dq, &tau).expect("solvable"),
             ),
+            // `tau` as an acceleration (the same range of sizes).
+            mixed(
+                &chain.inverse_dynamics(&q, &dq, &tau),
+                &closed.inverse_dynamics(&q, &dq, &tau),
+            ),
         ];
         for (w, e) in worst.iter_mut().zip(errors) {
             assert!(e <= PLANAR_TOL, "state {k}: errors {errors:?}");
@@ -85,13 +90,15 @@ fn planar_chain_equals_planar2dof_at_5000_states() {
     }
     println!(
         "planar chain vs Planar2Dof, max error: H {:.1e}, C {:.1e}, C q' {:.1e}, \
-         terms' C q' {:.1e}, terms' C^T q' {:.1e}, G {:.1e}, Fv {:.1e}, q'' {:.1e}",
-        worst[0], worst[1], worst[2], worst[3], worst[4], worst[5], worst[6], worst[7]
+         terms' C q' {:.1e}, terms' C^T q' {:.1e}, G {:.1e}, Fv {:.1e}, q'' {:.1e}, \
+         inverse dynamics {:.1e}",
+        worst[0], worst[1], worst[2], worst[3], worst[4], worst[5], worst[6], worst[7], worst[8]
     );
 }
 
-// Tolerance: 1e-12 mixed, as above: the two evaluations share only the
-// forward kinematics; the PUMA's torques are below 300 N m here.
+// Tolerance: 1e-12 mixed, as above: world-frame composites against the
+// link-coordinate Newton-Euler pass, nothing shared but the link table;
+// the PUMA's torques are below 300 N m here.
 #[test]
 fn puma560_composite_terms_equal_newton_euler_inverse_dynamics() {
     let arm = puma560::<f64>();

@@ -167,6 +167,16 @@ impl Manipulator<f64, 6> for Puma560 {
     ) -> Option<SVector<f64, 6>> {
         self.0.acceleration(q, dq, tau)
     }
+    /// The chain's Newton-Euler inverse dynamics, not the default through
+    /// `terms`.
+    fn inverse_dynamics(
+        &self,
+        q: &SVector<f64, 6>,
+        dq: &SVector<f64, 6>,
+        ddq: &SVector<f64, 6>,
+    ) -> SVector<f64, 6> {
+        self.0.inverse_dynamics(q, dq, ddq)
+    }
     fn potential_energy(&self, q: &SVector<f64, 6>) -> f64 {
         self.0.potential_energy(q)
     }

@@ -261,6 +261,5 @@ fn total_uncertainty<M: Manipulator<f64, N>, const N: usize>(
         return SVector::repeat(f64::NAN);
     };
     let nominal = setup.nominal.as_ref().unwrap_or(&setup.model);
-    let d = nominal.dynamics(&x.q, &x.dq);
-    d.h * ddq + d.bias(&x.dq) - u
+    nominal.inverse_dynamics(&x.q, &x.dq, &ddq) - u
 }

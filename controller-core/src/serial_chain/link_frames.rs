@@ -257,6 +257,76 @@ fn inertia_axis<T: Real>(b: &RigidInertia<T>) -> Spatial<T> {
     )
 }
 
+/// The forward Newton-Euler pass (module docs): the joints' transforms and
+/// the body forces `f_i = I_i a_i + v_i x* I_i v_i` in `B_i`, with
+/// `a_i = X_i a_{i-1} + s q''_i + v_i x s q'_i` from `a_0 = (0, -g)`.
+fn forward<T: Real, const N: usize>(
+    links: &[Link<T>; N],
+    frames: &[BodyFrame<T>; N],
+    gravity: &Vector3<T>,
+    q: &SVector<T, N>,
+    dq: &SVector<T, N>,
+    ddq: &SVector<T, N>,
+) -> ([Joint<T>; N], [Spatial<T>; N]) {
+    let zero = T::zero();
+    let mut joints = [Joint {
+        twist: (zero, zero),
+        angle: (zero, zero),
+        a: zero,
+        d: zero,
+    }; N];
+    let mut v = Spatial::zeros();
+    let mut a = Spatial::new(Vector3::zeros(), -gravity);
+    let mut forces = [Spatial::zeros(); N];
+    for ((((joint, f), frame), link), ((&qi, &dqi), &ddqi)) in joints
+        .iter_mut()
+        .zip(forces.iter_mut())
+        .zip(frames)
+        .zip(links)
+        .zip(q.iter().zip(dq.iter()).zip(ddq.iter()))
+    {
+        *joint = Joint {
+            twist: frame.twist,
+            angle: (qi + link.offset).sin_cos_r(),
+            a: frame.a,
+            d: frame.d,
+        };
+        v = joint.motion(&v);
+        a = joint.motion(&a) + cross_axis(&v, dqi);
+        a.ang.z += ddqi;
+        v.ang.z += dqi;
+        let inertia = frame.inertia();
+        let momentum = inertia.apply(&v);
+        *f = inertia.apply(&a) + v.cross_force(&momentum);
+    }
+    (joints, forces)
+}
+
+/// Inverse dynamics `H q'' + C q' + G + Fv q'` by the recursive
+/// Newton-Euler algorithm (module docs): the forward pass, then
+/// `tau_i = F_i . s + armature_i q''_i + Fv_i q'_i` with
+/// `F_i = f_i + X_{i+1}^T F_{i+1}`.
+pub(super) fn inverse_dynamics<T: Real, const N: usize>(
+    links: &[Link<T>; N],
+    frames: &[BodyFrame<T>; N],
+    gravity: &Vector3<T>,
+    q: &SVector<T, N>,
+    dq: &SVector<T, N>,
+    ddq: &SVector<T, N>,
+) -> SVector<T, N> {
+    let (joints, forces) = forward(links, frames, gravity, q, dq, ddq);
+    let mut tau = SVector::<T, N>::zeros();
+    let mut force = Spatial::zeros();
+    for i in (0..N).rev() {
+        force += forces[i];
+        tau[i] = force.ang.z + links[i].armature * ddq[i] + links[i].viscous * dq[i];
+        if i > 0 {
+            force = joints[i].force(&force);
+        }
+    }
+    tau
+}
+
 /// Forward dynamics `q''` (module docs): `None` if `H` is not positive
 /// definite (a non-finite state). `frames` are [`BodyFrame::new`] of
 /// `links`; `gravity` is in the base frame.
@@ -268,37 +338,8 @@ pub(super) fn acceleration<T: Real, const N: usize>(
     dq: &SVector<T, N>,
     tau: &SVector<T, N>,
 ) -> Option<SVector<T, N>> {
-    let zero = T::zero();
-    let mut joints = [Joint {
-        twist: (zero, zero),
-        angle: (zero, zero),
-        a: zero,
-        d: zero,
-    }; N];
-    // Forward: the body forces f_i in B_i.
-    let mut v = Spatial::zeros();
-    let mut a = Spatial::new(Vector3::zeros(), -gravity);
-    let mut forces = [Spatial::zeros(); N];
-    for ((((joint, f), frame), link), (&qi, &dqi)) in joints
-        .iter_mut()
-        .zip(forces.iter_mut())
-        .zip(frames)
-        .zip(links)
-        .zip(q.iter().zip(dq.iter()))
-    {
-        *joint = Joint {
-            twist: frame.twist,
-            angle: (qi + link.offset).sin_cos_r(),
-            a: frame.a,
-            d: frame.d,
-        };
-        v = joint.motion(&v);
-        a = joint.motion(&a) + cross_axis(&v, dqi);
-        v.ang.z += dqi;
-        let inertia = frame.inertia();
-        let momentum = inertia.apply(&v);
-        *f = inertia.apply(&a) + v.cross_force(&momentum);
-    }
+    // The bias: the forward pass at q'' = 0.
+    let (joints, forces) = forward(links, frames, gravity, q, dq, &SVector::zeros());
     // Backward: the bias F_i . s + Fv_i q'_i and, from the composites,
     // the lower triangle of H (all that the Cholesky factorisation reads).
     let mut h = SMatrix::<T, N, N>::zeros();
