@@ -259,31 +259,25 @@ fn inertia_axis<T: Real>(b: &RigidInertia<T>) -> Spatial<T> {
 
 /// The forward Newton-Euler pass (module docs): the joints' transforms and
 /// the body forces `f_i = I_i a_i + v_i x* I_i v_i` in `B_i`, with
-/// `a_i = X_i a_{i-1} + s q''_i + v_i x s q'_i` from `a_0 = (0, -g)`.
+/// `a_i = X_i a_{i-1} + s q''_i + v_i x s q'_i` from `a_0 = (0, -g)`,
+/// written into `joints` and `forces`.
+#[inline(always)]
 fn forward<T: Real, const N: usize>(
     links: &[Link<T>; N],
     frames: &[BodyFrame<T>; N],
     gravity: &Vector3<T>,
-    q: &SVector<T, N>,
-    dq: &SVector<T, N>,
-    ddq: &SVector<T, N>,
-) -> ([Joint<T>; N], [Spatial<T>; N]) {
-    let zero = T::zero();
-    let mut joints = [Joint {
-        twist: (zero, zero),
-        angle: (zero, zero),
-        a: zero,
-        d: zero,
-    }; N];
+    (q, dq, ddq): (&SVector<T, N>, &SVector<T, N>, &SVector<T, N>),
+    joints: &mut [Joint<T>; N],
+    forces: &mut [Spatial<T>; N],
+) {
     let mut v = Spatial::zeros();
     let mut a = Spatial::new(Vector3::zeros(), -gravity);
-    let mut forces = [Spatial::zeros(); N];
     for ((((joint, f), frame), link), ((&qi, &dqi), &ddqi)) in joints
         .iter_mut()
         .zip(forces.iter_mut())
         .zip(frames)
         .zip(links)
-        .zip(q.iter().zip(dq.iter()).zip(ddq.iter()))
+        .zip(q.as_slice().iter().zip(dq.as_slice()).zip(ddq.as_slice()))
     {
         *joint = Joint {
             twist: frame.twist,
@@ -299,7 +293,17 @@ fn forward<T: Real, const N: usize>(
         let momentum = inertia.apply(&v);
         *f = inertia.apply(&a) + v.cross_force(&momentum);
     }
-    (joints, forces)
+}
+
+/// A joint before [`forward`] sets it.
+fn unset_joints<T: Real, const N: usize>() -> [Joint<T>; N] {
+    let zero = T::zero();
+    [Joint {
+        twist: (zero, zero),
+        angle: (zero, zero),
+        a: zero,
+        d: zero,
+    }; N]
 }
 
 /// Inverse dynamics `H q'' + C q' + G + Fv q'` by the recursive
@@ -314,7 +318,15 @@ pub(super) fn inverse_dynamics<T: Real, const N: usize>(
     dq: &SVector<T, N>,
     ddq: &SVector<T, N>,
 ) -> SVector<T, N> {
-    let (joints, forces) = forward(links, frames, gravity, q, dq, ddq);
+    let (mut joints, mut forces) = (unset_joints(), [Spatial::zeros(); N]);
+    forward(
+        links,
+        frames,
+        gravity,
+        (q, dq, ddq),
+        &mut joints,
+        &mut forces,
+    );
     let mut tau = SVector::<T, N>::zeros();
     let mut force = Spatial::zeros();
     for i in (0..N).rev() {
@@ -339,7 +351,16 @@ pub(super) fn acceleration<T: Real, const N: usize>(
     tau: &SVector<T, N>,
 ) -> Option<SVector<T, N>> {
     // The bias: the forward pass at q'' = 0.
-    let (joints, forces) = forward(links, frames, gravity, q, dq, &SVector::zeros());
+    let (mut joints, mut forces) = (unset_joints(), [Spatial::zeros(); N]);
+    let zero = SVector::zeros();
+    forward(
+        links,
+        frames,
+        gravity,
+        (q, dq, &zero),
+        &mut joints,
+        &mut forces,
+    );
     // Backward: the bias F_i . s + Fv_i q'_i and, from the composites,
     // the lower triangle of H (all that the Cholesky factorisation reads).
     let mut h = SMatrix::<T, N, N>::zeros();
