@@ -25,10 +25,12 @@
 //! child to parent:  f   = E f_i,       n   = E n_i + t x f
 //! ```
 //!
-//! and an inertia `(m, h, I_O)` moves to the parent as
-//! `h' = E h + m t`, `I_O' = E I_O E^T + m (|t|^2 1 - t t^T)
-//! + 2 (y . t) 1 - (y t^T + t y^T)` with `y = E h` (the parallel-axis
-//! theorem written with the first moment).
+//! and an inertia `(m, h, I_O)` moves to the parent as (the parallel-axis
+//! theorem written with the first moment; `y = E h`)
+//!
+//! ```text
+//! h' = y + m t,   I_O' = E I_O E^T + m (|t|^2 1 - t t^T) + 2 (y . t) 1 - (y t^T + t y^T)
+//! ```
 //!
 //! # Passes
 //!
@@ -134,7 +136,7 @@ struct Joint<T: Real> {
 impl<T: Real> Joint<T> {
     /// `E^T x = Rot_z(theta)^T Rot_x(alpha)^T x`.
     #[inline]
-    fn to_child(&self, x: &Vector3<T>) -> Vector3<T> {
+    fn in_child(&self, x: &Vector3<T>) -> Vector3<T> {
         let ((sa, ca), (s, c)) = (self.twist, self.angle);
         let y1 = ca * x.y + sa * x.z;
         Vector3::new(c * x.x + s * y1, c * y1 - s * x.x, ca * x.z - sa * x.y)
@@ -142,7 +144,7 @@ impl<T: Real> Joint<T> {
 
     /// `E x = Rot_x(alpha) Rot_z(theta) x`.
     #[inline]
-    fn to_parent(&self, x: &Vector3<T>) -> Vector3<T> {
+    fn in_parent(&self, x: &Vector3<T>) -> Vector3<T> {
         let ((sa, ca), (s, c)) = (self.twist, self.angle);
         let y1 = s * x.x + c * x.y;
         Vector3::new(c * x.x - s * x.y, ca * y1 - sa * x.z, sa * y1 + ca * x.z)
@@ -158,14 +160,14 @@ impl<T: Real> Joint<T> {
             v.y + w.z * self.a - w.x * self.d,
             v.z - w.y * self.a,
         );
-        Spatial::new(self.to_child(w), self.to_child(&v_t))
+        Spatial::new(self.in_child(w), self.in_child(&v_t))
     }
 
     /// A force on body `i` in `B_{i-1}`: `(E n + t x E f, E f)`.
     #[inline]
     fn force(&self, f: &Spatial<T>) -> Spatial<T> {
-        let lin = self.to_parent(&f.lin);
-        let n = self.to_parent(&f.ang);
+        let lin = self.in_parent(&f.lin);
+        let n = self.in_parent(&f.ang);
         // t x f with t = (a, 0, d).
         let ang = Vector3::new(
             n.x - self.d * lin.y,
@@ -211,7 +213,7 @@ impl<T: Real> Joint<T> {
         let xy2 = ca * xy - sa * xz;
         let xz2 = sa * xy + ca * xz;
         // Shift to the parent's origin by t = (a, 0, d).
-        let y = self.to_parent(&b.h);
+        let y = self.in_parent(&b.h);
         let m = b.mass;
         let (a, d) = (self.a, self.d);
         let (ma, md) = (m * a, m * d);
