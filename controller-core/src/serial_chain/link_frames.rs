@@ -274,12 +274,13 @@ fn forward<T: Real, const N: usize>(
 ) {
     let mut v = Spatial::zeros();
     let mut a = Spatial::new(Vector3::zeros(), -gravity);
-    for ((((joint, f), frame), link), ((&qi, &dqi), &ddqi)) in joints
+    for (i, ((((joint, f), frame), link), ((&qi, &dqi), &ddqi))) in joints
         .iter_mut()
         .zip(forces.iter_mut())
         .zip(frames)
         .zip(links)
         .zip(q.as_slice().iter().zip(dq.as_slice()).zip(ddq.as_slice()))
+        .enumerate()
     {
         *joint = Joint {
             twist: frame.twist,
@@ -287,8 +288,14 @@ fn forward<T: Real, const N: usize>(
             a: frame.a,
             d: frame.d,
         };
-        v = joint.motion(&v);
-        a = joint.motion(&a) + cross_axis(&v, dqi);
+        if i == 0 {
+            // The base is at rest (v_0 = 0, no velocity product) and B_1
+            // shares its origin (t = 0): only gravity's linear part turns.
+            a = Spatial::new(Vector3::zeros(), joint.in_child(&a.lin));
+        } else {
+            v = joint.motion(&v);
+            a = joint.motion(&a) + cross_axis(&v, dqi);
+        }
         a.ang.z += ddqi;
         v.ang.z += dqi;
         let inertia = frame.inertia();
