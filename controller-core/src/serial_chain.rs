@@ -68,11 +68,16 @@
 //!   Newton-Euler algorithm at `q'' = 0` without gravity, `C q'`; so
 //!   `(C^T q')_j = s'_j . P_j`. Two passes and `O(N)` work (plus the
 //!   entries of `H`), against the `O(N^2)` spatial products of `C`.
-//! - **Inverse dynamics** ([`SerialChain::inverse_dynamics`]), the full
-//!   recursive Newton-Euler algorithm, `a_i = a_{i-1} + s_i q''_i + s'_i q'_i`,
-//!   `f_i = I_i a_i + v_i x* I_i v_i`, `tau_j = s_j . sum_{i >= j} f_i`
-//!   (plus armature and viscous friction): an independent evaluation of
-//!   `H q'' + C q' + G + Fv q'` for the tests and the simulator.
+//! - **Forward and inverse dynamics** ([`Manipulator::acceleration`],
+//!   [`Manipulator::inverse_dynamics`]): the same equations in link
+//!   coordinates (`serial_chain/link_frames.rs`, what the simulator
+//!   evaluates at every integration stage): the recursive Newton-Euler
+//!   algorithm with gravity as the base's acceleration for
+//!   `H q'' + C q' + G + Fv q'` (at `q'' = 0`: the bias), the
+//!   composite-rigid-body algorithm for `H`, a Cholesky solve; each link's
+//!   inertia a constant of its own frame. An evaluation independent of the
+//!   world-frame composites above (`tests/serial_chain.rs` checks one
+//!   against the other).
 //!
 //! Each evaluation is two or three passes over the links, `N` `sin_cos`
 //! calls and `O(N^2)` arithmetic (`O(N)` but for `H` in
@@ -80,6 +85,7 @@
 //! branches outside `sin_cos`.
 
 mod link;
+mod link_frames;
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -90,6 +96,7 @@ use crate::spatial::{RigidInertia, Spatial};
 use crate::Real;
 pub use link::Link;
 use link::{LATER_LINK_NAMES, LINK_NAMES};
+use link_frames::BodyFrame;
 
 /// `R I R^T` for a symmetric `I`: `Y = R I`, then only the six distinct
 /// entries of `Y R^T` (27 + 18 multiplications instead of 27 + 27).
@@ -122,6 +129,9 @@ pub struct SerialChain<T: Real, const N: usize> {
     links: [Link<T>; N],
     /// `(sin alpha_i, cos alpha_i)`, computed once.
     twist: [(T, T); N],
+    /// The link-coordinate constants of [`Manipulator::acceleration`],
+    /// computed once.
+    frames: [BodyFrame<T>; N],
     gravity: Vector3<T>,
     inertia_lower_bound: T,
 }
@@ -188,6 +198,9 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
         Self {
             links,
             twist: links.map(|l| l.alpha.sin_cos_r()),
+            frames: core::array::from_fn(|i| {
+                BodyFrame::new(&links[i], i.checked_sub(1).and_then(|p| links.get(p)))
+            }),
             gravity: Vector3::from(gravity),
             inertia_lower_bound,
         }
@@ -294,64 +307,6 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
     /// The diagonal of `Fv`.
     fn viscous(&self) -> SVector<T, N> {
         SVector::from(self.links.map(|l| l.viscous))
-    }
-
-    /// The joint torques `H q'' + C q' + G + Fv q'` by the recursive
-    /// Newton-Euler algorithm (independent of [`Manipulator::dynamics`]'s
-    /// composite form; see the module docs).
-    pub fn inverse_dynamics(
-        &self,
-        q: &SVector<T, N>,
-        dq: &SVector<T, N>,
-        ddq: &SVector<T, N>,
-    ) -> SVector<T, N> {
-        self.newton_euler(&self.kinematics(q, dq), dq, ddq)
-    }
-
-    /// The recursive Newton-Euler algorithm on the forward pass `ks`:
-    /// `a_i = a_{i-1} + s_i q''_i + s'_i q'_i` from `a_0` (gravity),
-    /// `f_i = I_i a_i + v_i x* I_i v_i`, `tau_j = s_j . sum_{i >= j} f_i`,
-    /// plus armature and viscous friction.
-    fn newton_euler(
-        &self,
-        ks: &[LinkState<T>; N],
-        dq: &SVector<T, N>,
-        ddq: &SVector<T, N>,
-    ) -> SVector<T, N> {
-        let mut a = self.base_acceleration();
-        let mut forces = [Spatial::zeros(); N];
-        for ((f, st), (&dqi, &ddqi)) in forces.iter_mut().zip(ks).zip(dq.iter().zip(ddq.iter())) {
-            a += st.s * ddqi + st.s_dot * dqi;
-            let momentum = st.inertia.apply(&st.v);
-            *f = st.inertia.apply(&a) + st.v.cross_force(&momentum);
-        }
-        let mut total = Spatial::zeros();
-        let mut tau = [T::zero(); N];
-        for ((t, f), st) in tau.iter_mut().zip(&forces).zip(ks).rev() {
-            total += *f;
-            *t = st.s.dot(&total);
-        }
-        let mut out = SVector::from(tau);
-        for ((t, link), (&dqi, &ddqi)) in out
-            .iter_mut()
-            .zip(&self.links)
-            .zip(dq.iter().zip(ddq.iter()))
-        {
-            *t += link.armature * ddqi + link.viscous * dqi;
-        }
-        out
-    }
-
-    /// `I^c_j s_j` for every joint: the composite inertias of the
-    /// composite-rigid-body algorithm applied to the joint axes.
-    fn composite_axes(ks: &[LinkState<T>; N]) -> [Spatial<T>; N] {
-        let mut inertia = RigidInertia::zeros();
-        let mut axes = [Spatial::zeros(); N];
-        for (axis, st) in axes.iter_mut().zip(ks).rev() {
-            inertia += st.inertia;
-            *axis = inertia.apply(&st.s);
-        }
-        axes
     }
 }
 
@@ -479,23 +434,33 @@ impl<T: Real, const N: usize> Manipulator<T, N> for SerialChain<T, N> {
         }
     }
 
-    /// Forward dynamics with only what it needs: the bias
-    /// `C q' + G + Fv q'` by one recursive Newton-Euler pass at `q'' = 0`
-    /// with gravity as the base's acceleration ([`Self::inverse_dynamics`]
-    /// at `q'' = 0`), `H` by the composite-rigid-body algorithm, and a
-    /// Cholesky solve; no `C^T q'` and no separate gravity pass. The same
-    /// `q''` as [`Manipulator::terms`] with a Cholesky solve up to rounding
-    /// (`tests/serial_chain.rs`).
+    /// Forward dynamics in link coordinates (`serial_chain/link_frames.rs`):
+    /// the bias `C q' + G + Fv q'` by one recursive Newton-Euler pass at
+    /// `q'' = 0` with gravity as the base's acceleration, `H` by the
+    /// composite-rigid-body algorithm, and a Cholesky solve; each link's
+    /// inertia a constant of its own frame and the transforms between
+    /// neighbours with the Denavit-Hartenberg structure's few non-zeros.
+    /// The same `q''` as [`Manipulator::terms`] (world frame) with a
+    /// Cholesky solve up to rounding (`tests/serial_chain.rs`).
     fn acceleration(
         &self,
         q: &SVector<T, N>,
         dq: &SVector<T, N>,
         tau: &SVector<T, N>,
     ) -> Option<SVector<T, N>> {
-        let ks = self.kinematics(q, dq);
-        let rhs = tau - self.newton_euler(&ks, dq, &SVector::zeros());
-        let h = self.inertia_matrix(&ks, &Self::composite_axes(&ks));
-        h.cholesky().map(|ch| ch.solve(&rhs))
+        link_frames::acceleration(&self.links, &self.frames, &self.gravity, q, dq, tau)
+    }
+
+    /// The recursive Newton-Euler algorithm in link coordinates
+    /// (`serial_chain/link_frames.rs`), independent of
+    /// [`Manipulator::dynamics`]'s world-frame composites.
+    fn inverse_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        dq: &SVector<T, N>,
+        ddq: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        link_frames::inverse_dynamics(&self.links, &self.frames, &self.gravity, q, dq, ddq)
     }
 
     /// `P = -g . sum_i m_i c_i`, zero-referenced at the base origin.
