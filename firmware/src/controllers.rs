@@ -6,16 +6,19 @@
 //! boot (from the semihosting command line on QEMU; on a real board from a
 //! build setting or a configuration word) and wraps the two controller types
 //! in [`FirmwareController`], an enum implementing
-//! `Controller<f32, 2>`: one `Device` type, no trait object, no allocation,
+//! `Controller<f32, JOINTS>`: one `Device` type, no trait object, no allocation,
 //! and a single well-predicted branch per step. Building one ELF per
 //! controller would give the same timing and five times the build and flash
 //! work.
 //!
 //! Parameter set 0 is the `Default` of each parameter struct of
-//! `controller-core` in `f32`, with the nominal model `Planar2Dof::default()`:
-//! these are the values of `scenarios/paper.toml` (the scenario loader starts
-//! from the same `Default`s and the file repeats them), so the firmware and
-//! `cargo xtask sil --scalar f32` step identical controllers.
+//! `controller-core` in `f32`, with the nominal model [`nominal_model`]:
+//! `Planar2Dof::default()`, the values of `scenarios/paper.toml` (the
+//! scenario loader starts from the same `Default`s and the file repeats
+//! them); with the feature `arm-puma560` the arm is the 6-joint PUMA 560
+//! ([`JOINTS`], [`Model`]) with the same parameter `Default`s, those of
+//! `scenarios/arms/puma560.toml`. So the firmware and `cargo xtask sil
+//! --scalar f32` step identical controllers.
 //!
 //! The controllers are driven through the API a firmware user is told to
 //! use (`controller-core`'s `fallback` module and `Ofastsmc::reset_with`),
@@ -51,7 +54,7 @@
 use controller_core::board::Board as ArmBoard;
 use controller_core::{
     Agitsmc, AgitsmcParams, Controller, FaultPolicy, Kind, Ofastsmc, OfastsmcParams, ParamError,
-    Planar2Dof, Real, Registry, RunId, StepInput, StepOutput, Takeover, Telemetry, VelocitySource,
+    Real, Registry, RunId, StepInput, StepOutput, Takeover, Telemetry, VelocitySource,
     WithFallback,
 };
 use hil_bridge::ControllerId;
@@ -65,7 +68,7 @@ use nalgebra::SVector;
 /// xtask sil --scalar f32` performs on the host. With the feature
 /// `scalar-fixed`: `controller_core::real::Q32` (Q32.32 fixed point,
 /// integer arithmetic only), the wire's `f32` converted at the boundary of
-/// [`FirmwareController`]'s `Controller<f32, 2>` by integer operations
+/// [`FirmwareController`]'s `Controller<f32, JOINTS>` by integer operations
 /// ([`wire_in`], [`wire_out`]), as `cargo xtask sil --scalar fixed`'s
 /// `F32Boundary` does on the host.
 #[cfg(not(feature = "scalar-fixed"))]
@@ -77,13 +80,13 @@ pub type Scalar = controller_core::real::Q32;
 /// The wire's sample in [`Scalar`] (unchanged for `f32`).
 #[cfg(not(feature = "scalar-fixed"))]
 #[inline(always)]
-fn wire_in(input: &StepInput<f32, 2>) -> StepInput<Scalar, 2> {
+fn wire_in(input: &StepInput<f32, JOINTS>) -> StepInput<Scalar, JOINTS> {
     *input
 }
 /// The output in the wire's `f32` (unchanged for `f32`).
 #[cfg(not(feature = "scalar-fixed"))]
 #[inline(always)]
-fn wire_out(out: StepOutput<Scalar, 2>) -> StepOutput<f32, 2> {
+fn wire_out(out: StepOutput<Scalar, JOINTS>) -> StepOutput<f32, JOINTS> {
     out
 }
 /// A value in the wire's `f32` (unchanged for `f32`).
@@ -101,13 +104,13 @@ fn wire_scalar(x: Scalar) -> f32 {
 /// The wire's sample in [`Scalar`] (integer-only conversion).
 #[cfg(feature = "scalar-fixed")]
 #[inline(always)]
-fn wire_in(input: &StepInput<f32, 2>) -> StepInput<Scalar, 2> {
+fn wire_in(input: &StepInput<f32, JOINTS>) -> StepInput<Scalar, JOINTS> {
     controller_core::real::f32_boundary::input_from_f32(input)
 }
 /// The output in the wire's `f32` (integer-only conversion).
 #[cfg(feature = "scalar-fixed")]
 #[inline(always)]
-fn wire_out(out: StepOutput<Scalar, 2>) -> StepOutput<f32, 2> {
+fn wire_out(out: StepOutput<Scalar, JOINTS>) -> StepOutput<f32, JOINTS> {
     controller_core::real::f32_boundary::output_to_f32(&out)
 }
 
@@ -171,16 +174,22 @@ pub fn param_set(ts_us: u32) -> Option<u16> {
 }
 
 /// Applies one board argument of the boot command line to `board`:
-/// `torque_limit=L1:L2` and `q_resolution=R1:R2` (each the bits of an `f32`
-/// in hexadecimal, so that the value is exactly the host's `f32`; a colon,
-/// since QEMU's `-semihosting-config` takes commas as its own separator),
-/// `delay=N` (samples) and `velocity=differenced|measured`. `Ok(false)`: not
-/// a board argument; `Err(key)`: a board argument whose value does not parse.
-pub fn board_arg(board: &mut ArmBoard<f32, 2>, arg: &str) -> Result<bool, &'static str> {
-    let pair = |v: &str| -> Option<[f32; 2]> {
-        let (a, b) = v.split_once(':')?;
-        let f = |x: &str| u32::from_str_radix(x, 16).ok().map(f32::from_bits);
-        Some([f(a)?, f(b)?])
+/// `torque_limit=L1:L2:...` and `q_resolution=R1:R2:...` ([`JOINTS`]
+/// values, each the bits of an `f32` in hexadecimal, so that the value is
+/// exactly the host's `f32`; colons, since QEMU's `-semihosting-config`
+/// takes commas as its own separator), `delay=N` (samples) and
+/// `velocity=differenced|measured`. `Ok(false)`: not a board argument;
+/// `Err(key)`: a board argument whose value does not parse (or has another
+/// number of values than [`JOINTS`]).
+pub fn board_arg(board: &mut ArmBoard<f32, JOINTS>, arg: &str) -> Result<bool, &'static str> {
+    let pair = |v: &str| -> Option<[f32; JOINTS]> {
+        let mut out = [0.0; JOINTS];
+        let mut parts = v.split(':');
+        for o in &mut out {
+            let x = parts.next()?;
+            *o = u32::from_str_radix(x, 16).ok().map(f32::from_bits)?;
+        }
+        parts.next().is_none().then_some(out)
     };
     let Some((key, value)) = arg.split_once('=') else {
         return Ok(false);
@@ -256,6 +265,48 @@ pub fn behaviour_arg(b: &mut Behaviour, arg: &str) -> Result<bool, &'static str>
     Ok(true)
 }
 
+/// The joints of the arm this firmware is built for: 2, the paper's
+/// planar arm, by default; 6, the PUMA 560, with the feature
+/// `arm-puma560`. The one place (with [`Model`] and [`nominal_model`]) that
+/// selects the arm.
+#[cfg(not(feature = "arm-puma560"))]
+pub const JOINTS: usize = 2;
+/// See the 2-joint [`JOINTS`].
+#[cfg(feature = "arm-puma560")]
+pub const JOINTS: usize = 6;
+
+/// The controllers' nominal model: the paper's planar arm.
+#[cfg(not(feature = "arm-puma560"))]
+pub type Model = controller_core::Planar2Dof<Scalar>;
+/// The controllers' nominal model: the PUMA 560 as a serial chain.
+#[cfg(feature = "arm-puma560")]
+pub type Model = controller_core::SerialChain<Scalar, JOINTS>;
+
+/// The nominal model of parameter set 0: `Planar2Dof::default()`, the
+/// values of `scenarios/paper.toml`.
+#[cfg(not(feature = "arm-puma560"))]
+pub fn nominal_model() -> Model {
+    controller_core::Planar2Dof::default()
+}
+/// The nominal model of parameter set 0: `controller_core::puma560` in
+/// `f64` rounded to [`Scalar`], as `cargo xtask sil --scalar f32` builds it
+/// from `scenarios/arms/puma560.toml` (`plant_sim::Puma560::cast`), so
+/// that the two step identical controllers (the table built in `f32`
+/// directly rounds its inertia bound differently).
+#[cfg(feature = "arm-puma560")]
+pub fn nominal_model() -> Model {
+    controller_core::puma560::<f64>().cast()
+}
+
+#[cfg(all(feature = "arm-puma560", feature = "scalar-fixed"))]
+compile_error!(
+    "the feature `arm-puma560` is built for `f32` only: `scalar-fixed` (Q32.32) is not supported for the 6-joint PUMA 560"
+);
+#[cfg(all(feature = "arm-puma560", feature = "board-stm32f405"))]
+compile_error!(
+    "the feature `arm-puma560` needs a board with 6 torque outputs: `board-stm32f405` drives 2 (TIM3 CH1, CH2)"
+);
+
 /// `ts_us` in seconds, rounded once to [`Scalar`] from the correctly
 /// rounded `f64` quotient, as the host rounds its `f64` sample time.
 fn seconds(ts_us: u32) -> Scalar {
@@ -263,7 +314,7 @@ fn seconds(ts_us: u32) -> Scalar {
 }
 
 /// A controller of the firmware behind the chosen fault policy.
-pub type Fallback<C> = WithFallback<C, Planar2Dof<Scalar>, Scalar, 2>;
+pub type Fallback<C> = WithFallback<C, Model, Scalar, JOINTS>;
 
 /// Any of the firmware's controllers, in [`Scalar`] for the 2-DOF arm,
 /// each behind the fault policy chosen at boot.
@@ -276,7 +327,7 @@ pub enum FirmwareController {
     /// OFASTSMC (any law and observer), with its start.
     Ofastsmc(Fallback<StartOnReset>),
     /// AGITSMC (reconstruction).
-    Agitsmc(Fallback<Agitsmc<Scalar, Planar2Dof<Scalar>, 2>>),
+    Agitsmc(Fallback<Agitsmc<Scalar, Model, JOINTS>>),
 }
 
 /// OFASTSMC with the [`Start`] chosen at boot: after each reset, the first
@@ -285,7 +336,7 @@ pub enum FirmwareController {
 /// input) leaves the takeover to the next step.
 #[derive(Debug, Clone)]
 pub struct StartOnReset {
-    controller: Ofastsmc<Scalar, Planar2Dof<Scalar>, 2>,
+    controller: Ofastsmc<Scalar, Model, JOINTS>,
     start: Start,
     /// The next step with a finite input takes over.
     take_over: bool,
@@ -294,7 +345,7 @@ pub struct StartOnReset {
 impl StartOnReset {
     /// `controller` with `start`; the first takeover waits for a reset (the
     /// device resets at every `Configure` and `Arm`, before any step).
-    pub fn new(controller: Ofastsmc<Scalar, Planar2Dof<Scalar>, 2>, start: Start) -> Self {
+    pub fn new(controller: Ofastsmc<Scalar, Model, JOINTS>, start: Start) -> Self {
         Self {
             controller,
             start,
@@ -310,7 +361,7 @@ impl StartOnReset {
     /// Cortex-M4F: the compiler evaluated it before the flag).
     #[cold]
     #[inline(never)]
-    fn take_over(&mut self, input: &StepInput<Scalar, 2>) {
+    fn take_over(&mut self, input: &StepInput<Scalar, JOINTS>) {
         if !input.is_finite() {
             return;
         }
@@ -326,9 +377,9 @@ impl StartOnReset {
     }
 }
 
-impl Controller<Scalar, 2> for StartOnReset {
+impl Controller<Scalar, JOINTS> for StartOnReset {
     #[inline]
-    fn step(&mut self, input: &StepInput<Scalar, 2>) -> StepOutput<Scalar, 2> {
+    fn step(&mut self, input: &StepInput<Scalar, JOINTS>) -> StepOutput<Scalar, JOINTS> {
         if self.take_over {
             self.take_over(input);
         }
@@ -379,7 +430,7 @@ impl FirmwareController {
     pub fn build(
         id: ControllerId,
         ts_us: u32,
-        board: ArmBoard<f32, 2>,
+        board: ArmBoard<f32, JOINTS>,
     ) -> Option<Result<Self, ParamError>> {
         Self::build_run(Registry::STANDARD.by_protocol_id(id.0)?, ts_us, board)
     }
@@ -401,10 +452,10 @@ impl FirmwareController {
     pub fn build_run(
         id: RunId,
         ts_us: u32,
-        board: ArmBoard<f32, 2>,
+        board: ArmBoard<f32, JOINTS>,
     ) -> Option<Result<Self, ParamError>> {
         let Behaviour { fault, start } = Behaviour::default();
-        let model = Planar2Dof::default();
+        let model = nominal_model();
         let ts = seconds(ts_us);
         // The wire's `f32` board in the controllers' scalar (the identity
         // for `f32`; for `Q32` through `f64`, once at boot).
@@ -438,11 +489,11 @@ impl FirmwareController {
     }
 }
 
-impl Controller<f32, 2> for FirmwareController {
+impl Controller<f32, JOINTS> for FirmwareController {
     // Inlined into the device loop, as before the wrappers: a call here
     // made the caller copy the 108-byte output, ~130 instructions a step.
     #[inline(always)]
-    fn step(&mut self, input: &StepInput<f32, 2>) -> StepOutput<f32, 2> {
+    fn step(&mut self, input: &StepInput<f32, JOINTS>) -> StepOutput<f32, JOINTS> {
         let input = wire_in(input);
         wire_out(match self {
             Self::Ofastsmc(c) => c.step(&input),
@@ -478,7 +529,7 @@ impl Controller<f32, 2> for FirmwareController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use controller_core::Manipulator;
+    use controller_core::{Manipulator, Planar2Dof};
     use nalgebra::Vector2;
 
     /// A sample where the law commands tens of N m (the arm held away from

@@ -47,11 +47,11 @@ use core::num::NonZeroU32;
 use controller_core::{Controller, StepInput};
 use cortex_m::interrupt;
 use cortex_m_rt::{entry, exception, ExceptionFrame};
-use hil_bridge::{ControllerId, Device, DeviceConfig, DeviceState, TickSource, MAX_FRAME_LEN};
-use nalgebra::Vector2;
+use hil_bridge::{max_frame_len, ControllerId, Device, DeviceConfig, DeviceState, TickSource};
+use nalgebra::SVector;
 
 use board::{ActiveBoard, Board};
-use controllers::FirmwareController;
+use controllers::{FirmwareController, JOINTS};
 use link::Link;
 
 /// The run id used when the command line names none.
@@ -86,7 +86,7 @@ struct BootArgs {
     /// `watchdog=N`: the watchdog timeout in sample periods (default 3).
     watchdog: NonZeroU32,
     /// The board the controller is told ([`controllers::board_arg`]).
-    board: controller_core::Board<f32, 2>,
+    board: controller_core::Board<f32, JOINTS>,
     /// The fault policy and the start ([`controllers::behaviour_arg`]).
     behaviour: controllers::Behaviour,
     /// `link=semihosting`: frames over semihosting ([`link`]), not the
@@ -136,15 +136,18 @@ fn boot_args() -> BootArgs {
     }
 }
 
-/// A representative step input (mid-trajectory, non-zero errors).
-fn probe_input() -> StepInput<f32, 2> {
+/// A representative step input (mid-trajectory, non-zero errors): joint
+/// `i` takes entry `i % 2` of each pair, so that the 2-joint probe is the
+/// same on every arm.
+fn probe_input() -> StepInput<f32, JOINTS> {
+    let v = |pair: [f32; 2]| SVector::from_fn(|i, _| if i % 2 == 0 { pair[0] } else { pair[1] });
     StepInput {
         t: 1.234,
-        q: Vector2::new(0.31, -0.42),
-        dq: Vector2::new(0.5, -0.25),
-        qd: Vector2::new(0.3, -0.4),
-        dqd: Vector2::new(0.45, -0.3),
-        ddqd: Vector2::new(-1.0, 2.0),
+        q: v([0.31, -0.42]),
+        dq: v([0.5, -0.25]),
+        qd: v([0.3, -0.4]),
+        dqd: v([0.45, -0.3]),
+        ddqd: v([-1.0, 2.0]),
         tau_applied: None,
     }
 }
@@ -221,10 +224,10 @@ fn main() -> ! {
         watchdog_periods: watchdog,
         ..DeviceConfig::new(id, param_set)
     };
-    let mut device: Device<FirmwareController, <ActiveBoard as Board>::Clock> =
+    let mut device: Device<FirmwareController, <ActiveBoard as Board>::Clock, JOINTS> =
         Device::new(controller, clock, config);
     let mut rx = [0u8; 64];
-    let mut out = [0u8; MAX_FRAME_LEN];
+    let mut out = [0u8; max_frame_len(JOINTS)];
     let mut was_armed = false;
     loop {
         let n = link.read(&mut board, &mut rx);

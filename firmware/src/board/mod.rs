@@ -89,7 +89,7 @@ pub trait Board: Sized {
     fn write(&mut self, bytes: &[u8]);
 
     /// Applies `torque` (N m, per joint) to the actuators.
-    fn set_torque(&mut self, torque: [f32; 2]);
+    fn set_torque(&mut self, torque: [f32; crate::controllers::JOINTS]);
 
     /// Sleeps until the next interrupt, unless received bytes are already
     /// waiting (no wake-up is lost between the check and the sleep).

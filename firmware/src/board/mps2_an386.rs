@@ -66,7 +66,8 @@ unsafe impl InterruptNumber for Uart0Rx {
 }
 
 /// The actuator output, f32 bits per joint.
-static TORQUE_OUT: [AtomicU32; 2] = [AtomicU32::new(0), AtomicU32::new(0)];
+static TORQUE_OUT: [AtomicU32; crate::controllers::JOINTS] =
+    [const { AtomicU32::new(0) }; crate::controllers::JOINTS];
 
 /// The board: UART0, SysTick and the actuator output.
 pub struct Mps2An386 {
@@ -121,7 +122,7 @@ impl Board for Mps2An386 {
         }
     }
 
-    fn set_torque(&mut self, torque: [f32; 2]) {
+    fn set_torque(&mut self, torque: [f32; crate::controllers::JOINTS]) {
         for (out, u) in TORQUE_OUT.iter().zip(torque) {
             out.store(u.to_bits(), Ordering::Relaxed);
         }

@@ -255,7 +255,7 @@ impl Board for Stm32f405 {
         }
     }
 
-    fn set_torque(&mut self, torque: [f32; 2]) {
+    fn set_torque(&mut self, torque: [f32; crate::controllers::JOINTS]) {
         // SAFETY: TIM3's compare registers; written whole, here and in
         // `emergency_stop` only.
         unsafe {
