@@ -206,7 +206,7 @@ impl RunRecord {
 pub struct Agreement {
     /// Samples compared (the shorter log's).
     pub samples: usize,
-    /// Samples whose q (both joints) is bit-identical.
+    /// Samples whose q (every joint) is bit-identical.
     pub identical: usize,
     /// Largest |q difference| (rad).
     pub max_abs_q: f64,
@@ -215,14 +215,14 @@ pub struct Agreement {
 }
 
 /// How `pil` agrees with `sil`, sample by sample.
-pub fn agreement(pil: &Log, sil: &Log) -> Agreement {
+pub fn agreement<const N: usize>(pil: &Log<N>, sil: &Log<N>) -> Agreement {
     let mut a = Agreement {
         samples: pil.rows.len().min(sil.rows.len()),
         ..Agreement::default()
     };
     for (p, s) in pil.rows.iter().zip(&sil.rows) {
         let mut same = true;
-        for j in 0..2 {
+        for j in 0..N {
             let dq = (p.q[j] - s.q[j]).abs();
             let du = (p.u[j] - s.u[j]).abs();
             a.max_abs_q = a.max_abs_q.max(dq);

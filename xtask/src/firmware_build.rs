@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use plant_sim::ArmKind;
 use repro::pil::Sizes;
 use repro::Scalar;
 
@@ -78,22 +79,76 @@ pub(crate) fn build_bin(
 /// denied, with the controllers in `scalar` (`f32`, or `Q32` with the
 /// firmware's `scalar-fixed` feature); returns the ELF path.
 pub fn build_firmware(board: Board, scalar: Scalar) -> Result<PathBuf, String> {
-    let features = match scalar {
-        Scalar::Fixed => format!("{},scalar-fixed", board.feature()),
-        _ => board.feature().to_string(),
-    };
+    build_firmware_for(board, scalar, ArmKind::Planar2)
+}
+
+/// Refuses the builds of `arm` the firmware does not support: the 6-joint
+/// PUMA 560 (`arm-puma560`) in `f32` on `mps2-an386` only (the STM32F405
+/// build drives two torque outputs; the PUMA 560's counts are measured on
+/// the Cortex-M4F of mps2-an386 alone; its fixed point is not built).
+pub fn check_arm_build(board: Board, scalar: Scalar, arm: ArmKind) -> Result<(), String> {
+    if arm == ArmKind::Planar2 {
+        return Ok(());
+    }
+    if board != Board::Mps2An386 {
+        return Err(format!(
+            "--board {}: the {}-joint {} firmware is built for --board mps2-an386 only",
+            board.machine(),
+            arm.joints(),
+            arm.name()
+        ));
+    }
+    if scalar != Scalar::F32 {
+        return Err(format!(
+            "--scalar {}: the {}-joint {} firmware is built for --scalar f32 only",
+            scalar.as_str(),
+            arm.joints(),
+            arm.name()
+        ));
+    }
+    Ok(())
+}
+
+/// The firmware's target directory under `firmware/` for `board` and
+/// `arm`: the board's, with `-puma560` appended for the PUMA 560.
+pub fn target_dir(board: Board, arm: ArmKind) -> String {
+    match arm {
+        ArmKind::Planar2 => board.target_dir().to_string(),
+        other => format!("{}-{}", board.target_dir(), other.name()),
+    }
+}
+
+/// [`build_firmware`] for the arm `arm` (the firmware's `arm-puma560`
+/// feature for the PUMA 560), after [`check_arm_build`].
+pub fn build_firmware_for(board: Board, scalar: Scalar, arm: ArmKind) -> Result<PathBuf, String> {
+    check_arm_build(board, scalar, arm)?;
+    let mut features = board.feature().to_string();
+    if scalar == Scalar::Fixed {
+        features.push_str(",scalar-fixed");
+    }
+    if arm == ArmKind::Puma560 {
+        features.push_str(",arm-puma560");
+    }
+    let dir = target_dir(board, arm);
     build_bin(
         board,
         &format!(
-            "cargo build --release (firmware for {}, {})",
+            "cargo build --release (firmware for {}, {}, {} joints)",
             board.machine(),
-            board.target()
+            board.target(),
+            arm.joints()
         ),
         &features,
         "ofastsmc-firmware",
-        board.target_dir(),
+        &dir,
     )?;
-    Ok(board.elf())
+    Ok(match arm {
+        ArmKind::Planar2 => board.elf(),
+        _ => firmware_dir()
+            .join(dir)
+            .join(board.target())
+            .join("release/ofastsmc-firmware"),
+    })
 }
 
 /// The firmware's own checks (it is outside the workspace): `cargo fmt

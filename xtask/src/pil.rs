@@ -25,10 +25,11 @@ use std::time::{Duration, Instant};
 use controller_core::real::{F32Boundary, Q32};
 use controller_core::Controller;
 use hil_bridge::host::{BridgeConfig, BridgeController};
-use plant_sim::{run, Log, RunId, Scenario};
+use plant_sim::{run, AnyScenario, ArmKind, ArmModel, Log, Puma560, RunId, Scenario};
 use repro::pil::{agreement, spread, Firmware, RunRecord, Target};
 
-pub use crate::firmware_build::{build_firmware, check_firmware};
+use crate::firmware_build::build_firmware_for;
+pub use crate::firmware_build::{check_arm_build, check_firmware};
 use crate::firmware_build::{sizes, vsqrt_count};
 pub use crate::pil_boot::Link;
 use crate::pil_boot::{board_args, check_firmware_params, controller_id, decode_log, param_set};
@@ -37,15 +38,17 @@ use crate::qemu::{firmware_dir, qemu_available, Board, ICOUNT_SHIFT, QEMU_MISSIN
 use crate::sil::{self, Runner};
 use crate::Scalar;
 
-/// The worst-case step budget on `board`, instructions: the Cortex-M4F's
-/// 2 500 of issue 3; on the Cortex-M3 the 5 000 that issue 15 sets for
-/// the fixed-point `ofastsmc-digital` (soft-float `f32` is not expected to
-/// meet it, and the report says so).
-fn step_budget(board: Board) -> f64 {
-    if board.has_fpu() {
-        2500.0
-    } else {
-        5000.0
+/// The worst-case step budget on `board` for `arm`, instructions: for the
+/// 2-link arm the Cortex-M4F's 2 500 of issue 3, on the Cortex-M3 the
+/// 5 000 that issue 15 sets for the fixed-point `ofastsmc-digital`
+/// (soft-float `f32` is not expected to meet it, and the report says so);
+/// for the 6-joint PUMA 560 (Cortex-M4F only) the 15 000 of issue 16
+/// (under 10 % of a 1 ms period at 168 MHz).
+pub fn step_budget(board: Board, arm: ArmKind) -> f64 {
+    match (arm, board.has_fpu()) {
+        (ArmKind::Planar2, true) => 2500.0,
+        (ArmKind::Planar2, false) => 5000.0,
+        (ArmKind::Puma560, _) => 15000.0,
     }
 }
 /// How long one step waits for its `Command` before the bridge re-sends the
@@ -70,7 +73,11 @@ pub struct Options {
 /// --scalar f32`, or for `fixed` the `Q32` controller behind the same `f32`
 /// boundary as the firmware's (`F32Boundary`: the wire's `f32` samples and
 /// torques, converted by integer operations).
-fn host_reference(sc: &Scenario, id: RunId, scalar: Scalar) -> Result<Log, String> {
+fn host_reference<const N: usize, A: ArmModel<N>>(
+    sc: &Scenario<N, A>,
+    id: RunId,
+    scalar: Scalar,
+) -> Result<Log<N>, String> {
     if scalar != Scalar::Fixed {
         return sil::simulate(sc, id, Scalar::F32).map(|(log, _)| log);
     }
@@ -85,6 +92,8 @@ fn host_reference(sc: &Scenario, id: RunId, scalar: Scalar) -> Result<Log, Strin
 /// The `cargo xtask pil` runner.
 struct Pil {
     board: Board,
+    /// The arm the firmware was built for (the scenario's).
+    arm: ArmKind,
     link: Link,
     scalar: Scalar,
     elf: PathBuf,
@@ -105,13 +114,44 @@ impl Pil {
             has_fpu: self.board.has_fpu(),
             memory: self.board.memory(),
             icount_shift: ICOUNT_SHIFT,
-            step_budget: step_budget(self.board),
+            step_budget: step_budget(self.board, self.arm),
             stress_states: STRESS_STATES,
             fixed: self.scalar == Scalar::Fixed,
         }
     }
 
-    fn run_one(&mut self, sc: &Scenario, id: RunId) -> Result<(Log, Option<String>), String> {
+    /// Refuses a scalar other than the firmware's.
+    fn check_scalar(&self, scalar: Scalar) -> Result<(), String> {
+        if scalar == self.scalar {
+            Ok(())
+        } else {
+            Err(format!(
+                "the firmware was built for {}, not {}",
+                self.scalar.as_str(),
+                scalar.as_str()
+            ))
+        }
+    }
+
+    /// Refuses a scenario of another arm than the firmware's.
+    fn check_arm(&self, arm: ArmKind) -> Result<(), String> {
+        if arm == self.arm {
+            Ok(())
+        } else {
+            Err(format!(
+                "the firmware was built for the {} arm, the scenario is of the {} arm",
+                self.arm.name(),
+                arm.name()
+            ))
+        }
+    }
+
+    fn run_one<const N: usize, A: ArmModel<N>>(
+        &mut self,
+        sc: &Scenario<N, A>,
+        id: RunId,
+    ) -> Result<(Log<N>, Option<String>), String> {
+        self.check_arm(A::KIND)?;
         let cid = controller_id(id)?;
         check_firmware_params(sc, id)?;
         let (ts_us, set) = param_set(sc.timing.ts)?;
@@ -144,7 +184,7 @@ impl Pil {
         // repeat exactly.
         let mut stress_counts: Vec<Vec<u32>> = Vec::new();
         if stress {
-            let states = stress_states(STRESS_STATES);
+            let states = stress_states::<N>(STRESS_STATES);
             for _ in 0..2 {
                 // Disarm first: an `Arm` while armed does not reset the
                 // controller, and each pass must start from the initial
@@ -241,7 +281,23 @@ impl Pil {
 
 impl Runner for Pil {
     fn check(&self, sc: &Scenario) -> Result<(), String> {
+        self.check_arm(ArmKind::Planar2)?;
         param_set(sc.timing.ts).map(drop)
+    }
+
+    fn check_puma560(&self, sc: &Scenario<6, Puma560>) -> Result<(), String> {
+        self.check_arm(ArmKind::Puma560)?;
+        param_set(sc.timing.ts).map(drop)
+    }
+
+    fn simulate_puma560(
+        &mut self,
+        sc: &Scenario<6, Puma560>,
+        id: RunId,
+        scalar: Scalar,
+    ) -> Result<(Log<6>, Option<String>), String> {
+        self.check_scalar(scalar)?;
+        self.run_one(sc, id)
     }
 
     fn set_output_dir(&mut self, dir: &Path) {
@@ -254,13 +310,7 @@ impl Runner for Pil {
         id: RunId,
         scalar: Scalar,
     ) -> Result<(Log, Option<String>), String> {
-        if scalar != self.scalar {
-            return Err(format!(
-                "the firmware was built for {}, not {}",
-                self.scalar.as_str(),
-                scalar.as_str()
-            ));
-        }
+        self.check_scalar(scalar)?;
         self.run_one(sc, id)
     }
 
@@ -289,7 +339,12 @@ pub fn main(opts: &Options) -> Result<(), String> {
     if !qemu_available() {
         return Err(QEMU_MISSING.into());
     }
-    let elf = build_firmware(opts.board, opts.scalar)?;
+    // The arm decides the firmware's build: read it before building.
+    let arm = AnyScenario::load(&opts.scenario)
+        .map_err(|e| e.to_string())?
+        .arm();
+    check_arm_build(opts.board, opts.scalar, arm)?;
+    let elf = build_firmware_for(opts.board, opts.scalar, arm)?;
     // `f32_math::sqrt`'s `vsqrt.f32` is for hard-float targets only; on a
     // core without an FPU it would fault.
     let vsqrt = vsqrt_count(&elf);
@@ -301,6 +356,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
     }
     let mut pil = Pil {
         board: opts.board,
+        arm,
         link: opts.link,
         scalar: opts.scalar,
         elf: elf.clone(),
@@ -346,7 +402,7 @@ pub fn main(opts: &Options) -> Result<(), String> {
     // The budget fails the run where it is a requirement (a core with an
     // FPU); on the Cortex-M3 soft-float `f32` is not expected to meet the
     // fixed-point budget: the report's table says "no" and the run goes on.
-    let budget = step_budget(pil.board);
+    let budget = step_budget(pil.board, pil.arm);
     let over = names(&|r| r.worst() > budget);
     if pil.board.has_fpu() && !over.is_empty() {
         return Err(format!(

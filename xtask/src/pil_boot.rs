@@ -10,11 +10,11 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use controller_core::{AgitsmcParams, OfastsmcParams, Planar2Dof};
+use controller_core::{AgitsmcParams, OfastsmcParams};
 use hil_bridge::host::{FifoTransport, TcpTransport, Transport};
 use hil_bridge::ControllerId;
-use nalgebra::Vector2;
-use plant_sim::{RunId, Scenario};
+use nalgebra::SVector;
+use plant_sim::{ArmModel, RunId, Scenario};
 
 use crate::board::Board;
 use crate::qemu::{Launch, Qemu, Serial, WATCHDOG_OFF};
@@ -50,10 +50,17 @@ pub fn param_set(ts: f64) -> Result<(u32, u16), String> {
 }
 
 /// Checks that the scenario's controller parameters and nominal model are
-/// the firmware's (the `Default`s of `controller-core`).
-pub fn check_firmware_params(sc: &Scenario, id: RunId) -> Result<(), String> {
-    if sc.nominal_model() != Planar2Dof::default() {
-        return Err(format!("{id}: the scenario's nominal model is not the paper's arm, which is all the firmware carries"));
+/// the firmware's (the `Default`s of `controller-core`; the arm's default
+/// model, `Planar2Dof::default()` or the PUMA 560's table).
+pub fn check_firmware_params<const N: usize, A: ArmModel<N>>(
+    sc: &Scenario<N, A>,
+    id: RunId,
+) -> Result<(), String> {
+    if sc.nominal_model() != A::default_model() {
+        return Err(format!(
+            "{id}: the scenario's nominal model is not the default {} arm, which is all the firmware carries",
+            A::KIND.name()
+        ));
     }
     let same = match id.ofastsmc_variant() {
         Some((law, observer)) => {
@@ -84,13 +91,16 @@ pub fn check_firmware_params(sc: &Scenario, id: RunId) -> Result<(), String> {
 /// `[board]` (`firmware/src/controllers.rs`, `board_arg`): the `f32` values
 /// the host's `sil --scalar f32` controller gets, as their bits; none for
 /// the ideal board.
-pub fn board_args(b: &controller_core::Board<f32, 2>) -> Vec<String> {
-    let bits = |v: &Vector2<f32>| format!("{:08x}:{:08x}", v.x.to_bits(), v.y.to_bits());
+pub fn board_args<const N: usize>(b: &controller_core::Board<f32, N>) -> Vec<String> {
+    let bits = |v: &SVector<f32, N>| {
+        let words: Vec<String> = v.iter().map(|x| format!("{:08x}", x.to_bits())).collect();
+        words.join(":")
+    };
     let mut args = Vec::new();
     if let Some(l) = &b.torque_limit {
         args.push(format!("torque_limit={}", bits(l)));
     }
-    if b.q_resolution != Vector2::zeros() {
+    if b.q_resolution != SVector::<f32, N>::zeros() {
         args.push(format!("q_resolution={}", bits(&b.q_resolution)));
     }
     if b.delay > 0 {

@@ -6,7 +6,7 @@ use std::fs;
 use std::path::Path;
 
 use controller_core::StepInput;
-use nalgebra::Vector2;
+use nalgebra::SVector;
 use repro::pil::TargetFacts;
 
 use crate::qemu::ICOUNT_SHIFT;
@@ -48,16 +48,19 @@ impl SplitMix {
         let u = (self.next() >> 11) as f64 / (1u64 << 53) as f64;
         (2.0 * u - 1.0) * a
     }
-    fn vec(&mut self, a: f64) -> Vector2<f64> {
-        Vector2::new(self.sym(a), self.sym(a))
+    /// `N` draws, joint 0 first.
+    fn vec<const N: usize>(&mut self, a: f64) -> SVector<f64, N> {
+        SVector::from_fn(|_, _| self.sym(a))
     }
 }
 
 /// The stress states: uniform over the working ranges of the protocol's
 /// table (|q| < 4 rad, |q'| < 16 rad/s, |q''_d| < 64 rad/s^2), time in
 /// [0, 16) s, so errors and sliding variables span small to large values
-/// and the gains reach their limits.
-pub fn stress_states(n: usize) -> Vec<StepInput<f64, 2>> {
+/// and the gains reach their limits. For any joint count `N` the draws
+/// are in the same order (per field, joint 0 first), so the 2-joint states
+/// are those of the 2-joint runs before the arm became generic.
+pub fn stress_states<const N: usize>(n: usize) -> Vec<StepInput<f64, N>> {
     let mut g = SplitMix(STRESS_SEED);
     (0..n)
         .map(|_| StepInput {
