@@ -190,8 +190,10 @@ enum Task {
         #[arg(long, value_enum, default_value = "mps2-an386")]
         board: qemu::Board,
         /// Scenario file (TOML) [default: <workspace>/scenarios/paper.toml].
-        /// Its controller parameters and nominal model must be the paper's
-        /// (the firmware's parameter set 0).
+        /// Its controller parameters and nominal model must be the
+        /// defaults of its arm (the firmware's parameter set 0); a PUMA 560
+        /// scenario (`[arm] model = "puma560"`) runs on the 6-joint
+        /// firmware, built for mps2-an386 in f32 only.
         #[arg(long)]
         scenario: Option<PathBuf>,
         // The help lists the run ids the firmware carries.

@@ -336,14 +336,15 @@ impl Runner for Pil {
 
 /// `cargo xtask pil`.
 pub fn main(opts: &Options) -> Result<(), String> {
-    if !qemu_available() {
-        return Err(QEMU_MISSING.into());
-    }
-    // The arm decides the firmware's build: read it before building.
+    // The arm decides the firmware's build: read it, and refuse a
+    // combination the firmware does not build, before anything else.
     let arm = AnyScenario::load(&opts.scenario)
         .map_err(|e| e.to_string())?
         .arm();
     check_arm_build(opts.board, opts.scalar, arm)?;
+    if !qemu_available() {
+        return Err(QEMU_MISSING.into());
+    }
     let elf = build_firmware_for(opts.board, opts.scalar, arm)?;
     // `f32_math::sqrt`'s `vsqrt.f32` is for hard-float targets only; on a
     // core without an FPU it would fault.

@@ -101,7 +101,13 @@ const SHORT_PIL_S: f64 = 4.0;
 /// The paper scenario with its duration cut to [`SHORT_PIL_S`], written to
 /// `dir/short.toml`.
 fn short_scenario(dir: &Path) -> Result<PathBuf, String> {
-    let paper = crate::sil::workspace_root().join("scenarios/paper.toml");
+    short_copy(dir, "scenarios/paper.toml", "short.toml")
+}
+
+/// The scenario `scenario` (relative to the workspace) with its duration
+/// cut to [`SHORT_PIL_S`], written to `dir/name`.
+fn short_copy(dir: &Path, scenario: &str, name: &str) -> Result<PathBuf, String> {
+    let paper = crate::sil::workspace_root().join(scenario);
     let text = std::fs::read_to_string(&paper).map_err(|e| format!("{}: {e}", paper.display()))?;
     let mut doc: toml::Table = text
         .parse()
@@ -111,7 +117,7 @@ fn short_scenario(dir: &Path) -> Result<PathBuf, String> {
     };
     timing.insert("duration".into(), toml::Value::Float(SHORT_PIL_S));
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let path = dir.join("short.toml");
+    let path = dir.join(name);
     std::fs::write(&path, doc.to_string()).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)
 }
@@ -288,12 +294,26 @@ pub fn main() -> Result<(), String> {
             controllers: vec![plant_sim::RunId::OFASTSMC_DIGITAL],
             out: out.join(format!("{}-fixed", board.machine())),
         })?;
-        // Issue 16: the 6-joint (PUMA 560) `ofastsmc-digital` step on the
-        // Cortex-M4F; fails on a step over its 15 000-instruction budget, a
-        // fault, or a stress pass that does not repeat.
-        println!("==> the 6-joint step on mps2-an386 (cargo xtask pil-chain)");
-        crate::chain_count::main(&crate::chain_count::Options {
-            out: out.join("pil-chain"),
+        // Issue 16: the 6-joint PUMA 560 on the Cortex-M4F over the bridge
+        // (the firmware's `arm-puma560` build): fails on a step over the
+        // 15 000-instruction budget of N = 6 (scenario or stress states), a
+        // stress pass that does not repeat, or a PIL log that is not the
+        // host's f32 run bit for bit. It covers what `cargo xtask
+        // pil-chain` asserted here before (budget, repeatability) on the
+        // firmware's own step; pil-chain stays the command for the model's
+        // share.
+        let board = crate::qemu::Board::Mps2An386;
+        println!(
+            "==> PIL of the 6-joint PUMA 560 on {} (scenarios/arms/puma560.toml cut to {SHORT_PIL_S} s)",
+            board.machine()
+        );
+        crate::pil::main(&crate::pil::Options {
+            board,
+            link: crate::pil::Link::Semihosting,
+            scalar: crate::Scalar::F32,
+            scenario: short_copy(&out, "scenarios/arms/puma560.toml", "short-puma560.toml")?,
+            controllers: vec![plant_sim::RunId::OFASTSMC_DIGITAL],
+            out: out.join(format!("{}-puma560", board.machine())),
         })?;
     } else {
         println!(
