@@ -6,7 +6,10 @@
 //! in the code below: building each controller with parameter set 0 and
 //! stepping and resetting it on inputs the optimiser cannot know (volatile
 //! reads), on the ideal board and on a board the optimiser cannot know
-//! either (the digital law's estimator and delay predictor).
+//! either (the digital law's estimator and delay predictor). For the
+//! arm the firmware is built for ([`controllers::JOINTS`]): the 2-link arm,
+//! or with the feature `arm-puma560` the 6-joint PUMA 560
+//! (`SerialChain<f32, 6>`).
 //!
 //! `cargo build --release --features no-panic-proof --bin no-panic-proof`
 //! (run by `cargo xtask test`). The same feature on the firmware itself
@@ -28,28 +31,35 @@ use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
 
 use controller_core::{Board, Controller, StepInput, VelocitySource};
 use cortex_m_rt::entry;
-use nalgebra::Vector2;
+use nalgebra::SVector;
 
-use controllers::{FirmwareController, PAPER_TS_US, RUN_IDS};
+use controllers::{FirmwareController, JOINTS, PAPER_TS_US, RUN_IDS};
 
-/// Inputs, written by nobody the compiler can see.
-static mut INPUT: [f32; 11] = [0.0; 11];
-/// A board (limits, resolutions, delay, differenced velocity), written by
-/// nobody the compiler can see.
-static mut BOARD: [f32; 6] = [0.0; 6];
-/// Outputs, read by nobody the compiler can see.
-static mut OUTPUT: [f32; 4] = [0.0; 4];
+/// Inputs (`t`, then `q`, `q'`, `q_d`, `q_d'`, `q_d''`, [`JOINTS`] each),
+/// written by nobody the compiler can see.
+static mut INPUT: [f32; 1 + 5 * JOINTS] = [0.0; 1 + 5 * JOINTS];
+/// A board (limits and resolutions per joint, delay, differenced
+/// velocity), written by nobody the compiler can see.
+static mut BOARD: [f32; 2 * JOINTS + 2] = [0.0; 2 * JOINTS + 2];
+/// Outputs (torque and `s` per joint), read by nobody the compiler can
+/// see.
+static mut OUTPUT: [f32; 2 * JOINTS] = [0.0; 2 * JOINTS];
 
-fn input() -> StepInput<f32, 2> {
+/// The `JOINTS` values of `v` from `start` on.
+fn joints(v: &[f32], start: usize) -> SVector<f32, JOINTS> {
+    SVector::from_fn(|i, _| v.get(start + i).copied().unwrap_or(0.0))
+}
+
+fn input() -> StepInput<f32, JOINTS> {
     // SAFETY: a plain static, single-threaded.
     let v = unsafe { read_volatile(addr_of!(INPUT)) };
     StepInput {
         t: v[0],
-        q: Vector2::new(v[1], v[2]),
-        dq: Vector2::new(v[3], v[4]),
-        qd: Vector2::new(v[5], v[6]),
-        dqd: Vector2::new(v[7], v[8]),
-        ddqd: Vector2::new(v[9], v[10]),
+        q: joints(&v, 1),
+        dq: joints(&v, 1 + JOINTS),
+        qd: joints(&v, 1 + 2 * JOINTS),
+        dqd: joints(&v, 1 + 3 * JOINTS),
+        ddqd: joints(&v, 1 + 4 * JOINTS),
         tau_applied: None,
     }
 }
@@ -59,10 +69,10 @@ fn main() -> ! {
     // SAFETY: a plain static, single-threaded.
     let b = unsafe { read_volatile(addr_of!(BOARD)) };
     let board = Board {
-        torque_limit: Some(Vector2::new(b[0], b[1])),
-        q_resolution: Vector2::new(b[2], b[3]),
-        delay: b[4] as usize,
-        velocity: if b[5] > 0.0 {
+        torque_limit: Some(joints(&b, 0)),
+        q_resolution: joints(&b, JOINTS),
+        delay: b[2 * JOINTS] as usize,
+        velocity: if b[2 * JOINTS + 1] > 0.0 {
             VelocitySource::Differenced
         } else {
             VelocitySource::Measured
@@ -79,13 +89,17 @@ fn main() -> ! {
             .flatten()
         {
             let out = c.step(&x);
+            let mut o = [0.0; 2 * JOINTS];
+            for (i, v) in o.iter_mut().enumerate() {
+                let x = if i < JOINTS {
+                    out.torque.get(i)
+                } else {
+                    out.s.get(i - JOINTS)
+                };
+                *v = x.copied().unwrap_or(0.0);
+            }
             // SAFETY: a plain static, single-threaded.
-            unsafe {
-                write_volatile(
-                    addr_of_mut!(OUTPUT),
-                    [out.torque.x, out.torque.y, out.s.x, out.s.y],
-                )
-            };
+            unsafe { write_volatile(addr_of_mut!(OUTPUT), o) };
             if x.t < 0.0 {
                 c.reset();
             }
