@@ -183,13 +183,19 @@ pub fn param_set(ts_us: u32) -> Option<u16> {
 /// number of values than [`JOINTS`]).
 pub fn board_arg(board: &mut ArmBoard<f32, JOINTS>, arg: &str) -> Result<bool, &'static str> {
     let pair = |v: &str| -> Option<[f32; JOINTS]> {
+        // `split_once`, not `split`: `split`'s searcher keeps a panic path
+        // (a slice index) that the whole-firmware no-panic proof refuses.
         let mut out = [0.0; JOINTS];
-        let mut parts = v.split(':');
+        let mut rest = Some(v);
         for o in &mut out {
-            let x = parts.next()?;
+            let (x, tail) = match rest?.split_once(':') {
+                Some((x, tail)) => (x, Some(tail)),
+                None => (rest?, None),
+            };
             *o = u32::from_str_radix(x, 16).ok().map(f32::from_bits)?;
+            rest = tail;
         }
-        parts.next().is_none().then_some(out)
+        rest.is_none().then_some(out)
     };
     let Some((key, value)) = arg.split_once('=') else {
         return Ok(false);

@@ -109,17 +109,14 @@ pub fn check_arm_build(board: Board, scalar: Scalar, arm: ArmKind) -> Result<(),
     Ok(())
 }
 
-/// The firmware's target directory under `firmware/` for `board` and
-/// `arm`: the board's, with `-puma560` appended for the PUMA 560.
-pub fn target_dir(board: Board, arm: ArmKind) -> String {
-    match arm {
-        ArmKind::Planar2 => board.target_dir().to_string(),
-        other => format!("{}-{}", board.target_dir(), other.name()),
-    }
-}
-
 /// [`build_firmware`] for the arm `arm` (the firmware's `arm-puma560`
-/// feature for the PUMA 560), after [`check_arm_build`].
+/// feature for the PUMA 560), after [`check_arm_build`]. Every arm builds
+/// in the board's target directory, so that the dependencies are built
+/// once (a directory of its own cost the 6-joint build some 70 s of CPU);
+/// cargo puts each build's ELF at the same path (`ofastsmc-firmware`,
+/// written again from its cache at every build), so the 6-joint one is
+/// copied to `ofastsmc-firmware-puma560` next to it right after its build,
+/// and that copy is the path returned.
 pub fn build_firmware_for(board: Board, scalar: Scalar, arm: ArmKind) -> Result<PathBuf, String> {
     check_arm_build(board, scalar, arm)?;
     let mut features = board.feature().to_string();
@@ -129,7 +126,6 @@ pub fn build_firmware_for(board: Board, scalar: Scalar, arm: ArmKind) -> Result<
     if arm == ArmKind::Puma560 {
         features.push_str(",arm-puma560");
     }
-    let dir = target_dir(board, arm);
     build_bin(
         board,
         &format!(
@@ -140,15 +136,16 @@ pub fn build_firmware_for(board: Board, scalar: Scalar, arm: ArmKind) -> Result<
         ),
         &features,
         "ofastsmc-firmware",
-        &dir,
+        board.target_dir(),
     )?;
-    Ok(match arm {
-        ArmKind::Planar2 => board.elf(),
-        _ => firmware_dir()
-            .join(dir)
-            .join(board.target())
-            .join("release/ofastsmc-firmware"),
-    })
+    let elf = board.elf();
+    if arm == ArmKind::Planar2 {
+        return Ok(elf);
+    }
+    let copy = elf.with_file_name(format!("ofastsmc-firmware-{}", arm.name()));
+    std::fs::copy(&elf, &copy)
+        .map_err(|e| format!("{} -> {}: {e}", elf.display(), copy.display()))?;
+    Ok(copy)
 }
 
 /// The firmware's own checks (it is outside the workspace): `cargo fmt
@@ -166,14 +163,21 @@ pub fn check_firmware() -> Result<(), String> {
     if !fmt.success() {
         return Err(format!("cargo fmt --check (firmware) failed ({fmt})"));
     }
-    for board in Board::ALL {
-        let features = format!("{},no-panic-proof", board.feature());
+    // Every board with the 2-link arm, and the 6-joint PUMA 560 build
+    // (issue 16) on the one board it is built for.
+    let builds = Board::ALL
+        .map(|b| (b, ArmKind::Planar2))
+        .into_iter()
+        .chain([(Board::Mps2An386, ArmKind::Puma560)]);
+    for (board, arm) in builds {
+        let mut features = format!("{},no-panic-proof", board.feature());
+        if arm == ArmKind::Puma560 {
+            features.push_str(",arm-puma560");
+        }
+        let on = format!("{}, {} joints", board.machine(), arm.joints());
         firmware_cargo_in(
             board,
-            &format!(
-                "cargo clippy (firmware for {}, warnings denied)",
-                board.machine()
-            ),
+            &format!("cargo clippy (firmware for {on}, warnings denied)"),
             &[
                 "clippy",
                 "--release",
@@ -187,7 +191,7 @@ pub fn check_firmware() -> Result<(), String> {
             ],
             board.target_dir(),
         )?;
-        build_firmware(board, Scalar::F32)?;
+        build_firmware_for(board, Scalar::F32, arm)?;
         // The proofs build into their own directory, so that the firmware
         // built above (normal panic handler) is not rebuilt for the PIL run.
         for (what, bin) in [
@@ -199,10 +203,7 @@ pub fn check_firmware() -> Result<(), String> {
         ] {
             build_bin(
                 board,
-                &format!(
-                    "no-panic proof on {} ({what}): links only if no panic path remains",
-                    board.machine()
-                ),
+                &format!("no-panic proof on {on} ({what}): links only if no panic path remains"),
                 &features,
                 bin,
                 &format!("{}-no-panic-proof", board.target_dir()),
@@ -210,7 +211,7 @@ pub fn check_firmware() -> Result<(), String> {
         }
         // Issue 15: the fixed-point controllers (Q32) on the core without an
         // FPU, the same proof.
-        if board == Board::Mps2An385 {
+        if board == Board::Mps2An385 && arm == ArmKind::Planar2 {
             build_bin(
                 board,
                 "no-panic proof on mps2-an385 in fixed point (the controllers' new, step and \
