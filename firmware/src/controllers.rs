@@ -658,6 +658,33 @@ mod tests {
     }
 
     #[test]
+    fn board_arguments_take_one_value_per_joint_and_name_a_wrong_count() {
+        let mut b = ArmBoard::<f32, JOINTS>::ideal();
+        let (x, y) = (1.5f32.to_bits(), (-0.25f32).to_bits());
+        assert_eq!(
+            board_arg(&mut b, &format!("torque_limit={x:08x}:{y:08x}")),
+            Ok(true)
+        );
+        assert_eq!(b.torque_limit, Some(Vector2::new(1.5, -0.25)));
+        for bad in [
+            format!("torque_limit={x:08x}"),
+            format!("torque_limit={x:08x}:{y:08x}:{y:08x}"),
+            format!("torque_limit={x:08x}:"),
+            format!("torque_limit=:{y:08x}"),
+            "torque_limit=".to_string(),
+        ] {
+            assert_eq!(board_arg(&mut b, &bad), Err("torque_limit"), "{bad}");
+        }
+        assert_eq!(
+            board_arg(&mut b, &format!("q_resolution={y:08x}:zz")),
+            Err("q_resolution")
+        );
+        // A refused argument leaves the board as it was.
+        assert_eq!(b.torque_limit, Some(Vector2::new(1.5, -0.25)));
+        assert_eq!(b.q_resolution, Vector2::zeros());
+    }
+
+    #[test]
     fn behaviour_arguments_parse_and_name_a_bad_value() {
         let mut b = Behaviour::default();
         assert_eq!(behaviour_arg(&mut b, "fault=hold-last"), Ok(true));

@@ -195,8 +195,8 @@ pub fn check_firmware() -> Result<(), String> {
         // Not for the 6-joint build: its proofs do not link. nalgebra's
         // `try_inverse_mut` inverts matrices above 4 x 4 by LU, whose
         // panic paths survive (the ESO's `H^-1` and the takeover's
-        // Jacobian, `docs/performance.md`, "The 6-DOF step over the
-        // bridge"); the 2-link arm's 2 x 2 inverse is closed-form.
+        // Jacobian, `docs/performance.md`, "The 6-DOF step on the
+        // target", "Over the bridge"); the 2-link arm's 2 x 2 inverse is closed-form.
         if arm != ArmKind::Planar2 {
             continue;
         }

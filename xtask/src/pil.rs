@@ -429,3 +429,35 @@ pub fn main(opts: &Options) -> Result<(), String> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_step_budget_is_the_issues_for_the_arm_and_the_core() {
+        assert_eq!(step_budget(Board::Mps2An386, ArmKind::Planar2), 2500.0);
+        assert_eq!(step_budget(Board::Netduinoplus2, ArmKind::Planar2), 2500.0);
+        assert_eq!(step_budget(Board::Mps2An385, ArmKind::Planar2), 5000.0);
+        // Issue 16: N = 6 on the Cortex-M4F.
+        assert_eq!(step_budget(Board::Mps2An386, ArmKind::Puma560), 15000.0);
+    }
+
+    #[test]
+    fn only_the_m4f_f32_build_of_the_puma560_is_accepted() {
+        assert!(check_arm_build(Board::Mps2An386, Scalar::F32, ArmKind::Puma560).is_ok());
+        for board in [Board::Netduinoplus2, Board::Mps2An385] {
+            let e = check_arm_build(board, Scalar::F32, ArmKind::Puma560).unwrap_err();
+            assert!(
+                e.starts_with(&format!("--board {}:", board.machine())),
+                "{e}"
+            );
+        }
+        let e = check_arm_build(Board::Mps2An386, Scalar::Fixed, ArmKind::Puma560).unwrap_err();
+        assert!(e.starts_with("--scalar fixed:"), "{e}");
+        // The 2-link arm: every board and scalar, as before.
+        for board in Board::ALL {
+            assert!(check_arm_build(board, Scalar::Fixed, ArmKind::Planar2).is_ok());
+        }
+    }
+}

@@ -245,3 +245,27 @@ pub fn decode_log(elf: &Path, dir: &Path) {
     });
     let _ = fs::write(target, text);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn board_args_give_one_hex_word_per_joint() {
+        let mut b = controller_core::Board::<f32, 6>::ideal();
+        b.torque_limit = Some(SVector::from_fn(|i, _| i as f32 + 1.0));
+        b.delay = 2;
+        let args = board_args(&b);
+        let limit = args
+            .iter()
+            .find_map(|a| a.strip_prefix("torque_limit="))
+            .expect("the torque limit");
+        let words: Vec<f32> = limit
+            .split(':')
+            .map(|w| f32::from_bits(u32::from_str_radix(w, 16).unwrap()))
+            .collect();
+        assert_eq!(words, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        assert!(args.contains(&"delay=2".to_string()));
+        assert!(!args.iter().any(|a| a.starts_with("q_resolution=")));
+    }
+}
