@@ -70,8 +70,7 @@ pub trait Runner {
 
     /// Runs controller `id` (in `scalar`) on a scenario of the 6-joint
     /// PUMA 560, as [`Runner::simulate`] does on the 2-link arm; a runner
-    /// that cannot (the emulated target's firmware is built for 2 joints)
-    /// keeps this default, an error saying so.
+    /// that cannot keeps this default, an error saying so.
     fn simulate_puma560(
         &mut self,
         _sc: &Scenario<6, Puma560>,
