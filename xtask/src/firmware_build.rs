@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use plant_sim::ArmKind;
 use repro::pil::Sizes;
 use repro::Scalar;
 
@@ -78,22 +79,73 @@ pub(crate) fn build_bin(
 /// denied, with the controllers in `scalar` (`f32`, or `Q32` with the
 /// firmware's `scalar-fixed` feature); returns the ELF path.
 pub fn build_firmware(board: Board, scalar: Scalar) -> Result<PathBuf, String> {
-    let features = match scalar {
-        Scalar::Fixed => format!("{},scalar-fixed", board.feature()),
-        _ => board.feature().to_string(),
-    };
+    build_firmware_for(board, scalar, ArmKind::Planar2)
+}
+
+/// Refuses the builds of `arm` the firmware does not support: the 6-joint
+/// PUMA 560 (`arm-puma560`) in `f32` on `mps2-an386` only (the STM32F405
+/// build drives two torque outputs; the PUMA 560's counts are measured on
+/// the Cortex-M4F of mps2-an386 alone; its fixed point is not built).
+pub fn check_arm_build(board: Board, scalar: Scalar, arm: ArmKind) -> Result<(), String> {
+    if arm == ArmKind::Planar2 {
+        return Ok(());
+    }
+    if board != Board::Mps2An386 {
+        return Err(format!(
+            "--board {}: the {}-joint {} firmware is built for --board mps2-an386 only",
+            board.machine(),
+            arm.joints(),
+            arm.name()
+        ));
+    }
+    if scalar != Scalar::F32 {
+        return Err(format!(
+            "--scalar {}: the {}-joint {} firmware is built for --scalar f32 only",
+            scalar.as_str(),
+            arm.joints(),
+            arm.name()
+        ));
+    }
+    Ok(())
+}
+
+/// [`build_firmware`] for the arm `arm` (the firmware's `arm-puma560`
+/// feature for the PUMA 560), after [`check_arm_build`]. Every arm builds
+/// in the board's target directory, so that the dependencies are built
+/// once (a directory of its own cost the 6-joint build some 70 s of CPU);
+/// cargo puts each build's ELF at the same path (`ofastsmc-firmware`,
+/// written again from its cache at every build), so the 6-joint one is
+/// copied to `ofastsmc-firmware-puma560` next to it right after its build,
+/// and that copy is the path returned.
+pub fn build_firmware_for(board: Board, scalar: Scalar, arm: ArmKind) -> Result<PathBuf, String> {
+    check_arm_build(board, scalar, arm)?;
+    let mut features = board.feature().to_string();
+    if scalar == Scalar::Fixed {
+        features.push_str(",scalar-fixed");
+    }
+    if arm == ArmKind::Puma560 {
+        features.push_str(",arm-puma560");
+    }
     build_bin(
         board,
         &format!(
-            "cargo build --release (firmware for {}, {})",
+            "cargo build --release (firmware for {}, {}, {} joints)",
             board.machine(),
-            board.target()
+            board.target(),
+            arm.joints()
         ),
         &features,
         "ofastsmc-firmware",
         board.target_dir(),
     )?;
-    Ok(board.elf())
+    let elf = board.elf();
+    if arm == ArmKind::Planar2 {
+        return Ok(elf);
+    }
+    let copy = elf.with_file_name(format!("ofastsmc-firmware-{}", arm.name()));
+    std::fs::copy(&elf, &copy)
+        .map_err(|e| format!("{} -> {}: {e}", elf.display(), copy.display()))?;
+    Ok(copy)
 }
 
 /// The firmware's own checks (it is outside the workspace): `cargo fmt
@@ -111,14 +163,21 @@ pub fn check_firmware() -> Result<(), String> {
     if !fmt.success() {
         return Err(format!("cargo fmt --check (firmware) failed ({fmt})"));
     }
-    for board in Board::ALL {
-        let features = format!("{},no-panic-proof", board.feature());
+    // Every board with the 2-link arm, and the 6-joint PUMA 560 build
+    // (issue 16) on the one board it is built for.
+    let builds = Board::ALL
+        .map(|b| (b, ArmKind::Planar2))
+        .into_iter()
+        .chain([(Board::Mps2An386, ArmKind::Puma560)]);
+    for (board, arm) in builds {
+        let mut features = format!("{},no-panic-proof", board.feature());
+        if arm == ArmKind::Puma560 {
+            features.push_str(",arm-puma560");
+        }
+        let on = format!("{}, {} joints", board.machine(), arm.joints());
         firmware_cargo_in(
             board,
-            &format!(
-                "cargo clippy (firmware for {}, warnings denied)",
-                board.machine()
-            ),
+            &format!("cargo clippy (firmware for {on}, warnings denied)"),
             &[
                 "clippy",
                 "--release",
@@ -132,7 +191,15 @@ pub fn check_firmware() -> Result<(), String> {
             ],
             board.target_dir(),
         )?;
-        build_firmware(board, Scalar::F32)?;
+        build_firmware_for(board, Scalar::F32, arm)?;
+        // Not for the 6-joint build: its proofs do not link. nalgebra's
+        // `try_inverse_mut` inverts matrices above 4 x 4 by LU, whose
+        // panic paths survive (the ESO's `H^-1` and the takeover's
+        // Jacobian, `docs/performance.md`, "The 6-DOF step on the
+        // target", "Over the bridge"); the 2-link arm's 2 x 2 inverse is closed-form.
+        if arm != ArmKind::Planar2 {
+            continue;
+        }
         // The proofs build into their own directory, so that the firmware
         // built above (normal panic handler) is not rebuilt for the PIL run.
         for (what, bin) in [
@@ -144,10 +211,7 @@ pub fn check_firmware() -> Result<(), String> {
         ] {
             build_bin(
                 board,
-                &format!(
-                    "no-panic proof on {} ({what}): links only if no panic path remains",
-                    board.machine()
-                ),
+                &format!("no-panic proof on {on} ({what}): links only if no panic path remains"),
                 &features,
                 bin,
                 &format!("{}-no-panic-proof", board.target_dir()),
@@ -155,7 +219,7 @@ pub fn check_firmware() -> Result<(), String> {
         }
         // Issue 15: the fixed-point controllers (Q32) on the core without an
         // FPU, the same proof.
-        if board == Board::Mps2An385 {
+        if board == Board::Mps2An385 && arm == ArmKind::Planar2 {
             build_bin(
                 board,
                 "no-panic proof on mps2-an385 in fixed point (the controllers' new, step and \
