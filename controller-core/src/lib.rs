@@ -35,6 +35,7 @@ pub mod differentiator;
 pub mod error;
 pub mod eso;
 pub mod fallback;
+pub mod linalg;
 pub mod model;
 pub mod ofastsmc;
 mod params;

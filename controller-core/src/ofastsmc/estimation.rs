@@ -8,6 +8,7 @@ use crate::controller::StepInput;
 use crate::differentiator::{self, DifferentiatorGains};
 use crate::model::{Dynamics, Manipulator};
 use crate::predictor::{self, TorqueHistory};
+use crate::linalg;
 use crate::Real;
 
 use super::instance::Ofastsmc;
@@ -83,7 +84,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         let dm = self.model.dynamics(&q_m, &v_m);
         let b = self.params.observer_bound;
         let d_hat = (d_prev + dm.h * dw).map(|x| x.clamp(-b, b));
-        let h_inv = dm.h.try_inverse()?;
+        let h_inv = linalg::try_inverse(&dm.h)?;
         let now = predictor::present(
             g.ts,
             &dm,

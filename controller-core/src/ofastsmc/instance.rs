@@ -11,6 +11,7 @@ use crate::eso::EsoState;
 use crate::model::Manipulator;
 use crate::params::accessors;
 use crate::predictor::TorqueHistory;
+use crate::linalg;
 use crate::Real;
 
 use super::design::{core_width, Design};
@@ -289,7 +290,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             col -= (xj - x) / h;
         }
         // (I - J)^-1, refined by Broyden's update after each correction.
-        let mut inv = jac.try_inverse()?;
+        let mut inv = linalg::try_inverse(&jac)?;
         let mut residual = x - u - d;
         let mut best = (residual.amax(), d);
         for _ in 0..TAKEOVER_ITERATIONS {
