@@ -192,14 +192,9 @@ pub fn check_firmware() -> Result<(), String> {
             board.target_dir(),
         )?;
         build_firmware_for(board, Scalar::F32, arm)?;
-        // Not for the 6-joint build: its proofs do not link. nalgebra's
-        // `try_inverse_mut` inverts matrices above 4 x 4 by LU, whose
-        // panic paths survive (the ESO's `H^-1` and the takeover's
-        // Jacobian, `docs/performance.md`, "The 6-DOF step on the
-        // target", "Over the bridge"); the 2-link arm's 2 x 2 inverse is closed-form.
-        if arm != ArmKind::Planar2 {
-            continue;
-        }
+        // The 6-joint build too: its 6 x 6 inverses (the ESO's `H^-1`, the
+        // takeover's Jacobian) go through `controller_core::linalg`, whose
+        // Gauss-Jordan has no panic path (nalgebra's LU above 4 x 4 had).
         // The proofs build into their own directory, so that the firmware
         // built above (normal panic handler) is not rebuilt for the PIL run.
         for (what, bin) in [

@@ -6,9 +6,9 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::controller::StepInput;
 use crate::differentiator::{self, DifferentiatorGains};
+use crate::linalg;
 use crate::model::{Dynamics, Manipulator};
 use crate::predictor::{self, TorqueHistory};
-use crate::linalg;
 use crate::Real;
 
 use super::instance::Ofastsmc;

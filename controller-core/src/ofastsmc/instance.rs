@@ -8,10 +8,10 @@ use crate::controller::{Controller, StepInput};
 use crate::differentiator::{bandwidth, DifferentiatorGains};
 use crate::error::ParamError;
 use crate::eso::EsoState;
+use crate::linalg;
 use crate::model::Manipulator;
 use crate::params::accessors;
 use crate::predictor::TorqueHistory;
-use crate::linalg;
 use crate::Real;
 
 use super::design::{core_width, Design};
