@@ -111,13 +111,15 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
 
 #[cfg(test)]
 mod tests {
-    use nalgebra::Vector2;
+    use nalgebra::{SVector, Vector2};
 
     use crate::board::{Board, VelocitySource, MAX_DELAY};
     use crate::controller::{Controller, StepInput};
+    use crate::linalg;
     use crate::model::{Manipulator, Planar2Dof};
     use crate::ofastsmc::{Ofastsmc, OfastsmcParams};
     use crate::predictor;
+    use crate::puma560::puma560;
 
     #[test]
     fn stored_acceleration_is_the_model_at_the_stored_estimate_for_every_delay() {
@@ -157,6 +159,55 @@ mod tests {
                 assert_eq!(e.a_next, a, "delay {delay}, step {k}");
                 assert_eq!(e.u_next, c.state().history.get(delay), "delay {delay}");
             }
+        }
+    }
+
+    #[test]
+    fn six_joint_estimator_inverts_h_by_gauss_jordan_as_nalgebras_lu_does() {
+        // The PUMA 560 on a board with a delay: the estimator's `H^-1`
+        // (6 x 6) goes through `linalg`'s Gauss-Jordan. The stored
+        // acceleration is the model's with that inverse bit for bit, and
+        // within 1e-9 of the one with nalgebra's LU inverse (both backward
+        // stable; `H`'s condition number along this path is below 1e4,
+        // so they differ by about 1e4 * 6 * 2.2e-16 = 1.3e-11 relative,
+        // and 1e-9 of the largest entry leaves a factor of ~80).
+        let board = Board {
+            torque_limit: None,
+            q_resolution: SVector::<f64, 6>::repeat(1e-5),
+            delay: 2,
+            velocity: VelocitySource::Differenced,
+        };
+        let arm = puma560::<f64>();
+        let mut c = Ofastsmc::new(OfastsmcParams::sampled(), arm)
+            .and_then(|c| c.with_board(board))
+            .unwrap();
+        assert!(c.estimator().is_some());
+        let pose = SVector::<f64, 6>::from_column_slice(&[0.0, 0.5, -0.5, 0.1, 0.3, -0.2]);
+        for k in 0..50 {
+            let t = f64::from(k) * 1e-3;
+            let out = c.step(&StepInput {
+                t,
+                q: pose.map(|x| x + 0.01 * t),
+                dq: SVector::zeros(),
+                qd: pose,
+                dqd: SVector::zeros(),
+                ddqd: SVector::zeros(),
+                tau_applied: None,
+            });
+            assert!(!out.status.is_fault(), "step {k}");
+            let e = c.state().estimate;
+            let dm = arm.dynamics(&e.q, &e.v);
+            let h_inv = linalg::try_inverse(&dm.h).unwrap();
+            let a = predictor::acceleration(&dm, &h_inv, &e.v, &e.u_next, &e.d_hat);
+            assert_eq!(e.a_next, a, "step {k}");
+            let sv = dm.h.singular_values();
+            assert!(sv.max() < 1e4 * sv.min(), "step {k}: condition of H");
+            let lu_inv = dm.h.try_inverse().unwrap();
+            let a_lu = predictor::acceleration(&dm, &lu_inv, &e.v, &e.u_next, &e.d_hat);
+            assert!(
+                (a - a_lu).amax() <= 1e-9 * a_lu.amax().max(1.0),
+                "step {k}: {a} vs {a_lu}"
+            );
         }
     }
 }
