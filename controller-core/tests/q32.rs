@@ -56,7 +56,12 @@ fn agitsmc<T: Real>() -> Agitsmc<T, Planar2Dof<T>, 2> {
 /// `m2 l1 l2 s2 (|dq1| + |dq2|)^2`, the gravity `(m1 + m2) g l1 + m2 g l2`
 /// and `H`'s `cos q2` term times the largest acceleration (`psi_max` + 10),
 /// each with the `sin_cos` bound of 2.5e-9, twice (the addition theorem of
-/// `sin(q1 + q2)` adds two such errors).
+/// `sin(q1 + q2)` adds two such errors). `u` is the largest torque of the
+/// two joints, not the joint's own: the inertia's coupling `H12` carries
+/// each joint's acceleration command, with its relative rounding, into the
+/// other joint's torque (found by this property test: joint 1 off by
+/// 1.48e-5 N m at a torque of 0.45 N m while joint 2's was -273 N m, at
+/// `e1` = 1e-5 rad).
 fn tolerance(u: f64, dq: &[f64; 2]) -> f64 {
     let m = Planar2Dof::<f64>::default();
     let v = dq[0].abs() + dq[1].abs();
@@ -158,7 +163,7 @@ proptest! {
     /// over the state ranges of docs/fixed-point.md (positions within
     /// 30 rad, velocities within 500 rad/s, errors from 1e-6 rad). Tolerance
     /// ([`tolerance`]): the kernels' relative errors (below 1e-8) of the
-    /// torque, 1e-7 |u|, plus 1e-5 N m for the roundings of the surface, plus
+    /// larger joint torque, 1e-7 max |u|, plus 1e-5 N m for the roundings of the surface, plus
     /// `sin_cos`'s absolute error (2.5e-9) times the model terms it scales.
     #[test]
     fn digital_law_in_q32_gives_the_f64_torque(
@@ -178,7 +183,7 @@ proptest! {
         prop_assert!(!fx.status.is_fault() && !fl.status.is_fault());
         for j in 0..2 {
             let (a, b) = (fx.torque[j].to_f64(), fl.torque[j]);
-            prop_assert!((a - b).abs() <= tolerance(b, &dq), "joint {}: {} vs {}", j + 1, a, b);
+            prop_assert!((a - b).abs() <= tolerance(fl.torque.amax(), &dq), "joint {}: {} vs {}", j + 1, a, b);
         }
     }
 
@@ -199,7 +204,7 @@ proptest! {
         prop_assert!(!fx.status.is_fault() && !fl.status.is_fault());
         for j in 0..2 {
             let (a, b) = (fx.torque[j].to_f64(), fl.torque[j]);
-            prop_assert!((a - b).abs() <= tolerance(b, &dq), "joint {}: {} vs {}", j + 1, a, b);
+            prop_assert!((a - b).abs() <= tolerance(fl.torque.amax(), &dq), "joint {}: {} vs {}", j + 1, a, b);
         }
     }
 }

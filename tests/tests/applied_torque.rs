@@ -75,23 +75,35 @@ fn current_sensing_lowers_the_digital_law_s_error_after_a_loss_of_effectiveness(
 
 /// Where it does not help, said as measured: a joint that delivers nothing
 /// (actuator_failure) cannot be compensated with any torque, and the peak
-/// error stays within 2 % (0.309 -> 0.311 rad); under a saturation it was
-/// not told of, the measured deficit keeps the compensation at its bound
-/// while saturated, and `e_max_1s` rises (7.2e-5 -> 1.6e-4 rad).
+/// error after the first second stays within 2 % (measured 0.3092 ->
+/// 0.3108 rad).
 #[test]
-fn current_sensing_does_not_help_a_dead_joint_nor_an_unknown_saturation() {
-    let e = |sc: &Scenario| {
-        worse(&metrics(sc, RunId::OFASTSMC_DIGITAL).unwrap(), |j| {
-            j.e_max_1s
-        })
-    };
+fn current_sensing_does_not_help_a_dead_joint() {
     let sc = scenario("actuator_failure");
-    let (without, with) = (e(&sc), e(&with_current_sensing(sc)));
+    let (without, with) = (e_max_1s(&sc), e_max_1s(&with_current_sensing(sc)));
     assert!(
         (with / without - 1.0).abs() < 0.02,
         "actuator_failure: {with} vs {without} rad"
     );
+}
+
+/// Under a saturation the controller was not told of, the measured deficit
+/// is compensated within `observer_bound`. Before the bounded reaching term
+/// of docs/math.md 4d item 6 this raised `e_max_1s` (7.2e-5 -> 1.6e-4 rad:
+/// the deficit held the compensation at its bound while saturated); with
+/// it the reaching ends before the saturated stretch matters and current
+/// sensing lowers it, measured 5.51e-5 -> 4.00e-5 rad (0.73). The factor
+/// asserted, 0.9, leaves room above the measured ratio.
+#[test]
+fn current_sensing_lowers_the_error_under_an_unknown_saturation() {
     let sc = scenario("saturation");
-    let (without, with) = (e(&sc), e(&with_current_sensing(sc)));
-    assert!(with > without, "saturation: {with} vs {without} rad");
+    let (without, with) = (e_max_1s(&sc), e_max_1s(&with_current_sensing(sc)));
+    assert!(with < 0.9 * without, "saturation: {with} vs {without} rad");
+}
+
+/// `e_max_1s` of `ofastsmc-digital`'s worse joint.
+fn e_max_1s(sc: &Scenario) -> f64 {
+    worse(&metrics(sc, RunId::OFASTSMC_DIGITAL).unwrap(), |j| {
+        j.e_max_1s
+    })
 }
