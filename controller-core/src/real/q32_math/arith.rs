@@ -4,7 +4,7 @@
 //! (the operations a Cortex-M3 has in hardware: `umull`, `smull`, `udiv`).
 //! ARMv6-M (Cortex-M0/M0+) has none of the `32 x 32 -> 64` products: with
 //! the crate feature `armv6m` they are built inline from `16 x 16`
-//! products ([`umul_32`], [`smul_32`]), the same bits.
+//! products (`umul_32`, `smul_32`), the same bits.
 
 use super::{NEG_OVERFLOW, POS_OVERFLOW};
 
@@ -21,7 +21,7 @@ use super::{NEG_OVERFLOW, POS_OVERFLOW};
 /// With the crate feature `armv6m` (a Cortex-M0/M0+, whose only multiply
 /// is `muls`, `32 x 32 -> 32`) the low product and, on the `i64` path,
 /// the three others are formed from `16 x 16` products inline
-/// ([`umul_32`], [`smul_16_32`]) instead of calls to the library's
+/// (`umul_32`, `smul_16_32`) instead of calls to the library's
 /// `64 x 64` multiplication; the same bits.
 #[inline(always)]
 pub fn mul(a: i64, b: i64) -> i64 {
