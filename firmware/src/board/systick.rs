@@ -44,12 +44,15 @@ pub fn ticks() -> u64 {
         let pending = SCB::is_pendst_pending();
         let second = SYST::get_current();
         // A pending wrap has not been counted yet; `second`, read after the
-        // pending bit, is after it.
-        let (wraps, cvr) = if pending {
-            (wraps.wrapping_add(1), second)
-        } else {
-            (wraps, first)
-        };
+        // pending bit, is after it. Selected without a branch, so that a
+        // wrap that fell inside a step (interrupts masked) does not add the
+        // taken path's instructions to that step's count: the UART link,
+        // unlike the semihosting one, does not keep steps clear of wraps
+        // ([`clear_of_wrap`]) when the next frame is already there.
+        let p = u32::from(pending);
+        let mask = p.wrapping_neg();
+        let wraps = wraps.wrapping_add(p);
+        let cvr = (first & !mask) | (second & mask);
         u64::from(wraps) * u64::from(SYST_PERIOD) + u64::from((SYST_PERIOD - 1).saturating_sub(cvr))
     })
 }
