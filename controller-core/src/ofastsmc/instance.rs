@@ -335,13 +335,6 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             compensation: SVector::zeros(),
             estimate: StateEstimate::zeros(),
             history: TorqueHistory::new(),
-            offset_q: SVector::zeros(),
-            offset_v: SVector::zeros(),
-            held: [false; N],
-            armed: [false; N],
-            arm_count: SVector::zeros(),
-            frozen: SVector::zeros(),
-            frozen_v: SVector::zeros(),
             started: false,
         }
     }

@@ -143,30 +143,6 @@ params! {
         /// (docs/math.md 4d). Default 0.75: masses and lengths 20 % off make
         /// `H` 1.2^3 = 1.73 times off.
         inertia_uncertainty: T = T::c(0.75); non_negative,
-        /// SCRATCH reaching limit.
-        reaching_limit: T = T::zero(); non_negative,
-        /// SCRATCH hold gains at bound.
-        hold_gains_at_bound: T = T::zero(); non_negative,
-        /// SCRATCH rate limit.
-        rate_limit: T = T::zero(); non_negative,
-        /// SCRATCH replan omega.
-        replan_omega: T = T::zero(); non_negative,
-        /// SCRATCH amax.
-        replan_accel: T = T::zero(); non_negative,
-        /// SCRATCH grow.
-        replan_grow: T = T::zero(); non_negative,
-        /// SCRATCH frozen.
-        replan_freeze: T = T::zero(); non_negative,
-        /// SCRATCH arm.
-        replan_arm: T = T::zero(); non_negative,
-        /// SCRATCH th.
-        replan_th: T = T::one(); non_negative,
-        /// SCRATCH arm time.
-        replan_arm_time: T = T::zero(); non_negative,
-        /// SCRATCH eff.
-        replan_eff: T = T::zero(); non_negative,
-        /// SCRATCH switching included.
-        limit_switching: T = T::zero(); non_negative,
     }
 }
 

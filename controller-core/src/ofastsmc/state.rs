@@ -29,20 +29,6 @@ pub struct OfastsmcState<T: Real, const N: usize> {
     pub estimate: StateEstimate<T, N>,
     /// The torques sent, newest first (the delay predictor's input).
     pub history: TorqueHistory<T, N>,
-    /// SCRATCH offset q.
-    pub offset_q: SVector<T, N>,
-    /// SCRATCH offset v.
-    pub offset_v: SVector<T, N>,
-    /// SCRATCH held.
-    pub held: [bool; N],
-    /// SCRATCH armed.
-    pub armed: [bool; N],
-    /// SCRATCH arm count.
-    pub arm_count: SVector<T, N>,
-    /// SCRATCH frozen.
-    pub frozen: SVector<T, N>,
-    /// SCRATCH frozen v.
-    pub frozen_v: SVector<T, N>,
     /// `false` until the first valid step (then `s_prev` is meaningful).
     pub started: bool,
 }

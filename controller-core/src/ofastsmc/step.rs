@@ -34,23 +34,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         let one = T::one();
 
         // (4) errors and (6) exponents.
-        let replan = p.law == ControlLaw::Digital && p.replan_omega > T::zero();
-        let w = p.replan_omega;
-        let mut o_a = -(st.offset_v * (w + w) + st.offset_q * (w * w));
-        for (a, &h) in o_a.iter_mut().zip(st.held.iter()) {
-            if h {
-                *a = T::zero();
-            } else if p.replan_accel > T::zero() {
-                *a = a.clamp(-p.replan_accel, p.replan_accel);
-            }
-        }
-        let raw1 = q - inp.qd;
-        let raw2 = dq - inp.dqd;
-        let (e1, e2, ddqd_r) = if replan {
-            (raw1 - st.offset_q, raw2 - st.offset_v, inp.ddqd + o_a)
-        } else {
-            (raw1, raw2, inp.ddqd)
-        };
+        let e1 = q - inp.qd;
+        let e2 = dq - inp.dqd;
         let p1 = dq.map(|v| one / (one + p.kappa1 * exp_neg_abs(v)));
         let p2 = inp.ddqd.map(|a| one / (one + p.kappa2 * exp_neg_abs(a)));
 
@@ -72,7 +57,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             let g2 = e1.zip_zip_map(&log2_e, &p2, |e, l, p| smoothed_sig(e, l, p, &core));
             let s = e2 + g1.map(|g| g.0) * p.alpha1 + g2.map(|g| g.0) * p.alpha2;
             let slope = g1.map(|g| g.1) * p.alpha1 + g2.map(|g| g.1) * p.alpha2;
-            (s, ddqd_r - clamped_psi(&slope, &e2, p.psi_max))
+            (s, inp.ddqd - clamped_psi(&slope, &e2, p.psi_max))
         } else {
             let e_p1 = log2_e.zip_map(&p1, pow_from_log2);
             let e_p2 = log2_e.zip_map(&p2, pow_from_log2);
@@ -168,10 +153,6 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             // joint's share within reach_bound (docs/math.md 4d item 6).
             linear += reaching_boost(&d.h, &gain, &s, p.phi, self.design.inv_mu, p.reach_bound);
         }
-        if p.law == ControlLaw::Digital && p.reaching_limit > T::zero() {
-            let l = p.reaching_limit;
-            linear = linear.map(|x| x.clamp(-l, l));
-        }
         // s / phi; the digital law multiplies by the stored reciprocal, the
         // printed laws keep the division they state.
         let inv_phi = self.design.inv_phi;
@@ -190,20 +171,10 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
                 .zip_zip_map(&s_rho, &s, |k, r, x| -k * r * sat(per_phi(x))),
             observer: -compensation,
         };
-        let (mut torque, mut clipped, status) = match commanded_torque_within(&terms, &self.limits) {
+        let (torque, clipped, status) = match commanded_torque_within(&terms, &self.limits) {
             Ok(t) => t,
             Err(safe) => return safe,
         };
-        if p.law == ControlLaw::Digital && p.rate_limit > T::zero() && st.started {
-            let r = p.rate_limit * p.ts;
-            for ((u, c), &prev) in torque.iter_mut().zip(clipped.iter_mut()).zip(st.u_prev.iter()) {
-                let v = u.clamp(prev - r, prev + r);
-                if v != *u {
-                    *u = v;
-                    *c = true;
-                }
-            }
-        }
         let out = StepOutput {
             torque,
             terms,
@@ -223,12 +194,10 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         let mut k1 = st.k1;
         let mut k2 = st.k2;
         let joints = k1.iter_mut().zip(k2.iter_mut());
-        let signals = s.iter().zip(s_rho.iter()).zip(clipped.iter().zip(tau_hat.iter()));
-        let hold = p.law == ControlLaw::Digital && p.hold_gains_at_bound > T::zero();
-        for ((k1, k2), ((&si, &ri), (&clip, &dh))) in joints.zip(signals) {
+        let signals = s.iter().zip(s_rho.iter()).zip(clipped.iter());
+        for ((k1, k2), ((&si, &ri), &clip)) in joints.zip(signals) {
             let a = si.abs();
-            let at_bound = hold && dh.abs() >= p.observer_bound;
-            if a > dz.dead_zone && !clip && !at_bound {
+            if a > dz.dead_zone && !clip {
                 *k1 = (*k1 + dz.ts_gamma.0 * a).clamp(dz.k1_range.0, dz.k1_range.1);
                 *k2 = (*k2 + dz.ts_gamma.1 * ri).clamp(dz.k2_range.0, dz.k2_range.1);
             }
@@ -241,49 +210,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             }
             None => (st.estimate, st.history),
         };
-        let (mut offset_q, mut offset_v) = (st.offset_q, st.offset_v);
-        let mut held = [false; N];
-        let mut armed = st.armed;
-        let mut arm_count = st.arm_count;
-        let (mut frozen, mut frozen_v) = (st.frozen, st.frozen_v);
-        if replan {
-            for i in 0..N {
-                arm_count[i] = if s[i].abs() <= p.phi { arm_count[i] + p.ts } else { T::zero() };
-                armed[i] = armed[i] || (s[i].abs() <= p.phi && arm_count[i] >= p.replan_arm_time);
-                let deficit = tau_hat[i] * st.u_prev[i] < T::zero()
-                    && tau_hat[i].abs() >= p.replan_eff * st.u_prev[i].abs();
-                held[i] = tau_hat[i].abs() >= p.replan_th * p.observer_bound
-                    && (p.replan_arm == T::zero() || st.armed[i])
-                    && (p.replan_eff == T::zero() || deficit || st.held[i]);
-                if held[i] && p.replan_freeze > T::zero() {
-                    if !st.held[i] {
-                        frozen[i] = e1[i] + p.ts * e2[i];
-                        frozen_v[i] = if p.replan_freeze > T::one() { T::zero() } else { e2[i] };
-                    }
-                    offset_q[i] = raw1[i] + p.ts * raw2[i] - frozen[i];
-                    offset_v[i] = raw2[i] - frozen_v[i];
-                } else if held[i] {
-                    let nq = raw1[i] + p.ts * raw2[i];
-                    if p.replan_grow == T::zero() || nq.abs() > offset_q[i].abs() {
-                        offset_q[i] = nq;
-                        offset_v[i] = raw2[i];
-                    } else {
-                        offset_v[i] = T::zero();
-                    }
-                } else {
-                    offset_v[i] += p.ts * o_a[i];
-                    offset_q[i] += p.ts * offset_v[i];
-                }
-            }
-        }
         self.state = OfastsmcState {
-            offset_q,
-            offset_v,
-            held,
-            armed,
-            arm_count,
-            frozen,
-            frozen_v,
             k1,
             k2,
             s_prev: s,
