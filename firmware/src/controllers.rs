@@ -23,7 +23,8 @@
 //! The controllers are driven through the API a firmware user is told to
 //! use (`controller-core`'s `fallback` module and `Ofastsmc::reset_with`),
 //! with what the host chose at boot ([`Behaviour`], the boot arguments
-//! `fault=` and `start=`; the protocol has no field for them):
+//! `fault=` and `start=`, parsed in [`boot_args`]; the protocol has no
+//! field for them):
 //!
 //! - every controller is wrapped in `WithFallback` with the chosen
 //!   `FaultPolicy` (`fault=zero|hold-last|gravity`; default `zero`, the
@@ -47,18 +48,25 @@
 //! Which run ids the firmware carries follows from the registry
 //! (`controller_core::registry`): every run whose [`Kind`] it can build
 //! ([`carries`]). `cargo xtask pil` and its tests compile this file too
-//! (the same table on the host).
+//! (the same table on the host), and with it [`boot_args`].
 
 // `ArmBoard`: what a controller is told about its hardware (limits, encoder
 // resolution, delay, velocity source); this crate's `board` is the chip's.
 use controller_core::board::Board as ArmBoard;
 use controller_core::{
-    Agitsmc, AgitsmcParams, Controller, FaultPolicy, Kind, Ofastsmc, OfastsmcParams, ParamError,
-    Real, Registry, RunId, StepInput, StepOutput, Takeover, Telemetry, VelocitySource,
-    WithFallback,
+    Agitsmc, AgitsmcParams, Controller, Kind, Ofastsmc, OfastsmcParams, ParamError, Real, Registry,
+    RunId, StepInput, StepOutput, Takeover, Telemetry, WithFallback,
 };
 use hil_bridge::ControllerId;
 use nalgebra::SVector;
+
+// A child of this module, so that every crate that compiles this file by
+// its path (the firmware's binaries, xtask) gets the parsers with it; the
+// path is relative to this file's directory.
+#[path = "boot_args.rs"]
+pub mod boot_args;
+
+use boot_args::{Behaviour, Start};
 
 /// The scalar the controllers compute in; the one place that selects it.
 ///
@@ -171,104 +179,6 @@ pub fn param_set(ts_us: u32) -> Option<u16> {
     } else {
         u16::try_from(ts_us).ok().filter(|&n| n != 0)
     }
-}
-
-/// Applies one board argument of the boot command line to `board`:
-/// `torque_limit=L1:L2:...` and `q_resolution=R1:R2:...` ([`JOINTS`]
-/// values, each the bits of an `f32` in hexadecimal, so that the value is
-/// exactly the host's `f32`; colons, since QEMU's `-semihosting-config`
-/// takes commas as its own separator), `delay=N` (samples) and
-/// `velocity=differenced|measured`. `Ok(false)`: not a board argument;
-/// `Err(key)`: a board argument whose value does not parse (or has another
-/// number of values than [`JOINTS`]).
-pub fn board_arg(board: &mut ArmBoard<f32, JOINTS>, arg: &str) -> Result<bool, &'static str> {
-    let pair = |v: &str| -> Option<[f32; JOINTS]> {
-        // `split_once`, not `split`: `split`'s searcher keeps a panic path
-        // (a slice index) that the whole-firmware no-panic proof refuses.
-        let mut out = [0.0; JOINTS];
-        let mut rest = Some(v);
-        for o in &mut out {
-            let (x, tail) = match rest?.split_once(':') {
-                Some((x, tail)) => (x, Some(tail)),
-                None => (rest?, None),
-            };
-            *o = u32::from_str_radix(x, 16).ok().map(f32::from_bits)?;
-            rest = tail;
-        }
-        rest.is_none().then_some(out)
-    };
-    let Some((key, value)) = arg.split_once('=') else {
-        return Ok(false);
-    };
-    match key {
-        "torque_limit" => {
-            let l = pair(value).ok_or("torque_limit")?;
-            board.torque_limit = Some(l.into());
-        }
-        "q_resolution" => board.q_resolution = pair(value).ok_or("q_resolution")?.into(),
-        "delay" => board.delay = value.parse().map_err(|_| "delay")?,
-        "velocity" => {
-            board.velocity = match value {
-                "differenced" => VelocitySource::Differenced,
-                "measured" => VelocitySource::Measured,
-                _ => return Err("velocity"),
-            }
-        }
-        _ => return Ok(false),
-    }
-    Ok(true)
-}
-
-/// How OFASTSMC starts after a reset of the device (`Configure`, `Arm`);
-/// see the [module docs](self).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Start {
-    /// The first step after a reset takes over the torque the device held
-    /// (`Ofastsmc::reset_with`): zero, or the sample's measured applied
-    /// torque. The default.
-    #[default]
-    Bumpless,
-    /// The law's own first torque (a plain reset), as `cargo xtask sil`,
-    /// whose simulated arm starts at rest, held at its initial position.
-    Law,
-}
-
-/// What the host chooses at boot about the controller's behaviour.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Behaviour {
-    /// The torque of a fault step (`fault=`; default `zero`).
-    pub fault: FaultPolicy,
-    /// How OFASTSMC starts after a reset (`start=`; default `bumpless`).
-    pub start: Start,
-}
-
-/// Applies one behaviour argument of the boot command line to `b`:
-/// `fault=zero|hold-last|gravity` and `start=bumpless|law`. `Ok(false)`:
-/// not a behaviour argument; `Err(key)`: one whose value is not one of
-/// these.
-pub fn behaviour_arg(b: &mut Behaviour, arg: &str) -> Result<bool, &'static str> {
-    let Some((key, value)) = arg.split_once('=') else {
-        return Ok(false);
-    };
-    match key {
-        "fault" => {
-            b.fault = match value {
-                "zero" => FaultPolicy::Zero,
-                "hold-last" => FaultPolicy::HoldLast,
-                "gravity" => FaultPolicy::Gravity,
-                _ => return Err("fault"),
-            }
-        }
-        "start" => {
-            b.start = match value {
-                "bumpless" => Start::Bumpless,
-                "law" => Start::Law,
-                _ => return Err("start"),
-            }
-        }
-        _ => return Ok(false),
-    }
-    Ok(true)
 }
 
 /// The joints of the arm this firmware is built for: 2, the paper's
@@ -535,7 +445,7 @@ impl Controller<f32, JOINTS> for FirmwareController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use controller_core::{Manipulator, Planar2Dof};
+    use controller_core::{FaultPolicy, Manipulator, Planar2Dof};
     use nalgebra::Vector2;
 
     /// A sample where the law commands tens of N m (the arm held away from
@@ -655,53 +565,5 @@ mod tests {
                 assert_eq!(out.torque, want, "{id:?} {fault:?}");
             }
         }
-    }
-
-    #[test]
-    fn board_arguments_take_one_value_per_joint_and_name_a_wrong_count() {
-        let mut b = ArmBoard::<f32, JOINTS>::ideal();
-        let (x, y) = (1.5f32.to_bits(), (-0.25f32).to_bits());
-        assert_eq!(
-            board_arg(&mut b, &format!("torque_limit={x:08x}:{y:08x}")),
-            Ok(true)
-        );
-        assert_eq!(b.torque_limit, Some(Vector2::new(1.5, -0.25)));
-        for bad in [
-            format!("torque_limit={x:08x}"),
-            format!("torque_limit={x:08x}:{y:08x}:{y:08x}"),
-            format!("torque_limit={x:08x}:"),
-            format!("torque_limit=:{y:08x}"),
-            "torque_limit=".to_string(),
-        ] {
-            assert_eq!(board_arg(&mut b, &bad), Err("torque_limit"), "{bad}");
-        }
-        assert_eq!(
-            board_arg(&mut b, &format!("q_resolution={y:08x}:zz")),
-            Err("q_resolution")
-        );
-        // A refused argument leaves the board as it was.
-        assert_eq!(b.torque_limit, Some(Vector2::new(1.5, -0.25)));
-        assert_eq!(b.q_resolution, Vector2::zeros());
-    }
-
-    #[test]
-    fn behaviour_arguments_parse_and_name_a_bad_value() {
-        let mut b = Behaviour::default();
-        assert_eq!(behaviour_arg(&mut b, "fault=hold-last"), Ok(true));
-        assert_eq!(behaviour_arg(&mut b, "start=law"), Ok(true));
-        assert_eq!(
-            b,
-            Behaviour {
-                fault: FaultPolicy::HoldLast,
-                start: Start::Law
-            }
-        );
-        assert_eq!(behaviour_arg(&mut b, "fault=gravity"), Ok(true));
-        assert_eq!(b.fault, FaultPolicy::Gravity);
-        assert_eq!(behaviour_arg(&mut b, "fault=hold"), Err("fault"));
-        assert_eq!(behaviour_arg(&mut b, "start=soft"), Err("start"));
-        assert_eq!(behaviour_arg(&mut b, "delay=2"), Ok(false));
-        assert_eq!(behaviour_arg(&mut b, "ofastsmc-eso"), Ok(false));
-        assert_eq!(b.fault, FaultPolicy::Gravity);
     }
 }

@@ -17,9 +17,9 @@
 //! `ts_us=N` for the sample time, 1000 by default; `watchdog=N` for the
 //! watchdog in sample periods, 3 by default; the board the controller is
 //! told, `torque_limit=`, `q_resolution=`, `delay=`, `velocity=`, see
-//! [`controllers::board_arg`]; the paper's ideal board by default; the
+//! [`boot_args::board_arg`]; the paper's ideal board by default; the
 //! fault policy and the start, `fault=zero|hold-last|gravity` and
-//! `start=bumpless|law`, see [`controllers::behaviour_arg`], `zero` and
+//! `start=bumpless|law`, see [`boot_args::behaviour_arg`], `zero` and
 //! `bumpless` by default; `link=semihosting` for the semihosting link),
 //! see [`controllers`]. The
 //! panic handler and the HardFault handler set the
@@ -50,7 +50,8 @@ use cortex_m_rt::{entry, exception, ExceptionFrame};
 use hil_bridge::{max_frame_len, ControllerId, Device, DeviceConfig, DeviceState, TickSource};
 use nalgebra::SVector;
 
-use board::{ActiveBoard, Board};
+use board::{ActiveBoard, ActiveClock, Board};
+use controllers::boot_args::{self, Behaviour, Start};
 use controllers::{FirmwareController, JOINTS};
 use link::Link;
 
@@ -85,22 +86,22 @@ struct BootArgs {
     ts_us: u32,
     /// `watchdog=N`: the watchdog timeout in sample periods (default 3).
     watchdog: NonZeroU32,
-    /// The board the controller is told ([`controllers::board_arg`]).
+    /// The board the controller is told ([`boot_args::board_arg`]).
     board: controller_core::Board<f32, JOINTS>,
-    /// The fault policy and the start ([`controllers::behaviour_arg`]).
-    behaviour: controllers::Behaviour,
+    /// The fault policy and the start ([`boot_args::behaviour_arg`]).
+    behaviour: Behaviour,
     /// `link=semihosting`: frames over semihosting ([`link`]), not the
     /// UART.
     semihosting_link: bool,
 }
 
 /// Parses the semihosting command line.
-fn boot_args() -> BootArgs {
+fn read_boot_args() -> BootArgs {
     let mut id = None;
     let mut ts_us = controllers::PAPER_TS_US;
     let mut watchdog = DeviceConfig::DEFAULT_WATCHDOG_PERIODS;
     let mut board = controller_core::Board::ideal();
-    let mut behaviour = controllers::Behaviour::default();
+    let mut behaviour = Behaviour::default();
     let mut semihosting_link = false;
     let mut buf = [0u8; 256];
     let line = semihost::cmdline(&mut buf).unwrap_or_default();
@@ -114,8 +115,8 @@ fn boot_args() -> BootArgs {
             semihosting_link = true;
         } else if let Some(v) = arg.strip_prefix("watchdog=") {
             watchdog = v.parse().unwrap_or(watchdog);
-        } else if controllers::board_arg(&mut board, arg)
-            .and_then(|b| Ok(b || controllers::behaviour_arg(&mut behaviour, arg)?))
+        } else if boot_args::board_arg(&mut board, arg)
+            .and_then(|b| Ok(b || boot_args::behaviour_arg(&mut behaviour, arg)?))
             .unwrap_or_else(|key| {
                 defmt::error!("boot argument {}: the value does not parse", key);
                 fatal(EXIT_BAD_CONTROLLER)
@@ -160,7 +161,7 @@ fn main() -> ! {
     let Some((mut board, mut clock)) = ActiveBoard::init(cp) else {
         fatal(EXIT_NO_PERIPHERALS)
     };
-    let step_counter = ActiveBoard::step_counter(&clock);
+    let step_counter = clock.step_counter();
     let BootArgs {
         id,
         ts_us,
@@ -168,7 +169,7 @@ fn main() -> ! {
         board: arm_board,
         behaviour,
         semihosting_link,
-    } = boot_args();
+    } = read_boot_args();
     let run_id = controllers::run_id(id);
     let Some(param_set) = controllers::param_set(ts_us) else {
         defmt::error!("no parameter set for ts_us={}", ts_us);
@@ -205,7 +206,7 @@ fn main() -> ! {
         param_set,
         watchdog.get(),
         behaviour.fault,
-        behaviour.start == controllers::Start::Bumpless,
+        behaviour.start == Start::Bumpless,
         step_stack_bytes,
         cycles_read_overhead
     );
@@ -224,7 +225,7 @@ fn main() -> ! {
         watchdog_periods: watchdog,
         ..DeviceConfig::new(id, param_set)
     };
-    let mut device: Device<FirmwareController, <ActiveBoard as Board>::Clock, JOINTS> =
+    let mut device: Device<FirmwareController, ActiveClock, JOINTS> =
         Device::new(controller, clock, config);
     let mut rx = [0u8; 64];
     let mut out = [0u8; max_frame_len(JOINTS)];
@@ -234,12 +235,12 @@ fn main() -> ! {
         let mut rest = rx.get(..n).unwrap_or_default();
         while !rest.is_empty() {
             let r = interrupt::free(|_| device.receive(rest, &mut out));
-            board.set_torque(device.torque());
+            ActiveBoard::set_torque(device.torque());
             link.write(&mut board, out.get(..r.written).unwrap_or_default());
             rest = r.remaining;
         }
         let w = device.poll(&mut out);
-        board.set_torque(device.torque());
+        ActiveBoard::set_torque(device.torque());
         link.write(&mut board, out.get(..w).unwrap_or_default());
 
         let armed = device.state() == DeviceState::Armed;

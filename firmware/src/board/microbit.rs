@@ -9,48 +9,34 @@
 //!   board with the UART link. The board exists to count the controller's
 //!   step on an ARMv6-M core (issue 15), which the semihosting link does
 //!   exactly as the UART link does on the other boards.
-//! - Time base: SysTick on the processor clock (16 MHz, [`super::systick`];
+//! - Time base: SysTick on the processor clock (16 MHz, [`super::systick`],
+//!   [`super::clock`];
 //!   QEMU's nRF51 model clocks it from its 16 MHz system clock). Under
 //!   `-icount shift=8` an instruction is 256 ns, 4.096 ticks: a tick
 //!   difference converts to the exact instruction count (within 0.25 of
 //!   an instruction before rounding). The nRF51 has no DWT cycle counter.
-//! - Actuator output: two words of RAM (`TORQUE_OUT`).
+//! - Actuator output: a word of RAM per joint ([`super::ram_output`]).
 
-use core::sync::atomic::{AtomicU32, Ordering};
-
-use hil_bridge::TickSource;
-
-use super::{systick, Board, StepCounter};
+use super::clock::{Clock, SysTickTiming};
+use super::{ram_output, systick, Board};
 use crate::semihost;
 
 /// The nRF51's system (and SysTick) clock, Hz.
 pub const SYSCLK_HZ: u32 = 16_000_000;
-
-/// The actuator output, f32 bits per joint.
-static TORQUE_OUT: [AtomicU32; 2] = [AtomicU32::new(0), AtomicU32::new(0)];
 
 /// The board: SysTick and the actuator output (no UART driver).
 pub struct Microbit {
     _private: (),
 }
 
-/// The SysTick-based time base of [`Microbit`].
-pub struct Clock {
-    _private: (),
-}
-
 impl Board for Microbit {
-    type Clock = Clock;
+    type Timing = SysTickTiming<SYSCLK_HZ>;
 
     /// Starts SysTick; enables semihosting (this build runs on QEMU only).
-    fn init(core: cortex_m::Peripherals) -> Option<(Self, Clock)> {
+    fn init(core: cortex_m::Peripherals) -> Option<(Self, Clock<Self::Timing>)> {
         semihost::set_available(true);
         systick::start(core.SYST);
-        Some((Self { _private: () }, Clock { _private: () }))
-    }
-
-    fn step_counter(_clock: &Clock) -> StepCounter {
-        StepCounter::SysTickTicks
+        Some((Self { _private: () }, Clock::new(SysTickTiming)))
     }
 
     /// No UART driver: nothing is ever received (module docs).
@@ -61,10 +47,8 @@ impl Board for Microbit {
     /// No UART driver: the bytes are dropped (module docs).
     fn write(&mut self, _bytes: &[u8]) {}
 
-    fn set_torque(&mut self, torque: [f32; 2]) {
-        for (out, u) in TORQUE_OUT.iter().zip(torque) {
-            out.store(u.to_bits(), Ordering::Relaxed);
-        }
+    fn set_torque(torque: [f32; crate::controllers::JOINTS]) {
+        ram_output::set(torque);
     }
 
     /// Sleeps until the next interrupt (SysTick's wrap: no UART interrupt
@@ -75,26 +59,5 @@ impl Board for Microbit {
 
     fn rx_overruns(&self) -> u32 {
         0
-    }
-
-    fn emergency_stop() {
-        for out in &TORQUE_OUT {
-            out.store(0.0f32.to_bits(), Ordering::Relaxed);
-        }
-    }
-}
-
-impl TickSource for Clock {
-    fn ticks_per_second(&self) -> u32 {
-        SYSCLK_HZ
-    }
-
-    fn now(&mut self) -> u64 {
-        systick::ticks()
-    }
-
-    fn cycles(&mut self) -> Option<u32> {
-        // The low 32 bits (wrap every 268 s at 16 MHz).
-        Some(systick::ticks() as u32)
     }
 }

@@ -2,10 +2,12 @@
 //! implementations.
 //!
 //! A board provides a byte link to the host (received bytes buffered by an
-//! interrupt, written bytes sent in order), a time base for the
-//! [`hil_bridge::Device`] (a [`TickSource`]), the actuator output the
-//! torque goes to, a way to sleep until the next interrupt, and an
-//! emergency stop callable from the panic and fault handlers.
+//! interrupt, written bytes sent in order), what the shared time base of
+//! the [`hil_bridge::Device`] ([`Clock`], a [`hil_bridge::TickSource`]) needs
+//! of it (its [`clock::Timing`]), the actuator output the torque goes to
+//! (callable from any context, so that the one [`Board::emergency_stop`]
+//! of every board zeroes it from the panic and fault handlers), and a way
+//! to sleep until the next interrupt.
 //!
 //! One board is built, chosen by a cargo feature: `board-mps2-an386`
 //! (the default: QEMU's `mps2-an386`, a Cortex-M4 with the CMSDK
@@ -14,10 +16,11 @@
 //! module), `board-stm32f405` (the STM32F405RG, on a motor board or
 //! QEMU's `netduinoplus2`) or `board-microbit` (QEMU's `microbit`, a
 //! Cortex-M0, semihosting link only, [`microbit`]). [`ActiveBoard`] is the
-//! chosen one. The UART boards share the receive ring buffer ([`rx_ring`]);
-//! all share the SysTick time base ([`systick`]).
+//! chosen one. The UART boards share the receive ring buffer ([`rx_ring`]),
+//! the QEMU boards the RAM torque output ([`ram_output`]); all share the
+//! SysTick time base ([`systick`], [`clock`]).
 
-use hil_bridge::TickSource;
+use crate::controllers::JOINTS;
 
 #[cfg(any(
     all(feature = "board-mps2-an386", feature = "board-mps2-an385"),
@@ -40,16 +43,21 @@ compile_error!(
     "choose a board feature: board-mps2-an386, board-mps2-an385, board-stm32f405 or board-microbit"
 );
 
+pub mod clock;
 // The MPS2 board with either image (AN386 or AN385): one module for both.
 #[cfg(feature = "board-microbit")]
 pub mod microbit;
 #[cfg(any(feature = "board-mps2-an386", feature = "board-mps2-an385"))]
 pub mod mps2_an386;
+#[cfg(not(feature = "board-stm32f405"))]
+pub mod ram_output;
 #[cfg(not(feature = "board-microbit"))]
 pub mod rx_ring;
 #[cfg(feature = "board-stm32f405")]
 pub mod stm32f405;
 pub mod systick;
+
+pub use clock::Clock;
 
 #[cfg(feature = "board-microbit")]
 pub use microbit::Microbit as ActiveBoard;
@@ -58,7 +66,11 @@ pub use mps2_an386::Mps2An386 as ActiveBoard;
 #[cfg(feature = "board-stm32f405")]
 pub use stm32f405::Stm32f405 as ActiveBoard;
 
-/// What [`TickSource::cycles`] counts, and so `Command.step_cycles`.
+/// The time base of [`ActiveBoard`].
+pub type ActiveClock = Clock<<ActiveBoard as Board>::Timing>;
+
+/// What [`hil_bridge::TickSource::cycles`] counts, and so
+/// `Command.step_cycles`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StepCounter {
     /// SysTick ticks of the processor clock (QEMU: the instruction count
@@ -88,15 +100,13 @@ impl StepCounter {
 
 /// What the main loop needs from a board.
 pub trait Board: Sized {
-    /// The board's time base, handed to the [`hil_bridge::Device`].
-    type Clock: TickSource;
+    /// What the board's [`Clock`] takes from it: its processor clock and
+    /// step counter.
+    type Timing: clock::Timing;
 
     /// Sets the board up (clocks, link, actuator output, time base); call
     /// once. `None` if the device peripherals were already taken.
-    fn init(core: cortex_m::Peripherals) -> Option<(Self, Self::Clock)>;
-
-    /// What `clock`'s [`TickSource::cycles`] counts.
-    fn step_counter(clock: &Self::Clock) -> StepCounter;
+    fn init(core: cortex_m::Peripherals) -> Option<(Self, Clock<Self::Timing>)>;
 
     /// Moves up to `buf.len()` received bytes, in arrival order, into
     /// `buf`; returns how many.
@@ -106,8 +116,10 @@ pub trait Board: Sized {
     /// full).
     fn write(&mut self, bytes: &[u8]);
 
-    /// Applies `torque` (N m, per joint) to the actuators.
-    fn set_torque(&mut self, torque: [f32; crate::controllers::JOINTS]);
+    /// Applies `torque` (N m, per joint) to the actuators, written whole;
+    /// callable from any context (the panic and HardFault handlers, through
+    /// [`Board::emergency_stop`]) without the board instance.
+    fn set_torque(torque: [f32; JOINTS]);
 
     /// Sleeps until the next interrupt, unless received bytes are already
     /// waiting (no wake-up is lost between the check and the sleep).
@@ -117,6 +129,9 @@ pub trait Board: Sized {
     fn rx_overruns(&self) -> u32;
 
     /// Sets the actuator output to zero torque from any context (the panic
-    /// and HardFault handlers), without needing the board instance.
-    fn emergency_stop();
+    /// and HardFault handlers), without needing the board instance: the one
+    /// emergency stop of every board.
+    fn emergency_stop() {
+        Self::set_torque([0.0; JOINTS]);
+    }
 }

@@ -10,24 +10,23 @@
 //! - Link: CMSDK APB UART0 at `0x4000_4000`; its receive interrupt (IRQ 0)
 //!   moves each byte into the shared ring buffer ([`super::rx_ring`]),
 //!   which the main loop drains. Transmission polls the TX-full bit.
-//! - Time base: SysTick on the processor clock (25 MHz, [`super::systick`]).
-//!   [`TickSource::cycles`] returns the low 32 bits of the same
-//!   count: QEMU 7.2 has no DWT cycle counter (`CYCCNT` reads 0). Under
+//! - Time base: SysTick on the processor clock (25 MHz, [`super::systick`],
+//!   [`super::clock`]). `TickSource::cycles` returns the low 32 bits of the
+//!   same count: QEMU 7.2 has no DWT cycle counter (`CYCCNT` reads 0). Under
 //!   `-icount shift=N` every instruction advances virtual time by `2^N` ns,
 //!   so a difference of these ticks is `instructions * 2^N / 40` (see
 //!   `firmware/README.md`).
-//! - Actuator output: two words of RAM (`TORQUE_OUT`); the MPS2 has no
-//!   motor driver. On a real board this is the PWM compare registers.
+//! - Actuator output: a word of RAM per joint ([`super::ram_output`]); the
+//!   MPS2 has no motor driver.
 
 use core::ptr::{read_volatile, write_volatile};
-use core::sync::atomic::{AtomicU32, Ordering};
 
 use cortex_m::interrupt::{self, InterruptNumber};
 use cortex_m::peripheral::NVIC;
 use cortex_m_rt::exception;
-use hil_bridge::TickSource;
 
-use super::{rx_ring, systick, Board, StepCounter};
+use super::clock::{Clock, SysTickTiming};
+use super::{ram_output, rx_ring, systick, Board};
 use crate::semihost;
 
 /// The system (and SysTick) clock of the AN386 and AN385 images, Hz.
@@ -65,25 +64,16 @@ unsafe impl InterruptNumber for Uart0Rx {
     }
 }
 
-/// The actuator output, f32 bits per joint.
-static TORQUE_OUT: [AtomicU32; crate::controllers::JOINTS] =
-    [const { AtomicU32::new(0) }; crate::controllers::JOINTS];
-
 /// The board: UART0, SysTick and the actuator output.
 pub struct Mps2An386 {
     _private: (),
 }
 
-/// The SysTick-based time base of [`Mps2An386`].
-pub struct Clock {
-    _private: (),
-}
-
 impl Board for Mps2An386 {
-    type Clock = Clock;
+    type Timing = SysTickTiming<SYSCLK_HZ>;
 
     /// Sets up UART0 (interrupt-driven receive) and SysTick.
-    fn init(core: cortex_m::Peripherals) -> Option<(Self, Clock)> {
+    fn init(core: cortex_m::Peripherals) -> Option<(Self, Clock<Self::Timing>)> {
         // This machine exists only in QEMU.
         semihost::set_available(true);
         systick::start(core.SYST);
@@ -101,11 +91,7 @@ impl Board for Mps2An386 {
             write_volatile(UART_INTCLEAR as *mut u32, INT_RX);
             NVIC::unmask(Uart0Rx);
         }
-        Some((Self { _private: () }, Clock { _private: () }))
-    }
-
-    fn step_counter(_clock: &Clock) -> StepCounter {
-        StepCounter::SysTickTicks
+        Some((Self { _private: () }, Clock::new(SysTickTiming)))
     }
 
     fn read(&mut self, buf: &mut [u8]) -> usize {
@@ -122,10 +108,8 @@ impl Board for Mps2An386 {
         }
     }
 
-    fn set_torque(&mut self, torque: [f32; crate::controllers::JOINTS]) {
-        for (out, u) in TORQUE_OUT.iter().zip(torque) {
-            out.store(u.to_bits(), Ordering::Relaxed);
-        }
+    fn set_torque(torque: [f32; crate::controllers::JOINTS]) {
+        ram_output::set(torque);
     }
 
     fn wait_for_input(&mut self) {
@@ -134,27 +118,6 @@ impl Board for Mps2An386 {
 
     fn rx_overruns(&self) -> u32 {
         rx_ring::overruns()
-    }
-
-    fn emergency_stop() {
-        for out in &TORQUE_OUT {
-            out.store(0.0f32.to_bits(), Ordering::Relaxed);
-        }
-    }
-}
-
-impl TickSource for Clock {
-    fn ticks_per_second(&self) -> u32 {
-        SYSCLK_HZ
-    }
-
-    fn now(&mut self) -> u64 {
-        systick::ticks()
-    }
-
-    fn cycles(&mut self) -> Option<u32> {
-        // The low 32 bits (wrap every 172 s at 25 MHz).
-        Some(systick::ticks() as u32)
     }
 }
 

@@ -21,17 +21,19 @@
 //!   of an external motor driver (locked anti-phase or an RC-style
 //!   current command). ODrive's own power stage (TIM1/TIM8, FOC) is not
 //!   driven here.
-//! - Time base: SysTick on the 168 MHz core clock ([`super::systick`]).
-//! - Step timing: the DWT cycle counter when it counts (silicon: CPU
-//!   cycles), else SysTick ticks (QEMU 7.2 models no DWT; at 256 ns per
-//!   instruction under `-icount shift=8`, 43.008 ticks per instruction).
+//! - Time base: SysTick on the 168 MHz core clock ([`super::systick`],
+//!   [`super::clock`]).
+//! - Step timing ([`DwtOrSysTick`]): the DWT cycle counter when it counts
+//!   (silicon: CPU cycles), else SysTick ticks (QEMU 7.2 models no DWT; at
+//!   256 ns per instruction under `-icount shift=8`, 43.008 ticks per
+//!   instruction).
 
 use core::ptr::write_volatile;
 
 use cortex_m::peripheral::{DWT, NVIC};
-use hil_bridge::TickSource;
 use stm32f4::stm32f405::{self as pac, interrupt, Interrupt};
 
+use super::clock::{Clock, Timing};
 use super::{rx_ring, systick, Board, StepCounter};
 use crate::semihost;
 
@@ -63,7 +65,7 @@ const PWM_TOP: u16 = (TIM3_CLK_HZ / PWM_HZ - 1) as u16;
 /// The torque at 100 % duty (and minus it at 0 %), N m.
 pub const TORQUE_FULL_SCALE_NM: f32 = 200.0;
 
-/// TIM3 CCR1/CCR2 addresses, for the emergency stop from any context.
+/// TIM3 CCR1/CCR2 addresses, for the torque output from any context.
 const TIM3_CCR1: usize = 0x4000_0434;
 const TIM3_CCR2: usize = 0x4000_0438;
 
@@ -100,10 +102,31 @@ pub struct Stm32f405 {
     _private: (),
 }
 
-/// The time base of [`Stm32f405`]: SysTick for `now`, the DWT cycle
-/// counter or SysTick for `cycles`.
-pub struct Clock {
+/// The step counter of [`Stm32f405`]: the DWT cycle counter when it
+/// counts, else SysTick.
+pub struct DwtOrSysTick {
     cyccnt: bool,
+}
+
+impl Timing for DwtOrSysTick {
+    const SYSCLK_HZ: u32 = SYSCLK_HZ;
+
+    fn cycles(&mut self) -> u32 {
+        if self.cyccnt {
+            DWT::cycle_count()
+        } else {
+            // The low 32 bits (wrap every 25.6 s at 168 MHz).
+            systick::ticks() as u32
+        }
+    }
+
+    fn step_counter(&self) -> StepCounter {
+        if self.cyccnt {
+            StepCounter::DwtCycles
+        } else {
+            StepCounter::SysTickTicks
+        }
+    }
 }
 
 /// 168 MHz from the 8 MHz HSE (only on silicon: every wait loop here
@@ -216,12 +239,12 @@ fn duty(torque: f32) -> u16 {
 }
 
 impl Board for Stm32f405 {
-    type Clock = Clock;
+    type Timing = DwtOrSysTick;
 
     /// Detects QEMU, sets the clocks up on silicon, starts USART2, TIM3
     /// and SysTick; call once. `None` if the device peripherals were
     /// taken.
-    fn init(mut cp: cortex_m::Peripherals) -> Option<(Self, Clock)> {
+    fn init(mut cp: cortex_m::Peripherals) -> Option<(Self, Clock<DwtOrSysTick>)> {
         let dp = pac::Peripherals::take()?;
         let platform = Platform::detect(&dp.RCC, &mut cp.DCB, &mut cp.DWT);
         if platform.rcc {
@@ -236,9 +259,9 @@ impl Board for Stm32f405 {
         unsafe { NVIC::unmask(Interrupt::USART2) };
         Some((
             Self { _private: () },
-            Clock {
+            Clock::new(DwtOrSysTick {
                 cyccnt: platform.cyccnt,
-            },
+            }),
         ))
     }
 
@@ -255,9 +278,9 @@ impl Board for Stm32f405 {
         }
     }
 
-    fn set_torque(&mut self, torque: [f32; crate::controllers::JOINTS]) {
-        // SAFETY: TIM3's compare registers; written whole, here and in
-        // `emergency_stop` only.
+    fn set_torque(torque: [f32; crate::controllers::JOINTS]) {
+        // SAFETY: TIM3's compare registers; written whole, here only (the
+        // emergency stop comes through here too).
         unsafe {
             write_volatile(TIM3_CCR1 as *mut u32, u32::from(duty(torque[0])));
             write_volatile(TIM3_CCR2 as *mut u32, u32::from(duty(torque[1])));
@@ -270,41 +293,6 @@ impl Board for Stm32f405 {
 
     fn rx_overruns(&self) -> u32 {
         rx_ring::overruns()
-    }
-
-    fn emergency_stop() {
-        // SAFETY: see `set_torque`.
-        unsafe {
-            write_volatile(TIM3_CCR1 as *mut u32, u32::from(duty(0.0)));
-            write_volatile(TIM3_CCR2 as *mut u32, u32::from(duty(0.0)));
-        }
-    }
-
-    fn step_counter(clock: &Self::Clock) -> StepCounter {
-        if clock.cyccnt {
-            StepCounter::DwtCycles
-        } else {
-            StepCounter::SysTickTicks
-        }
-    }
-}
-
-impl TickSource for Clock {
-    fn ticks_per_second(&self) -> u32 {
-        SYSCLK_HZ
-    }
-
-    fn now(&mut self) -> u64 {
-        systick::ticks()
-    }
-
-    fn cycles(&mut self) -> Option<u32> {
-        if self.cyccnt {
-            Some(DWT::cycle_count())
-        } else {
-            // The low 32 bits (wrap every 25.6 s at 168 MHz).
-            Some(systick::ticks() as u32)
-        }
     }
 }
 
