@@ -11,13 +11,13 @@
 //!
 //! One board is built, chosen by a cargo feature: `board-mps2-an386`
 //! (the default: QEMU's `mps2-an386`, a Cortex-M4 with the CMSDK
-//! peripherals, [`mps2_an386`]), `board-mps2-an385` (QEMU's `mps2-an385`:
+//! peripherals, `mps2_an386.rs`), `board-mps2-an385` (QEMU's `mps2-an385`:
 //! the same MPS2 board and peripherals with a Cortex-M3, so the same
 //! module), `board-stm32f405` (the STM32F405RG, on a motor board or
 //! QEMU's `netduinoplus2`) or `board-microbit` (QEMU's `microbit`, a
-//! Cortex-M0, semihosting link only, [`microbit`]). [`ActiveBoard`] is the
-//! chosen one. The UART boards share the receive ring buffer ([`rx_ring`]),
-//! the QEMU boards the RAM torque output ([`ram_output`]); all share the
+//! Cortex-M0, semihosting link only, `microbit.rs`). [`ActiveBoard`] is the
+//! chosen one. The UART boards share the receive ring buffer (`rx_ring.rs`),
+//! the QEMU boards the RAM torque output (`ram_output.rs`); all share the
 //! SysTick time base ([`systick`], [`clock`]).
 
 use crate::controllers::JOINTS;
