@@ -88,7 +88,7 @@ pub fn check_firmware_params<const N: usize, A: ArmModel<N>>(
 }
 
 /// The boot arguments that tell the firmware's controller the scenario's
-/// `[board]` (`firmware/src/controllers.rs`, `board_arg`): the `f32` values
+/// `[board]` (`firmware/src/boot_args.rs`, `board_arg`): the `f32` values
 /// the host's `sil --scalar f32` controller gets, as their bits; none for
 /// the ideal board.
 pub fn board_args<const N: usize>(b: &controller_core::Board<f32, N>) -> Vec<String> {
