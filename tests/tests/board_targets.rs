@@ -24,11 +24,11 @@ const OTHERS: [RunId; 5] = [
     RunId::SMC,
     RunId::STA,
 ];
-/// Scenarios where the e_max_1s target is not met (see docs/baselines.md;
-/// ts_5ms met since the reaching term of docs/math.md 4d item 6;
-/// model_mismatch not, at `reach_bound` = 5 N m: ratio 0.35, see there
-/// for what would meet it and what that trades).
-const E_MAX_NOT_MET: [&str; 1] = ["model_mismatch"];
+/// Scenarios where the e_max_1s target is not met (see docs/baselines.md):
+/// none since the reaching term of docs/math.md 4d item 6 (ts_5ms) and its
+/// always-on push filling (9)'s reaching torque up to `reach_bound` = 30 N m
+/// (model_mismatch: ratio 0.79, see there).
+const E_MAX_NOT_MET: [&str; 0] = [];
 /// Scenarios where the tv_1s target is not met (see docs/baselines.md).
 const TV_NOT_MET: [&str; 2] = ["actuator_failure", "sensor_noise"];
 /// Whether the "best e_max_1s in at least 12 scenarios" target is met: it

@@ -31,8 +31,8 @@
 //! torque limit, off in the paper scenario; for the digital law, where the
 //! sampled-loop cap on `K1` falls below `K1(0)`, a reaching term beyond the
 //! boundary layer weighted by `H / mu`, and the same term at the whole gain,
-//! always on, each joint's share within `reach_bound` (`docs/math.md` 4d
-//! item 6). While a
+//! always on, each joint's share within what (9)'s own reaching torque
+//! leaves of `reach_bound` (`docs/math.md` 4d item 6). While a
 //! joint's torque is clipped by the limit, that joint's gains are not
 //! adapted: the surface error then comes from the actuator's limit, not from
 //! a lack of gain, and adapting would wind the gains up to `K_max` for

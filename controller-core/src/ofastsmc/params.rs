@@ -114,16 +114,17 @@ params! {
         /// does not deliver (a saturation the controller is not told about)
         /// cannot wind the estimate up.
         observer_bound: T = T::c(60.0); positive,
-        /// Bound on each joint's share of the digital law's always-on
-        /// reaching term beyond the boundary layer (N m), >= 0
-        /// ([`ControlLaw::Digital`]; 0 switches it off): the term
-        /// `(H / mu - I) (lambda + K1) s_out`, scaled so that no joint's
-        /// share exceeds this bound, speeds the reaching of the heavy
-        /// directions of `H` (docs/math.md 4d item 6). Default 5 N m, chosen
-        /// by measurement: the largest of 0.05, 0.08 and 0.1
-        /// `observer_bound` (3, 4.8, 6 N m) with margin to every target that
-        /// held without it.
-        reach_bound: T = T::c(5.0); non_negative,
+        /// Reaching torque per joint up to which the digital law's always-on
+        /// push beyond the boundary layer fills (9)'s own linear term (N m),
+        /// >= 0 ([`ControlLaw::Digital`]; 0 switches it off): the push
+        /// `(H / mu - I) (lambda + K1) s_out`, which speeds the reaching of
+        /// the heavy directions of `H`, is scaled so that no joint's share
+        /// exceeds `reach_bound - (lambda + K1) |s_i|` (nothing where (9)'s
+        /// term already asks that much), ramped in over one layer width
+        /// beyond the layer (docs/math.md 4d item 6). Default 30 N m, chosen
+        /// by measurement: the largest of 20, 25, 30, 35, 40 N m with margin
+        /// to every target that held without it.
+        reach_bound: T = T::c(30.0); non_negative,
         /// Torque ripple one encoder count may cause (N m), > 0
         /// ([`ControlLaw::Digital`] on a board with quantised positions): the
         /// loop's bandwidth is limited to `sqrt(2 torque_ripple / (H_max r))`

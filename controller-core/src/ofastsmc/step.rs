@@ -146,12 +146,16 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             // The share of K1(0) the sampled-loop cap removes, given back
             // beyond the layer in the directions of H that allow it.
             let g = gain * weight;
-            linear += reaching_boost(&d.h, &g, &s, p.phi, self.design.inv_mu, p.observer_bound);
+            let x = reaching_push(&d.h, &g, &s, p.phi, self.design.inv_mu);
+            linear += within(x, &SVector::repeat(p.observer_bound));
         }
         if p.law == ControlLaw::Digital && p.reach_bound > T::zero() {
-            // The same direction at the paper's whole gain, always on, each
-            // joint's share within reach_bound (docs/math.md 4d item 6).
-            linear += reaching_boost(&d.h, &gain, &s, p.phi, self.design.inv_mu, p.reach_bound);
+            // The same direction at the paper's whole gain, always on, filling
+            // (9)'s own reaching torque up to reach_bound on each joint
+            // (docs/math.md 4d item 6).
+            let x = reaching_push(&d.h, &gain, &s, p.phi, self.design.inv_mu);
+            let room = reaching_room(&gain, &s, p.phi, self.design.inv_phi, p.reach_bound);
+            linear += within(x, &room);
         }
         // s / phi; the digital law multiplies by the stored reciprocal, the
         // printed laws keep the division they state.
@@ -296,13 +300,12 @@ struct Core<T> {
     log2_delta: T,
 }
 
-/// The digital law's reaching term beyond the boundary layer
-/// (docs/math.md 4d item 6): with the gains `g = w (lambda + K1)` and
-/// `s_out = s - phi sat(s / phi)`,
+/// The digital law's reaching push beyond the boundary layer
+/// (docs/math.md 4d item 6), before its bound: with the gains `g`
+/// (`w (lambda + K1)` or `lambda + K1`) and `s_out = s - phi sat(s / phi)`,
 ///
 /// ```text
-/// x = (H / mu - I) g s_out,  scaled by min(1, bound / max_i |x_i|)
-/// (`1 / mu` given, `inv_mu`)
+/// x = (H / mu - I) g s_out       (`1 / mu` given, `inv_mu`)
 /// ```
 ///
 /// added to (9)'s `(lambda + K1) s`. `H - mu I` is positive semi-definite,
@@ -310,23 +313,54 @@ struct Core<T> {
 /// with eigenvalue `h` the nominal loop's per-sample factor beyond the
 /// layer is `1 - Ts (G + (h / mu - 1) g) / h`, between the paper's
 /// `1 - Ts G / h` and `1 - Ts G / mu`, the one the gain caps allow the
-/// weakest direction. Zero inside the layer. The scaling keeps `x`'s
-/// direction (in acceleration) and bounds each joint's share by `bound`
-/// (`observer_bound`, N m).
-fn reaching_boost<T: Real, const N: usize>(
+/// weakest direction. Zero inside the layer.
+fn reaching_push<T: Real, const N: usize>(
     h: &SMatrix<T, N, N>,
     gain: &SVector<T, N>,
     s: &SVector<T, N>,
     phi: T,
     inv_mu: T,
-    bound: T,
 ) -> SVector<T, N> {
     let g_out = gain.component_mul(&s.map(|x| x - x.clamp(-phi, phi)));
-    let x = h * g_out * inv_mu - g_out;
-    let largest = x.iter().fold(T::zero(), |m, v| m.max(v.abs()));
-    if largest > bound {
-        x * (bound / largest)
-    } else {
-        x
+    h * g_out * inv_mu - g_out
+}
+
+/// Each joint's room for the always-on push (docs/math.md 4d item 6): what
+/// (9)'s own reaching torque `(lambda + K1) |s_i|` leaves of `bound`,
+/// ramped in over one layer width beyond the layer,
+///
+/// ```text
+/// room_i = max(0, bound - (lambda + K1)_i |s_i|) min(1, max_j |s_out,j| / phi)
+/// ```
+///
+/// (`1 / phi` given, `inv_phi`), so that the push acts only where the
+/// paper's term is weak (the reaching tail of the heavy directions), never
+/// takes a joint's reaching torque above `bound` where that term alone does
+/// not, and grows from zero at the layer's edge with slope at most
+/// `bound / phi`.
+fn reaching_room<T: Real, const N: usize>(
+    gain: &SVector<T, N>,
+    s: &SVector<T, N>,
+    phi: T,
+    inv_phi: T,
+    bound: T,
+) -> SVector<T, N> {
+    let out = s
+        .iter()
+        .fold(T::zero(), |m, &x| m.max((x - x.clamp(-phi, phi)).abs()));
+    let ramp = (out * inv_phi).min(T::one());
+    gain.zip_map(s, |g, x| (bound - (g * x).abs()).max(T::zero()) * ramp)
+}
+
+/// `x` scaled by the largest `k` in `[0, 1]` with `k |x_i| <= bound_i` on
+/// every joint: its direction kept, each joint's share within its bound.
+fn within<T: Real, const N: usize>(x: SVector<T, N>, bound: &SVector<T, N>) -> SVector<T, N> {
+    let mut k = T::one();
+    for (v, &b) in x.iter().zip(bound.iter()) {
+        // Here |v| > b / k >= 0: the division is by a positive number.
+        if v.abs() * k > b {
+            k = b / v.abs();
+        }
     }
+    x * k
 }
