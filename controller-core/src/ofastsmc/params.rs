@@ -119,11 +119,11 @@ params! {
         /// >= 0 ([`ControlLaw::Digital`]; 0 switches it off): the push
         /// `(H / mu - I) (lambda + K1) s_out`, which speeds the reaching of
         /// the heavy directions of `H`, is scaled so that no joint's share
-        /// exceeds `reach_bound - (lambda + K1) |s_i|` (nothing where (9)'s
-        /// term already asks that much), ramped in over one layer width
-        /// beyond the layer (docs/math.md 4d item 6). Default 30 N m, chosen
-        /// by measurement: the largest of 20, 25, 30, 35, 40 N m with margin
-        /// to every target that held without it.
+        /// exceeds `reach_bound - (lambda + K1) |s_i|` (nothing while a
+        /// joint's term already asks that much), ramped in over one layer
+        /// width beyond the layer (docs/math.md 4d item 6). Default 30 N m,
+        /// chosen by measurement: of 20, 25, 30, 35, 40 N m the largest with
+        /// at least 4 % margin to every target and test bound.
         reach_bound: T = T::c(30.0); non_negative,
         /// Torque ripple one encoder count may cause (N m), > 0
         /// ([`ControlLaw::Digital`] on a board with quantised positions): the

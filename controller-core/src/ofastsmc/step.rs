@@ -141,21 +141,26 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         let s_rho = s.map(|x| abs_pow_rho(x, p.rho));
         let gain = st.k1.add_scalar(p.lambda);
         let mut linear = gain.component_mul(&s);
-        let weight = self.design.reach_weight;
-        if weight > T::zero() {
-            // The share of K1(0) the sampled-loop cap removes, given back
-            // beyond the layer in the directions of H that allow it.
-            let g = gain * weight;
-            let x = reaching_push(&d.h, &g, &s, p.phi, self.design.inv_mu);
-            linear += within(x, &SVector::repeat(p.observer_bound));
-        }
-        if p.law == ControlLaw::Digital && p.reach_bound > T::zero() {
-            // The same direction at the paper's whole gain, always on, filling
-            // (9)'s own reaching torque up to reach_bound on each joint
-            // (docs/math.md 4d item 6).
-            let x = reaching_push(&d.h, &gain, &s, p.phi, self.design.inv_mu);
-            let room = reaching_room(&gain, &s, p.phi, self.design.inv_phi, p.reach_bound);
-            linear += within(x, &room);
+        if p.law == ControlLaw::Digital {
+            let s_out = s.map(|x| x - x.clamp(-p.phi, p.phi));
+            // From (9)'s own reaching torque, before a push adds to it.
+            let room = reaching_room(&linear, &s_out, self.design.inv_phi, p.reach_bound);
+            let weight = self.design.reach_weight;
+            if weight > T::zero() {
+                // The share of K1(0) the sampled-loop cap removes, given back
+                // beyond the layer in the directions of H that allow it.
+                let x = reaching_push(&d.h, &(gain * weight), &s_out, self.design.inv_mu);
+                linear += within(x, &SVector::repeat(p.observer_bound));
+            }
+            // The same direction at the paper's whole gain, always on,
+            // filling (9)'s own reaching torque up to reach_bound on each
+            // joint (docs/math.md 4d item 6); nothing while a joint has no
+            // room (inside the layer, (9)'s term already that large, or
+            // reach_bound = 0).
+            if room.iter().all(|&r| r > T::zero()) {
+                let x = reaching_push(&d.h, &gain, &s_out, self.design.inv_mu);
+                linear += within(x, &room);
+            }
         }
         // s / phi; the digital law multiplies by the stored reciprocal, the
         // printed laws keep the division they state.
@@ -302,7 +307,8 @@ struct Core<T> {
 
 /// The digital law's reaching push beyond the boundary layer
 /// (docs/math.md 4d item 6), before its bound: with the gains `g`
-/// (`w (lambda + K1)` or `lambda + K1`) and `s_out = s - phi sat(s / phi)`,
+/// (`w (lambda + K1)` or `lambda + K1`) and `s_out = s - phi sat(s / phi)`
+/// (given),
 ///
 /// ```text
 /// x = (H / mu - I) g s_out       (`1 / mu` given, `inv_mu`)
@@ -317,39 +323,35 @@ struct Core<T> {
 fn reaching_push<T: Real, const N: usize>(
     h: &SMatrix<T, N, N>,
     gain: &SVector<T, N>,
-    s: &SVector<T, N>,
-    phi: T,
+    s_out: &SVector<T, N>,
     inv_mu: T,
 ) -> SVector<T, N> {
-    let g_out = gain.component_mul(&s.map(|x| x - x.clamp(-phi, phi)));
+    let g_out = gain.component_mul(s_out);
     h * g_out * inv_mu - g_out
 }
 
 /// Each joint's room for the always-on push (docs/math.md 4d item 6): what
-/// (9)'s own reaching torque `(lambda + K1) |s_i|` leaves of `bound`,
+/// (9)'s own reaching torque `l_i = (lambda + K1)_i s_i` leaves of `bound`,
 /// ramped in over one layer width beyond the layer,
 ///
 /// ```text
-/// room_i = max(0, bound - (lambda + K1)_i |s_i|) min(1, max_j |s_out,j| / phi)
+/// room_i = (bound - |l_i|) min(1, max_j |s_out,j| / phi)
 /// ```
 ///
-/// (`1 / phi` given, `inv_phi`), so that the push acts only where the
-/// paper's term is weak (the reaching tail of the heavy directions), never
-/// takes a joint's reaching torque above `bound` where that term alone does
-/// not, and grows from zero at the layer's edge with slope at most
-/// `bound / phi`.
+/// (`s_out` and `1 / phi` given); the push runs only while every joint's
+/// room is positive, so that it acts only where the paper's term is weak
+/// (the reaching tail of the heavy directions), never takes a joint's
+/// reaching torque above `bound` where that term alone does not, and grows
+/// from zero at the layer's edge with slope at most `bound / phi`.
 fn reaching_room<T: Real, const N: usize>(
-    gain: &SVector<T, N>,
-    s: &SVector<T, N>,
-    phi: T,
+    linear: &SVector<T, N>,
+    s_out: &SVector<T, N>,
     inv_phi: T,
     bound: T,
 ) -> SVector<T, N> {
-    let out = s
-        .iter()
-        .fold(T::zero(), |m, &x| m.max((x - x.clamp(-phi, phi)).abs()));
+    let out = s_out.iter().fold(T::zero(), |m, &x| m.max(x.abs()));
     let ramp = (out * inv_phi).min(T::one());
-    gain.zip_map(s, |g, x| (bound - (g * x).abs()).max(T::zero()) * ramp)
+    linear.map(|l| (bound - l.abs()) * ramp)
 }
 
 /// `x` scaled by the largest `k` in `[0, 1]` with `k |x_i| <= bound_i` on
