@@ -92,8 +92,10 @@ fn current_sensing_does_not_help_a_dead_joint() {
 /// of docs/math.md 4d item 6 this raised `e_max_1s` (7.2e-5 -> 1.6e-4 rad:
 /// the deficit held the compensation at its bound while saturated); with
 /// it the reaching ends before the saturated stretch matters and current
-/// sensing lowers it, measured 5.51e-5 -> 4.00e-5 rad (0.73). The factor
-/// asserted, 0.9, leaves room above the measured ratio.
+/// sensing lowers it, measured 5.51e-5 -> 4.00e-5 rad (0.73) with the
+/// term's constant 5 N m bound, 5.50e-5 -> 3.31e-5 (0.60) with its room
+/// from `reach_bound` = 30 N m. The factor asserted, 0.9, leaves room above
+/// the measured ratio.
 #[test]
 fn current_sensing_lowers_the_error_under_an_unknown_saturation() {
     let sc = scenario("saturation");
