@@ -6,22 +6,24 @@
 //! `u_{k-n}, ..., u_{k-1}` held over the samples that followed, `n` steps of
 //!
 //! ```text
-//! a_j = H^-1 (u_j + d_hat - C v_j - G - Fv v_j),   (q, v) <- predict(q, v, a_j)
+//! a_j = H^-1 (u_j + d_hat - b(v_j)),   (q, v) <- predict(q, v, a_j)
 //! ```
 //!
 //! (`predict` of [`crate::differentiator`], exact for a held acceleration)
-//! with `H`, `C`, `G` evaluated once, at the measured state, and `d_hat`
-//! held. The model terms are frozen over the `n` samples (`n <= MAX_DELAY`):
-//! their change over `n Ts` is of order `n Ts |q'|` in the angles, which the
-//! observer's disturbance estimate absorbs with the rest of the model error.
-//! For a model whose terms do not depend on the state and no disturbance the
-//! prediction is exact.
+//! with `H` and the bias torque `b(v) = C v + G + Fv v` of the model frozen
+//! at one state (the caller's: `H`, `C`, `G` at the estimate, `C` applied
+//! to each predicted velocity, [`Dynamics::bias`](crate::model::Dynamics::bias); or, for one sample, the
+//! whole bias torque of one state) and `d_hat` held. The model terms are
+//! frozen over the `n` samples (`n <= MAX_DELAY`): their change over `n Ts`
+//! is of order `n Ts |q'|` in the angles, which the observer's disturbance
+//! estimate absorbs with the rest of the model error. For a model whose
+//! terms do not depend on the state and no disturbance the prediction is
+//! exact.
 
 use nalgebra::{SMatrix, SVector};
 
 use crate::board::MAX_DELAY;
 use crate::differentiator;
-use crate::model::Dynamics;
 use crate::Real;
 
 /// The last `MAX_DELAY + 1` torques sent, newest first.
@@ -59,16 +61,16 @@ impl<T: Real, const N: usize> Default for TorqueHistory<T, N> {
     }
 }
 
-/// The nominal acceleration `H^-1 (u + d_hat - bias(v))` with the model terms
-/// `d` and the inverse inertia `h_inv` (the caller's, computed once).
+/// The nominal acceleration `H^-1 (u + d_hat - bias)` with the bias torque
+/// `bias = C v + G + Fv v` ([`Dynamics::bias`](crate::model::Dynamics::bias)) and the inverse inertia
+/// `h_inv` (the caller's, computed once).
 pub fn acceleration<T: Real, const N: usize>(
-    d: &Dynamics<T, N>,
     h_inv: &SMatrix<T, N, N>,
-    v: &SVector<T, N>,
+    bias: &SVector<T, N>,
     u: &SVector<T, N>,
     d_hat: &SVector<T, N>,
 ) -> SVector<T, N> {
-    h_inv * (u + d_hat - d.bias(v))
+    h_inv * (u + d_hat - bias)
 }
 
 /// The outcome of [`present`]: the predicted state and the acceleration of
@@ -79,8 +81,9 @@ pub struct Prediction<T: Real, const N: usize> {
     pub q: SVector<T, N>,
     /// Velocity `n` samples after the estimate (rad/s).
     pub v: SVector<T, N>,
-    /// The acceleration over the first predicted sample, at the estimate's
-    /// velocity under `u_{k-n}` (rad/s^2); `None` when `n = 0`. It is the
+    /// The acceleration over the first predicted sample, with the bias at
+    /// the estimate's velocity, under `u_{k-n}` (rad/s^2); `None` when
+    /// `n = 0`. It is the
     /// estimator's `a_next` once the newest torque is recorded (the torque
     /// then `n` samples old is `u_{k-n}`), so the caller need not compute it
     /// again.
@@ -89,13 +92,14 @@ pub struct Prediction<T: Real, const N: usize> {
 
 /// The state `n` samples after `(q, v)` under the torques of `history`
 /// (`u_{k-n}` at age `n - 1`, ..., `u_{k-1}` at age 0) and `d_hat`, with the
-/// model terms frozen at `d` (inverse inertia `h_inv`). `n = 0` returns
-/// `(q, v)` and no work.
+/// model frozen: the bias torque `bias(v)` at each predicted velocity `v`
+/// (e.g. `|v| d.bias(v)` for [`Dynamics`](crate::model::Dynamics) `d` at the estimate), the inverse
+/// inertia `h_inv`. `n = 0` returns `(q, v)` and no work.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn present<T: Real, const N: usize>(
     ts: T,
-    d: &Dynamics<T, N>,
+    bias: impl Fn(&SVector<T, N>) -> SVector<T, N>,
     h_inv: &SMatrix<T, N, N>,
     q: &SVector<T, N>,
     v: &SVector<T, N>,
@@ -110,10 +114,10 @@ pub fn present<T: Real, const N: usize>(
             a_first: None,
         };
     };
-    let a_first = acceleration(d, h_inv, v, &history.get(oldest), d_hat);
+    let a_first = acceleration(h_inv, &bias(v), &history.get(oldest), d_hat);
     let (mut q, mut v) = differentiator::predict(ts, q, v, &a_first);
     for age in (0..oldest).rev() {
-        let a = acceleration(d, h_inv, &v, &history.get(age), d_hat);
+        let a = acceleration(h_inv, &bias(&v), &history.get(age), d_hat);
         (q, v) = differentiator::predict(ts, &q, &v, &a);
     }
     Prediction {
@@ -126,6 +130,7 @@ pub fn present<T: Real, const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Dynamics;
     use nalgebra::{Matrix2, Vector2};
 
     /// A model whose terms do not depend on the state: `H` constant,
@@ -162,7 +167,8 @@ mod tests {
             v += a * ts;
             history.push(u);
         }
-        let p = present(ts, &d, &h_inv, &q0, &v0, &Vector2::zeros(), &history, 4);
+        let b = |v: &Vector2<f64>| d.bias(v);
+        let p = present(ts, b, &h_inv, &q0, &v0, &Vector2::zeros(), &history, 4);
         let (qp, vp) = (p.q, p.v);
         // Rounding only: a few ulps of |q| ~ 1.
         assert!(
@@ -171,10 +177,10 @@ mod tests {
         );
         // The first sample's acceleration is the one under the oldest
         // torque, bit for bit what `acceleration` gives.
-        let a0 = acceleration(&d, &h_inv, &v0, &torques[0], &Vector2::zeros());
+        let a0 = acceleration(&h_inv, &d.bias(&v0), &torques[0], &Vector2::zeros());
         assert_eq!(p.a_first, Some(a0));
         // n = 0 is the measurement itself.
-        let p0 = present(ts, &d, &h_inv, &q0, &v0, &Vector2::zeros(), &history, 0);
+        let p0 = present(ts, b, &h_inv, &q0, &v0, &Vector2::zeros(), &history, 0);
         assert_eq!((p0.q, p0.v, p0.a_first), (q0, v0, None));
     }
 

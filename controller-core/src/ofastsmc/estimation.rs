@@ -1,32 +1,76 @@
 //! The digital law's state estimation on a board whose measurements are not
 //! the exact present state: correct with the measured position, predict over
 //! the delay ([`crate::differentiator`], [`crate::predictor`]).
+//!
+//! Where the estimator evaluates its model (`H`, `C`, `G`, docs/math.md 4d
+//! item 2): with a delay of one sample at its prior `(q-, v-)`, the
+//! prediction it corrects, which is bit for bit the present state the law
+//! acted on one sample before (the same prediction from the same estimate
+//! under the same torque), so the law's model terms are taken over: one
+//! model evaluation per sample. They are evaluated again when the prior is
+//! not that state (the first sample, or a measured applied torque, which
+//! changes the prior's acceleration). With no delay or a longer one the
+//! prior is not a state the law acts on, and the model is at the corrected
+//! estimate as before (no delay: shared with the law, which acts there).
 
 use nalgebra::{SMatrix, SVector};
 
 use crate::controller::StepInput;
 use crate::differentiator::{self, DifferentiatorGains};
 use crate::linalg;
-use crate::model::{Dynamics, Manipulator};
+use crate::model::{Dynamics, Manipulator, ModelTerms};
 use crate::predictor::{self, TorqueHistory};
 use crate::Real;
 
 use super::instance::Ofastsmc;
 use super::state::StateEstimate;
 
+/// The estimator's model over the sample.
+#[derive(Clone, Copy)]
+enum EstimatorModel<T: Real, const N: usize> {
+    /// `H`, `C`, `G` at the corrected estimate, `C` applied to each
+    /// velocity (no delay, or a delay of two samples or more).
+    Estimate(Dynamics<T, N>),
+    /// `H` and the bias torque `C v + G + Fv v`, whole, at the prior (a delay
+    /// of one sample).
+    Prior {
+        h: SMatrix<T, N, N>,
+        bias: SVector<T, N>,
+    },
+}
+
+impl<T: Real, const N: usize> EstimatorModel<T, N> {
+    fn h(&self) -> &SMatrix<T, N, N> {
+        match self {
+            Self::Estimate(d) => &d.h,
+            Self::Prior { h, .. } => h,
+        }
+    }
+
+    /// The bias torque at the velocity `v` (at the prior: its own).
+    fn bias(&self, v: &SVector<T, N>) -> SVector<T, N> {
+        match self {
+            Self::Estimate(d) => d.bias(v),
+            Self::Prior { bias, .. } => *bias,
+        }
+    }
+}
+
 /// One sample of the digital law's state estimation (see
 /// [`Ofastsmc::with_board`]).
 pub(super) struct Estimated<T: Real, const N: usize> {
     /// Estimate at the measurement's time.
-    pub(super) q_m: SVector<T, N>,
-    pub(super) v_m: SVector<T, N>,
+    q_m: SVector<T, N>,
+    v_m: SVector<T, N>,
     pub(super) d_hat: SVector<T, N>,
-    /// Model terms there, and the inverse inertia.
-    pub(super) dm: Dynamics<T, N>,
-    pub(super) h_inv: SMatrix<T, N, N>,
-    /// The present state predicted over the delay.
+    /// The estimator's model, and its inverse inertia.
+    model: EstimatorModel<T, N>,
+    h_inv: SMatrix<T, N, N>,
+    /// The present state predicted over the delay, and the model terms
+    /// there (what the law acts on).
     pub(super) q_now: SVector<T, N>,
     pub(super) v_now: SVector<T, N>,
+    pub(super) terms_now: ModelTerms<T, N>,
     /// The prediction's first acceleration (with a delay): the next
     /// `a_next`.
     a_first: Option<SVector<T, N>>,
@@ -41,7 +85,8 @@ impl<T: Real, const N: usize> Estimated<T, N> {
     pub(super) fn next(&self, history: &TorqueHistory<T, N>, delay: usize) -> StateEstimate<T, N> {
         let u = history.get(delay);
         let a_next = self.a_first.unwrap_or_else(|| {
-            predictor::acceleration(&self.dm, &self.h_inv, &self.v_m, &u, &self.d_hat)
+            let bias = self.model.bias(&self.v_m);
+            predictor::acceleration(&self.h_inv, &bias, &u, &self.d_hat)
         });
         StateEstimate {
             q: self.q_m,
@@ -50,6 +95,9 @@ impl<T: Real, const N: usize> Estimated<T, N> {
             a_next,
             u_next: u,
             h_inv: self.h_inv,
+            q_now: self.q_now,
+            v_now: self.v_now,
+            terms_now: self.terms_now,
         }
     }
 }
@@ -57,15 +105,15 @@ impl<T: Real, const N: usize> Estimated<T, N> {
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     /// Corrects the estimate with the measured position and predicts the
     /// present state; `None` if the nominal inertia is not invertible at the
-    /// estimate (an absurd state).
+    /// estimator's state (an absurd state).
     pub(super) fn estimate(
         &self,
         g: &DifferentiatorGains<T>,
         inp: &StepInput<T, N>,
     ) -> Option<Estimated<T, N>> {
         let st = &self.state;
-        let (q_m, v_m, dw, d_prev) = if st.started {
-            let e = &st.estimate;
+        let e = &st.estimate;
+        let ((qp, vp), q_m, v_m, dw, d_prev) = if st.started {
             // A measured applied torque replaces the commanded one the
             // acceleration assumed: a = H^-1 (u + d_hat - bias) is affine in u.
             let a = inp
@@ -74,36 +122,57 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             let (qp, vp) = differentiator::predict(g.ts, &e.q, &e.v, &a);
             let (q, v, dw) = differentiator::correct(g, &qp, &vp, &inp.q);
             let vb = self.params.velocity_bound;
-            (q, v.map(|x| x.clamp(-vb, vb)), dw, e.d_hat)
+            ((qp, vp), q, v.map(|x| x.clamp(-vb, vb)), dw, e.d_hat)
         } else {
-            // First sample: the position as measured, the board's velocity,
-            // the disturbance estimate as reset (zero, or what
-            // `reset_with` preloaded).
-            (inp.q, inp.dq, SVector::zeros(), st.estimate.d_hat)
+            // First sample: the position as measured (also the prior), the
+            // board's velocity, the disturbance estimate as reset (zero, or
+            // what `reset_with` preloaded).
+            ((inp.q, inp.dq), inp.q, inp.dq, SVector::zeros(), e.d_hat)
         };
-        let dm = self.model.dynamics(&q_m, &v_m);
+        let delay = self.board.delay;
+        let model = if delay == 1 {
+            let m = if st.started && qp == e.q_now && vp == e.v_now {
+                e.terms_now
+            } else {
+                self.model.terms(&qp, &vp)
+            };
+            EstimatorModel::Prior {
+                h: m.h,
+                bias: m.bias(&vp),
+            }
+        } else {
+            EstimatorModel::Estimate(self.model.dynamics(&q_m, &v_m))
+        };
         let b = self.params.observer_bound;
-        let d_hat = (d_prev + dm.h * dw).map(|x| x.clamp(-b, b));
-        let h_inv = linalg::try_inverse(&dm.h)?;
+        let d_hat = (d_prev + model.h() * dw).map(|x| x.clamp(-b, b));
+        let h_inv = linalg::try_inverse(model.h())?;
         let now = predictor::present(
             g.ts,
-            &dm,
+            |v| model.bias(v),
             &h_inv,
             &q_m,
             &v_m,
             &d_hat,
             &st.history,
-            self.board.delay,
+            delay,
         );
         let finite = |v: &SVector<T, N>| v.iter().all(|x| x.is_finite());
-        (finite(&now.q) && finite(&now.v) && finite(&d_hat)).then_some(Estimated {
+        if !(finite(&now.q) && finite(&now.v) && finite(&d_hat)) {
+            return None;
+        }
+        let terms_now = match &model {
+            EstimatorModel::Estimate(d) if delay == 0 => d.terms(&v_m),
+            _ => self.model.terms(&now.q, &now.v),
+        };
+        Some(Estimated {
             q_m,
             v_m,
             d_hat,
-            dm,
+            model,
             h_inv,
             q_now: now.q,
             v_now: now.v,
+            terms_now,
             a_first: now.a_first,
         })
     }
@@ -111,53 +180,155 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
 
 #[cfg(test)]
 mod tests {
+    use core::cell::Cell;
+
     use nalgebra::{SVector, Vector2};
 
     use crate::board::{Board, VelocitySource, MAX_DELAY};
     use crate::controller::{Controller, StepInput};
+    use crate::differentiator;
+    use crate::error::ParamError;
     use crate::linalg;
-    use crate::model::{Manipulator, Planar2Dof};
-    use crate::ofastsmc::{Ofastsmc, OfastsmcParams};
+    use crate::model::{Dynamics, Manipulator, ModelTerms, Planar2Dof};
+    use crate::ofastsmc::{Ofastsmc, OfastsmcParams, StateEstimate};
     use crate::predictor;
     use crate::puma560::puma560;
 
+    /// board.toml's board with the delay `delay`.
+    fn board(delay: usize) -> Board<f64, 2> {
+        Board {
+            torque_limit: Some(Vector2::repeat(80.0)),
+            q_resolution: Vector2::repeat(9.587379924285257e-5),
+            delay,
+            velocity: VelocitySource::Differenced,
+        }
+    }
+
+    /// Step `k` of a slow ramp towards `(0.5, 1.0)`; from step 10 on with a
+    /// measured applied torque (the torque applied then plus an offset),
+    /// which changes the estimator's prior.
+    fn input<M: Manipulator<f64, 2>>(c: &Ofastsmc<f64, M, 2>, k: u32) -> StepInput<f64, 2> {
+        let t = f64::from(k) * 1e-3;
+        let applied = c.state().history.get(c.board().delay) + Vector2::new(0.5, -0.25);
+        StepInput {
+            t,
+            q: Vector2::new(0.1 + 0.5 * t, -0.2 + t * t),
+            dq: Vector2::zeros(),
+            qd: Vector2::new(0.5, 1.0),
+            dqd: Vector2::zeros(),
+            ddqd: Vector2::zeros(),
+            tau_applied: (k >= 10).then_some(applied),
+        }
+    }
+
     #[test]
-    fn stored_acceleration_is_the_model_at_the_stored_estimate_for_every_delay() {
+    fn stored_acceleration_is_the_model_at_the_estimators_state_for_every_delay() {
         // Whether `a_next` comes from the prediction's first sample (a
         // delay) or is evaluated after the law (none), it must be
-        // H^-1 (u_next + d_hat - bias(v)) at the stored estimate, bit for
-        // bit: the same function on the same operands.
+        // H^-1 (u_next + d_hat - bias) with the model where the estimator
+        // evaluates it, bit for bit (the same functions on the same
+        // operands): at the stored estimate, or with a delay of one sample
+        // at the prior it was corrected from (the previous estimate
+        // predicted over one sample; the measurement on the first), whether
+        // the law's terms were taken over (steps 1-9) or the model was
+        // evaluated again (steps 10-19: a measured applied torque moves the
+        // prior off the state the law acted on).
         for delay in 0..=MAX_DELAY {
-            let board = Board {
-                torque_limit: Some(Vector2::repeat(80.0)),
-                q_resolution: Vector2::repeat(9.587379924285257e-5),
-                delay,
-                velocity: VelocitySource::Differenced,
-            };
             let arm = Planar2Dof::<f64>::default();
             let mut c = Ofastsmc::new(OfastsmcParams::sampled(), arm)
-                .and_then(|c| c.with_board(board))
+                .and_then(|c| c.with_board(board(delay)))
                 .unwrap();
             assert!(c.estimator().is_some());
+            let ts = c.sample_time();
+            let mut prev: Option<StateEstimate<f64, 2>> = None;
             for k in 0..20 {
-                let t = f64::from(k) * 1e-3;
-                let q = Vector2::new(0.1 + 0.5 * t, -0.2 + t * t);
-                let out = c.step(&StepInput {
-                    t,
-                    q,
-                    dq: Vector2::zeros(),
-                    qd: Vector2::new(0.5, 1.0),
-                    dqd: Vector2::zeros(),
-                    ddqd: Vector2::zeros(),
-                    tau_applied: None,
-                });
+                let inp = input(&c, k);
+                let out = c.step(&inp);
                 assert!(!out.status.is_fault(), "delay {delay}, step {k}");
                 let e = c.state().estimate;
-                let dm = arm.dynamics(&e.q, &e.v);
-                let h_inv = dm.h.try_inverse().unwrap();
-                let a = predictor::acceleration(&dm, &h_inv, &e.v, &e.u_next, &e.d_hat);
+                let (h, bias) = if delay == 1 {
+                    let (qp, vp) = prev.map_or((inp.q, inp.dq), |p| {
+                        let a = inp
+                            .tau_applied
+                            .map_or(p.a_next, |u| p.a_next + p.h_inv * (u - p.u_next));
+                        differentiator::predict(ts, &p.q, &p.v, &a)
+                    });
+                    let m = arm.terms(&qp, &vp);
+                    (m.h, m.bias(&vp))
+                } else {
+                    let dm = arm.dynamics(&e.q, &e.v);
+                    (dm.h, dm.bias(&e.v))
+                };
+                let h_inv = linalg::try_inverse(&h).unwrap();
+                assert_eq!(e.h_inv, h_inv, "delay {delay}, step {k}");
+                let a = predictor::acceleration(&h_inv, &bias, &e.u_next, &e.d_hat);
                 assert_eq!(e.a_next, a, "delay {delay}, step {k}");
                 assert_eq!(e.u_next, c.state().history.get(delay), "delay {delay}");
+                // The terms the law acted on are the model's at the stored
+                // present state.
+                assert_eq!(e.terms_now, arm.terms(&e.q_now, &e.v_now), "delay {delay}");
+                prev = Some(e);
+            }
+        }
+    }
+
+    /// The paper's arm, counting its model evaluations.
+    struct Counted<'a> {
+        arm: Planar2Dof<f64>,
+        calls: &'a Cell<u32>,
+    }
+
+    impl Manipulator<f64, 2> for Counted<'_> {
+        fn dynamics(&self, q: &Vector2<f64>, dq: &Vector2<f64>) -> Dynamics<f64, 2> {
+            self.calls.set(self.calls.get() + 1);
+            self.arm.dynamics(q, dq)
+        }
+
+        fn terms(&self, q: &Vector2<f64>, dq: &Vector2<f64>) -> ModelTerms<f64, 2> {
+            self.calls.set(self.calls.get() + 1);
+            self.arm.terms(q, dq)
+        }
+
+        fn potential_energy(&self, q: &Vector2<f64>) -> f64 {
+            self.arm.potential_energy(q)
+        }
+
+        fn validate(&self) -> Result<(), ParamError> {
+            self.arm.validate()
+        }
+
+        fn inertia_lower_bound(&self) -> f64 {
+            self.arm.inertia_lower_bound()
+        }
+    }
+
+    #[test]
+    fn one_model_evaluation_per_step_with_one_sample_of_delay() {
+        // With a delay of one sample the estimator takes over the law's
+        // terms of the sample before: one evaluation per step, except on
+        // the first (no terms yet) and under a measured applied torque
+        // (steps 10-19: the prior is not the state the law acted on). No
+        // delay: one, shared with the law; a longer delay: two (the
+        // estimate and the predicted present).
+        for delay in 0..=MAX_DELAY {
+            let calls = Cell::new(0);
+            let arm = Counted {
+                arm: Planar2Dof::default(),
+                calls: &calls,
+            };
+            let mut c = Ofastsmc::new(OfastsmcParams::sampled(), arm)
+                .and_then(|c| c.with_board(board(delay)))
+                .unwrap();
+            for k in 0..20 {
+                let inp = input(&c, k);
+                calls.set(0);
+                assert!(!c.step(&inp).status.is_fault(), "delay {delay}, step {k}");
+                let expected = match delay {
+                    0 => 1,
+                    1 if (1..10).contains(&k) => 1,
+                    _ => 2,
+                };
+                assert_eq!(calls.get(), expected, "delay {delay}, step {k}");
             }
         }
     }
@@ -198,12 +369,12 @@ mod tests {
             let e = c.state().estimate;
             let dm = arm.dynamics(&e.q, &e.v);
             let h_inv = linalg::try_inverse(&dm.h).unwrap();
-            let a = predictor::acceleration(&dm, &h_inv, &e.v, &e.u_next, &e.d_hat);
+            let a = predictor::acceleration(&h_inv, &dm.bias(&e.v), &e.u_next, &e.d_hat);
             assert_eq!(e.a_next, a, "step {k}");
             let sv = dm.h.singular_values();
             assert!(sv.max() < 1e4 * sv.min(), "step {k}: condition of H");
             let lu_inv = dm.h.try_inverse().unwrap();
-            let a_lu = predictor::acceleration(&dm, &lu_inv, &e.v, &e.u_next, &e.d_hat);
+            let a_lu = predictor::acceleration(&lu_inv, &dm.bias(&e.v), &e.u_next, &e.d_hat);
             assert!(
                 (a - a_lu).amax() <= 1e-9 * a_lu.amax().max(1.0),
                 "step {k}: {a} vs {a_lu}"

@@ -5,6 +5,7 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::controller::StepInput;
 use crate::eso::EsoState;
+use crate::model::ModelTerms;
 use crate::predictor::TorqueHistory;
 use crate::Real;
 
@@ -49,9 +50,19 @@ pub struct StateEstimate<T: Real, const N: usize> {
     pub a_next: SVector<T, N>,
     /// The torque `a_next` assumes (the one commanded for that sample).
     pub u_next: SVector<T, N>,
-    /// The inverse nominal inertia at the estimate, with which a measured
-    /// applied torque corrects `a_next`.
+    /// The inverse nominal inertia of the estimator's model, with which a
+    /// measured applied torque corrects `a_next`.
     pub h_inv: SMatrix<T, N, N>,
+    /// The position the law acted on: the estimate's, predicted over the
+    /// delay (rad).
+    pub q_now: SVector<T, N>,
+    /// The velocity the law acted on, likewise (rad/s).
+    pub v_now: SVector<T, N>,
+    /// The model terms at `(q_now, v_now)`. With a delay of one sample
+    /// that state is the next sample's prior, where the estimator
+    /// evaluates its model: it takes these terms instead of evaluating
+    /// them again.
+    pub terms_now: ModelTerms<T, N>,
 }
 
 impl<T: Real, const N: usize> StateEstimate<T, N> {
@@ -64,6 +75,15 @@ impl<T: Real, const N: usize> StateEstimate<T, N> {
             a_next: z,
             u_next: z,
             h_inv: SMatrix::zeros(),
+            q_now: z,
+            v_now: z,
+            terms_now: ModelTerms {
+                h: SMatrix::zeros(),
+                c_dq: z,
+                ct_dq: z,
+                g: z,
+                fv: z,
+            },
         }
     }
 }

@@ -42,10 +42,11 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         // (5) reinforced surface; both powers of |e1| share one logarithm.
         let log2_e = e1.map(log2_abs);
         let sign_e = e1.map(sign);
-        let d = match &est {
-            Some(e) if self.board.delay == 0 => e.dm.terms(&dq),
-            _ => self.model.terms(&q, &dq),
-        };
+        // The model terms there: the estimator's (evaluated at the state it
+        // predicted, or taken over), or evaluated now.
+        let d = est
+            .as_ref()
+            .map_or_else(|| self.model.terms(&q, &dq), |e| e.terms_now);
         let (s, accel) = if p.law == ControlLaw::Digital {
             // Smoothed surface and its slope, and Psi on it.
             let core = Core {
