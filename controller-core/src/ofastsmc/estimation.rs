@@ -97,7 +97,8 @@ impl<T: Real, const N: usize> Estimated<T, N> {
             h_inv: self.h_inv,
             q_now: self.q_now,
             v_now: self.v_now,
-            terms_now: self.terms_now,
+            h_now: self.terms_now.h,
+            bias_now: self.terms_now.bias(&self.v_now),
         }
     }
 }
@@ -131,14 +132,17 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         };
         let delay = self.board.delay;
         let model = if delay == 1 {
-            let m = if st.started && qp == e.q_now && vp == e.v_now {
-                e.terms_now
+            if st.started && qp == e.q_now && vp == e.v_now {
+                EstimatorModel::Prior {
+                    h: e.h_now,
+                    bias: e.bias_now,
+                }
             } else {
-                self.model.terms(&qp, &vp)
-            };
-            EstimatorModel::Prior {
-                h: m.h,
-                bias: m.bias(&vp),
+                let m = self.model.terms(&qp, &vp);
+                EstimatorModel::Prior {
+                    h: m.h,
+                    bias: m.bias(&vp),
+                }
             }
         } else {
             EstimatorModel::Estimate(self.model.dynamics(&q_m, &v_m))
@@ -264,9 +268,14 @@ mod tests {
                 let a = predictor::acceleration(&h_inv, &bias, &e.u_next, &e.d_hat);
                 assert_eq!(e.a_next, a, "delay {delay}, step {k}");
                 assert_eq!(e.u_next, c.state().history.get(delay), "delay {delay}");
-                // The terms the law acted on are the model's at the stored
-                // present state.
-                assert_eq!(e.terms_now, arm.terms(&e.q_now, &e.v_now), "delay {delay}");
+                // The inertia and bias stored for the next sample are the
+                // model's at the present state the law acted on.
+                let m = arm.terms(&e.q_now, &e.v_now);
+                assert_eq!(
+                    (e.h_now, e.bias_now),
+                    (m.h, m.bias(&e.v_now)),
+                    "delay {delay}"
+                );
                 prev = Some(e);
             }
         }

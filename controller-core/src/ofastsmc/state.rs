@@ -5,7 +5,6 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::controller::StepInput;
 use crate::eso::EsoState;
-use crate::model::ModelTerms;
 use crate::predictor::TorqueHistory;
 use crate::Real;
 
@@ -58,11 +57,13 @@ pub struct StateEstimate<T: Real, const N: usize> {
     pub q_now: SVector<T, N>,
     /// The velocity the law acted on, likewise (rad/s).
     pub v_now: SVector<T, N>,
-    /// The model terms at `(q_now, v_now)`. With a delay of one sample
+    /// The inertia `H` at `(q_now, v_now)`. With a delay of one sample
     /// that state is the next sample's prior, where the estimator
-    /// evaluates its model: it takes these terms instead of evaluating
-    /// them again.
-    pub terms_now: ModelTerms<T, N>,
+    /// evaluates its model: it takes `h_now` and `bias_now` instead of
+    /// evaluating them again.
+    pub h_now: SMatrix<T, N, N>,
+    /// The bias torque `C q' + G + Fv q'` at `(q_now, v_now)` (N m).
+    pub bias_now: SVector<T, N>,
 }
 
 impl<T: Real, const N: usize> StateEstimate<T, N> {
@@ -77,13 +78,8 @@ impl<T: Real, const N: usize> StateEstimate<T, N> {
             h_inv: SMatrix::zeros(),
             q_now: z,
             v_now: z,
-            terms_now: ModelTerms {
-                h: SMatrix::zeros(),
-                c_dq: z,
-                ct_dq: z,
-                g: z,
-                fv: z,
-            },
+            h_now: SMatrix::zeros(),
+            bias_now: z,
         }
     }
 }

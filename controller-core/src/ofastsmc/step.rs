@@ -13,7 +13,6 @@ use crate::Real;
 
 use super::instance::Ofastsmc;
 use super::params::{ControlLaw, ObserverKind};
-use super::state::OfastsmcState;
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsmc<T, M, N> {
     fn step(&mut self, inp: &StepInput<T, N>) -> StepOutput<T, N> {
@@ -203,25 +202,15 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
                 *k2 = (*k2 + dz.ts_gamma.1 * ri).clamp(dz.k2_range.0, dz.k2_range.1);
             }
         }
-        let (estimate, history) = match &est {
-            Some(e) => {
-                let mut history = st.history;
-                history.push(torque);
-                (e.next(&history, self.board.delay), history)
-            }
-            None => (st.estimate, st.history),
-        };
-        self.state = OfastsmcState {
-            k1,
-            k2,
-            s_prev: s,
-            u_prev: torque,
-            compensation,
-            eso,
-            estimate,
-            history,
-            started: true,
-        };
+        // The estimate and the torque history change only with an estimator
+        // (written in place: the step without one does not copy them).
+        let state = &mut self.state;
+        if let Some(e) = &est {
+            state.history.push(torque);
+            state.estimate = e.next(&state.history, self.board.delay);
+        }
+        (state.k1, state.k2, state.s_prev, state.u_prev) = (k1, k2, s, torque);
+        (state.compensation, state.eso, state.started) = (compensation, eso, true);
         let mut out = out;
         let at_cap =
             k1.iter().any(|&k| k >= dz.k1_range.1) || k2.iter().any(|&k| k >= dz.k2_range.1);
