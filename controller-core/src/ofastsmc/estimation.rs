@@ -66,39 +66,51 @@ pub(super) struct Estimated<T: Real, const N: usize> {
     /// The estimator's model, and its inverse inertia.
     model: EstimatorModel<T, N>,
     h_inv: SMatrix<T, N, N>,
-    /// The present state predicted over the delay, and the model terms
-    /// there (what the law acts on).
+    /// The present state predicted over the delay (what the law acts on).
     pub(super) q_now: SVector<T, N>,
     pub(super) v_now: SVector<T, N>,
-    pub(super) terms_now: ModelTerms<T, N>,
     /// The prediction's first acceleration (with a delay): the next
     /// `a_next`.
     a_first: Option<SVector<T, N>>,
 }
 
 impl<T: Real, const N: usize> Estimated<T, N> {
-    /// The estimate the next sample starts from, once the torque just sent
-    /// is in `history`: `a_next` is the acceleration over the sample after
-    /// the estimate's time, under the torque applied then (the one `delay`
-    /// samples old; `u_k` when there is no delay). With a delay that is the
-    /// prediction's first acceleration, already computed.
-    pub(super) fn next(&self, history: &TorqueHistory<T, N>, delay: usize) -> StateEstimate<T, N> {
+    /// Writes the estimate the next sample starts from into `e`, once the
+    /// torque just sent is in `history`: `a_next` is the acceleration over
+    /// the sample after the estimate's time, under the torque applied then
+    /// (the one `delay` samples old; `u_k` when there is no delay). With a
+    /// delay that is the prediction's first acceleration, already computed.
+    /// With a delay of one sample also the present state and, from `terms`
+    /// (the model's there, [`Self::terms_now`]), `H` and the bias torque:
+    /// the next sample's prior and its model.
+    pub(super) fn store(
+        &self,
+        e: &mut StateEstimate<T, N>,
+        history: &TorqueHistory<T, N>,
+        delay: usize,
+        terms: &ModelTerms<T, N>,
+    ) {
         let u = history.get(delay);
-        let a_next = self.a_first.unwrap_or_else(|| {
+        e.a_next = self.a_first.unwrap_or_else(|| {
             let bias = self.model.bias(&self.v_m);
             predictor::acceleration(&self.h_inv, &bias, &u, &self.d_hat)
         });
-        StateEstimate {
-            q: self.q_m,
-            v: self.v_m,
-            d_hat: self.d_hat,
-            a_next,
-            u_next: u,
-            h_inv: self.h_inv,
-            q_now: self.q_now,
-            v_now: self.v_now,
-            h_now: self.terms_now.h,
-            bias_now: self.terms_now.bias(&self.v_now),
+        (e.q, e.v, e.d_hat, e.u_next, e.h_inv) = (self.q_m, self.v_m, self.d_hat, u, self.h_inv);
+        if delay == 1 {
+            (e.q_now, e.v_now) = (self.q_now, self.v_now);
+            (e.h_now, e.bias_now) = (terms.h, terms.bias(&self.v_now));
+        }
+    }
+}
+
+impl<T: Real, const N: usize> Estimated<T, N> {
+    /// The model terms at the present state `(q_now, v_now)`, which the law
+    /// acts on: the estimator's own when it evaluated them there (no
+    /// delay: the present state is the estimate), else `model`'s.
+    pub(super) fn terms_now<M: Manipulator<T, N>>(&self, model: &M) -> ModelTerms<T, N> {
+        match (&self.model, &self.a_first) {
+            (EstimatorModel::Estimate(d), None) => d.terms(&self.v_now),
+            _ => model.terms(&self.q_now, &self.v_now),
         }
     }
 }
@@ -164,10 +176,6 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         if !(finite(&now.q) && finite(&now.v) && finite(&d_hat)) {
             return None;
         }
-        let terms_now = match &model {
-            EstimatorModel::Estimate(d) if delay == 0 => d.terms(&v_m),
-            _ => self.model.terms(&now.q, &now.v),
-        };
         Some(Estimated {
             q_m,
             v_m,
@@ -176,7 +184,6 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             h_inv,
             q_now: now.q,
             v_now: now.v,
-            terms_now,
             a_first: now.a_first,
         })
     }
@@ -268,14 +275,13 @@ mod tests {
                 let a = predictor::acceleration(&h_inv, &bias, &e.u_next, &e.d_hat);
                 assert_eq!(e.a_next, a, "delay {delay}, step {k}");
                 assert_eq!(e.u_next, c.state().history.get(delay), "delay {delay}");
-                // The inertia and bias stored for the next sample are the
-                // model's at the present state the law acted on.
-                let m = arm.terms(&e.q_now, &e.v_now);
-                assert_eq!(
-                    (e.h_now, e.bias_now),
-                    (m.h, m.bias(&e.v_now)),
-                    "delay {delay}"
-                );
+                // With one sample of delay, the inertia and bias kept for
+                // the next sample are the model's at the present state the
+                // law acted on.
+                if delay == 1 {
+                    let m = arm.terms(&e.q_now, &e.v_now);
+                    assert_eq!((e.h_now, e.bias_now), (m.h, m.bias(&e.v_now)), "step {k}");
+                }
                 prev = Some(e);
             }
         }

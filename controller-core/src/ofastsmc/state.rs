@@ -52,15 +52,14 @@ pub struct StateEstimate<T: Real, const N: usize> {
     /// The inverse nominal inertia of the estimator's model, with which a
     /// measured applied torque corrects `a_next`.
     pub h_inv: SMatrix<T, N, N>,
-    /// The position the law acted on: the estimate's, predicted over the
-    /// delay (rad).
+    /// With a delay of one sample (else zero): the position the law acted
+    /// on, the estimate's predicted over the delay (rad). That state is the
+    /// next sample's prior, where the estimator evaluates its model: it
+    /// takes `h_now` and `bias_now` instead of evaluating them again.
     pub q_now: SVector<T, N>,
     /// The velocity the law acted on, likewise (rad/s).
     pub v_now: SVector<T, N>,
-    /// The inertia `H` at `(q_now, v_now)`. With a delay of one sample
-    /// that state is the next sample's prior, where the estimator
-    /// evaluates its model: it takes `h_now` and `bias_now` instead of
-    /// evaluating them again.
+    /// The inertia `H` at `(q_now, v_now)`.
     pub h_now: SMatrix<T, N, N>,
     /// The bias torque `C q' + G + Fv q'` at `(q_now, v_now)` (N m).
     pub bias_now: SVector<T, N>,

@@ -41,11 +41,11 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         // (5) reinforced surface; both powers of |e1| share one logarithm.
         let log2_e = e1.map(log2_abs);
         let sign_e = e1.map(sign);
-        // The model terms there: the estimator's (evaluated at the state it
-        // predicted, or taken over), or evaluated now.
+        // The model terms there (with an estimator, kept for its next
+        // sample's prior).
         let d = est
             .as_ref()
-            .map_or_else(|| self.model.terms(&q, &dq), |e| e.terms_now);
+            .map_or_else(|| self.model.terms(&q, &dq), |e| e.terms_now(&self.model));
         let (s, accel) = if p.law == ControlLaw::Digital {
             // Smoothed surface and its slope, and Psi on it.
             let core = Core {
@@ -207,7 +207,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         let state = &mut self.state;
         if let Some(e) = &est {
             state.history.push(torque);
-            state.estimate = e.next(&state.history, self.board.delay);
+            e.store(&mut state.estimate, &state.history, self.board.delay, &d);
         }
         (state.k1, state.k2, state.s_prev, state.u_prev) = (k1, k2, s, torque);
         (state.compensation, state.eso, state.started) = (compensation, eso, true);
