@@ -101,9 +101,7 @@ impl<T: Real, const N: usize> Estimated<T, N> {
             (e.h_now, e.bias_now) = (terms.h, terms.bias(&self.v_now));
         }
     }
-}
 
-impl<T: Real, const N: usize> Estimated<T, N> {
     /// The model terms at the present state `(q_now, v_now)`, which the law
     /// acts on: the estimator's own when it evaluated them there (no
     /// delay: the present state is the estimate), else `model`'s.
