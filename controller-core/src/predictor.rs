@@ -11,9 +11,10 @@
 //!
 //! (`predict` of [`crate::differentiator`], exact for a held acceleration)
 //! with `H` and the bias torque `b(v) = C v + G + Fv v` of the model frozen
-//! at one state (the caller's: `H`, `C`, `G` at the estimate, `C` applied
-//! to each predicted velocity, [`Dynamics::bias`](crate::model::Dynamics::bias); or, for one sample, the
-//! whole bias torque of one state) and `d_hat` held. The model terms are
+//! at one state and `d_hat` held. The caller chooses the state and the form
+//! of `b`: `H`, `C`, `G` at the estimate with `C` applied to each predicted
+//! velocity ([`Dynamics::bias`]), or the whole bias torque of one state
+//! (one sample of delay: the estimator's prior). The model terms are
 //! frozen over the `n` samples (`n <= MAX_DELAY`): their change over `n Ts`
 //! is of order `n Ts |q'|` in the angles, which the observer's disturbance
 //! estimate absorbs with the rest of the model error. For a model whose
@@ -24,6 +25,8 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::board::MAX_DELAY;
 use crate::differentiator;
+#[cfg(doc)]
+use crate::model::Dynamics;
 use crate::Real;
 
 /// The last `MAX_DELAY + 1` torques sent, newest first.
@@ -62,7 +65,7 @@ impl<T: Real, const N: usize> Default for TorqueHistory<T, N> {
 }
 
 /// The nominal acceleration `H^-1 (u + d_hat - bias)` with the bias torque
-/// `bias = C v + G + Fv v` ([`Dynamics::bias`](crate::model::Dynamics::bias)) and the inverse inertia
+/// `bias = C v + G + Fv v` ([`Dynamics::bias`]) and the inverse inertia
 /// `h_inv` (the caller's, computed once).
 pub fn acceleration<T: Real, const N: usize>(
     h_inv: &SMatrix<T, N, N>,
@@ -83,17 +86,16 @@ pub struct Prediction<T: Real, const N: usize> {
     pub v: SVector<T, N>,
     /// The acceleration over the first predicted sample, with the bias at
     /// the estimate's velocity, under `u_{k-n}` (rad/s^2); `None` when
-    /// `n = 0`. It is the
-    /// estimator's `a_next` once the newest torque is recorded (the torque
-    /// then `n` samples old is `u_{k-n}`), so the caller need not compute it
-    /// again.
+    /// `n = 0`. It is the estimator's `a_next` once the newest torque is
+    /// recorded (the torque then `n` samples old is `u_{k-n}`), so the
+    /// caller need not compute it again.
     pub a_first: Option<SVector<T, N>>,
 }
 
 /// The state `n` samples after `(q, v)` under the torques of `history`
 /// (`u_{k-n}` at age `n - 1`, ..., `u_{k-1}` at age 0) and `d_hat`, with the
 /// model frozen: the bias torque `bias(v)` at each predicted velocity `v`
-/// (e.g. `|v| d.bias(v)` for [`Dynamics`](crate::model::Dynamics) `d` at the estimate), the inverse
+/// (e.g. `|v| d.bias(v)` for [`Dynamics`] `d` at the estimate), the inverse
 /// inertia `h_inv`. `n = 0` returns `(q, v)` and no work.
 #[allow(clippy::too_many_arguments)]
 #[inline]
