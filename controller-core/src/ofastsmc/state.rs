@@ -49,9 +49,20 @@ pub struct StateEstimate<T: Real, const N: usize> {
     pub a_next: SVector<T, N>,
     /// The torque `a_next` assumes (the one commanded for that sample).
     pub u_next: SVector<T, N>,
-    /// The inverse nominal inertia at the estimate, with which a measured
-    /// applied torque corrects `a_next`.
+    /// The inverse nominal inertia of the estimator's model, with which a
+    /// measured applied torque corrects `a_next`.
     pub h_inv: SMatrix<T, N, N>,
+    /// With a delay of one sample (else zero): the position the law acted
+    /// on, the estimate's predicted over the delay (rad). That state is the
+    /// next sample's prior, where the estimator evaluates its model: it
+    /// takes `h_now` and `bias_now` instead of evaluating them again.
+    pub q_now: SVector<T, N>,
+    /// The velocity the law acted on, likewise (rad/s).
+    pub v_now: SVector<T, N>,
+    /// The inertia `H` at `(q_now, v_now)`.
+    pub h_now: SMatrix<T, N, N>,
+    /// The bias torque `C q' + G + Fv q'` at `(q_now, v_now)` (N m).
+    pub bias_now: SVector<T, N>,
 }
 
 impl<T: Real, const N: usize> StateEstimate<T, N> {
@@ -64,6 +75,10 @@ impl<T: Real, const N: usize> StateEstimate<T, N> {
             a_next: z,
             u_next: z,
             h_inv: SMatrix::zeros(),
+            q_now: z,
+            v_now: z,
+            h_now: SMatrix::zeros(),
+            bias_now: z,
         }
     }
 }
