@@ -146,6 +146,7 @@ fn step(c: &mut Criterion) {
             q_resolution: Vector2::repeat(9.587379924285257e-5),
             delay: 1,
             velocity: VelocitySource::Differenced,
+            ..Board::ideal()
         })
         .expect("board.toml's board is valid")
     };

@@ -46,6 +46,11 @@ pub struct Board<T: Real, const N: usize> {
     pub delay: usize,
     /// Whether the board measures velocity.
     pub velocity: VelocitySource,
+    /// Noise of the measured velocity per joint (rad/s RMS, what the board's
+    /// datasheet states), >= 0; 0 on every joint: the velocity is used as
+    /// measured. Used only with [`VelocitySource::Measured`] and no delay,
+    /// by the digital law's velocity filter ([`crate::velocity_filter`]).
+    pub dq_noise: SVector<T, N>,
 }
 
 impl<T: Real, const N: usize> Default for Board<T, N> {
@@ -63,6 +68,7 @@ impl<T: Real, const N: usize> Board<T, N> {
             q_resolution: SVector::zeros(),
             delay: 0,
             velocity: VelocitySource::Measured,
+            dq_noise: SVector::zeros(),
         }
     }
 
@@ -81,6 +87,9 @@ impl<T: Real, const N: usize> Board<T, N> {
         }
         for &r in self.q_resolution.iter() {
             check::non_negative("board.q_resolution", r)?;
+        }
+        for &n in self.dq_noise.iter() {
+            check::non_negative("board.dq_noise", n)?;
         }
         if self.delay > MAX_DELAY {
             return Err(ParamError::OutOfRange {
@@ -105,6 +114,14 @@ impl<T: Real, const N: usize> Board<T, N> {
         self.delay > 0 || self.velocity == VelocitySource::Differenced
     }
 
+    /// `true` when the velocity is measured, without delay, and its noise
+    /// is stated (`dq_noise` non-zero on some joint): a controller that
+    /// fuses it with the positions and its model does so then
+    /// ([`crate::velocity_filter`]).
+    pub fn filters_velocity(&self) -> bool {
+        !self.needs_estimation() && self.dq_noise.iter().any(|&n| n > T::zero())
+    }
+
     /// The per-joint limit vector, `+inf` where there is none.
     pub fn limits(&self) -> SVector<T, N> {
         self.torque_limit
@@ -118,6 +135,7 @@ impl<T: Real, const N: usize> Board<T, N> {
             q_resolution: self.q_resolution.map(|x| U::c(x.to_f64())),
             delay: self.delay,
             velocity: self.velocity,
+            dq_noise: self.dq_noise.map(|x| U::c(x.to_f64())),
         }
     }
 }

@@ -47,6 +47,7 @@ pub mod registry;
 pub mod serial_chain;
 mod spatial;
 pub mod super_twisting;
+pub mod velocity_filter;
 
 pub use agitsmc::{Agitsmc, AgitsmcParams, AgitsmcState};
 pub use board::{Board, VelocitySource};

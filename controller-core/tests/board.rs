@@ -39,6 +39,7 @@ fn board() -> impl Strategy<Value = Board<f64, 2>> {
             } else {
                 VelocitySource::Measured
             },
+            ..Board::ideal()
         })
 }
 

@@ -174,7 +174,8 @@ pub fn param_set(ts_us: u32) -> Option<u16> {
 }
 
 /// Applies one board argument of the boot command line to `board`:
-/// `torque_limit=L1:L2:...` and `q_resolution=R1:R2:...` ([`JOINTS`]
+/// `torque_limit=L1:L2:...`, `q_resolution=R1:R2:...` and
+/// `dq_noise=N1:N2:...` ([`JOINTS`]
 /// values, each the bits of an `f32` in hexadecimal, so that the value is
 /// exactly the host's `f32`; colons, since QEMU's `-semihosting-config`
 /// takes commas as its own separator), `delay=N` (samples) and
@@ -206,6 +207,7 @@ pub fn board_arg(board: &mut ArmBoard<f32, JOINTS>, arg: &str) -> Result<bool, &
             board.torque_limit = Some(l.into());
         }
         "q_resolution" => board.q_resolution = pair(value).ok_or("q_resolution")?.into(),
+        "dq_noise" => board.dq_noise = pair(value).ok_or("dq_noise")?.into(),
         "delay" => board.delay = value.parse().map_err(|_| "delay")?,
         "velocity" => {
             board.velocity = match value {

@@ -16,7 +16,7 @@
 //! first argument that is a run id, `ofastsmc-digital` when none is;
 //! `ts_us=N` for the sample time, 1000 by default; `watchdog=N` for the
 //! watchdog in sample periods, 3 by default; the board the controller is
-//! told, `torque_limit=`, `q_resolution=`, `delay=`, `velocity=`, see
+//! told, `torque_limit=`, `q_resolution=`, `delay=`, `velocity=`, `dq_noise=`, see
 //! [`controllers::board_arg`]; the paper's ideal board by default; the
 //! fault policy and the start, `fault=zero|hold-last|gravity` and
 //! `start=bumpless|law`, see [`controllers::behaviour_arg`], `zero` and

@@ -8,6 +8,8 @@
 //! q_resolution = [9.6e-5, 9.6e-5] # rad, >= 0 (0: exact positions)
 //! delay = 1                       # samples of measurement delay, <= MAX_DELAY
 //! velocity = "differenced"        # or "measured" (default)
+//! dq_noise = [2e-3, 2e-3]         # rad/s RMS of the measured velocity, >= 0
+//!                                 # (0: not stated); only with "measured", no delay
 //! ```
 //!
 //! A board's torque limit is clipped by every controller (with its
@@ -39,6 +41,12 @@ pub struct BoardSection<const N: usize = 2> {
     /// Whether the board measures velocity.
     #[serde(default)]
     pub velocity: VelocitySource,
+    /// Per-joint noise of the measured velocity (rad/s RMS), each >= 0.
+    #[serde(
+        default = "crate::per_joint::zeros",
+        deserialize_with = "crate::per_joint::array"
+    )]
+    pub dq_noise: [f64; N],
 }
 
 impl<const N: usize> Default for BoardSection<N> {
@@ -49,6 +57,7 @@ impl<const N: usize> Default for BoardSection<N> {
             q_resolution: [0.0; N],
             delay: 0,
             velocity: VelocitySource::default(),
+            dq_noise: [0.0; N],
         }
     }
 }
@@ -77,6 +86,25 @@ impl<const N: usize> BoardSection<N> {
                 format!("= {x} is not allowed: must be in [0, inf)"),
             ));
         }
+        if let Some(x) = self
+            .dq_noise
+            .iter()
+            .find(|r| !(r.is_finite() && **r >= 0.0))
+        {
+            return Err((
+                "dq_noise",
+                format!("= {x} is not allowed: must be in [0, inf)"),
+            ));
+        }
+        let stated = self.dq_noise.iter().any(|&n| n > 0.0);
+        if stated && (self.velocity == VelocitySource::Differenced || self.delay > 0) {
+            return Err((
+                "dq_noise",
+                "is not allowed with velocity = \"differenced\" or a delay: it states the \
+                 noise of a measured velocity, which the controllers then use without delay"
+                    .into(),
+            ));
+        }
         if self.delay as usize > MAX_DELAY {
             return Err((
                 "delay",
@@ -98,6 +126,7 @@ impl<const N: usize> BoardSection<N> {
             q_resolution: SVector::<f64, N>::from(self.q_resolution).map(T::c),
             delay: self.delay as usize,
             velocity: self.velocity,
+            dq_noise: SVector::<f64, N>::from(self.dq_noise).map(T::c),
         }
     }
 }
@@ -117,6 +146,12 @@ mod tests {
         assert_eq!(b.board::<f32>().delay, 1);
         assert!(toml::from_str::<BoardSection>("latency = 1").is_err());
         assert!(toml::from_str::<BoardSection>("velocity = \"guessed\"").is_err());
+        let n: BoardSection = toml::from_str("dq_noise = [2e-3, 1e-3]").unwrap();
+        assert_eq!(
+            n.board::<f64>().dq_noise,
+            nalgebra::Vector2::new(2e-3, 1e-3)
+        );
+        assert!(toml::from_str::<BoardSection>("dq_noise = [2e-3]").is_err());
     }
 
     #[test]
@@ -144,6 +179,35 @@ mod tests {
             }),
             "delay"
         );
+        assert_eq!(
+            bad(BoardSection {
+                dq_noise: [f64::NAN, 0.0],
+                ..d
+            }),
+            "dq_noise"
+        );
+        assert_eq!(
+            bad(BoardSection {
+                dq_noise: [2e-3, 2e-3],
+                velocity: VelocitySource::Differenced,
+                ..d
+            }),
+            "dq_noise"
+        );
+        assert_eq!(
+            bad(BoardSection {
+                dq_noise: [2e-3, 2e-3],
+                delay: 1,
+                ..d
+            }),
+            "dq_noise"
+        );
+        assert!(BoardSection {
+            dq_noise: [2e-3, 0.0],
+            ..d
+        }
+        .validate()
+        .is_ok());
         assert!(d.validate().is_ok());
     }
 }

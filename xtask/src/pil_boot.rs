@@ -109,6 +109,9 @@ pub fn board_args<const N: usize>(b: &controller_core::Board<f32, N>) -> Vec<Str
     if b.velocity == controller_core::VelocitySource::Differenced {
         args.push("velocity=differenced".into());
     }
+    if b.dq_noise != SVector::<f32, N>::zeros() {
+        args.push(format!("dq_noise={}", bits(&b.dq_noise)));
+    }
     args
 }
 

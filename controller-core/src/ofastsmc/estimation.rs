@@ -133,6 +133,7 @@ mod tests {
                 q_resolution: Vector2::repeat(9.587379924285257e-5),
                 delay,
                 velocity: VelocitySource::Differenced,
+                ..Board::ideal()
             };
             let arm = Planar2Dof::<f64>::default();
             let mut c = Ofastsmc::new(OfastsmcParams::sampled(), arm)
@@ -176,6 +177,7 @@ mod tests {
             q_resolution: SVector::<f64, 6>::repeat(1e-5),
             delay: 2,
             velocity: VelocitySource::Differenced,
+            ..Board::ideal()
         };
         let arm = puma560::<f64>();
         let mut c = Ofastsmc::new(OfastsmcParams::sampled(), arm)

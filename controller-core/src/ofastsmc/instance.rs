@@ -12,6 +12,7 @@ use crate::linalg;
 use crate::model::Manipulator;
 use crate::params::accessors;
 use crate::predictor::TorqueHistory;
+use crate::velocity_filter::{VelocityFilterGains, VelocityFilterState};
 use crate::Real;
 
 use super::design::{core_width, Design};
@@ -49,6 +50,9 @@ pub struct Ofastsmc<T: Real, M, const N: usize> {
     pub(super) limits: SVector<T, N>,
     /// The differentiator's gains when the digital law estimates its state.
     pub(super) estimator: Option<DifferentiatorGains<T>>,
+    /// The velocity filter's gains when the digital law fuses a measured
+    /// velocity of stated noise ([`Board::filters_velocity`]).
+    pub(super) velocity_filter: Option<VelocityFilterGains<T, N>>,
     pub(super) state: OfastsmcState<T, N>,
 }
 
@@ -58,7 +62,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     pub fn new(params: OfastsmcParams<T>, model: M) -> Result<Self, ParamError> {
         model.validate()?;
         let board = Board::ideal();
-        let (design, limits, estimator) = Self::configure(&params, &model, &board)?;
+        let (design, limits, estimator, velocity_filter) =
+            Self::configure(&params, &model, &board)?;
         Ok(Self {
             state: Self::initial_state(&design),
             design,
@@ -67,6 +72,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             model,
             board,
             estimator,
+            velocity_filter,
         })
     }
 
@@ -80,8 +86,12 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
     /// delay ([`crate::predictor`]). Resets the state.
     pub fn with_board(mut self, board: Board<T, N>) -> Result<Self, ParamError> {
         board.validate()?;
-        (self.design, self.limits, self.estimator) =
-            Self::configure(&self.params, &self.model, &board)?;
+        (
+            self.design,
+            self.limits,
+            self.estimator,
+            self.velocity_filter,
+        ) = Self::configure(&self.params, &self.model, &board)?;
         self.board = board;
         self.reset();
         Ok(self)
@@ -120,23 +130,37 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
                 return Err(ParamError::NotAdjustable { field });
             }
         }
-        let (design, limits, estimator) = Self::configure(&params, &self.model, &self.board)?;
+        let (design, limits, estimator, velocity_filter) =
+            Self::configure(&params, &self.model, &self.board)?;
         let clamp = |k: &SVector<T, N>, (lo, hi): (T, T)| k.map(|x| x.clamp(lo, hi));
         self.state.k1 = clamp(&self.state.k1, design.k1_range);
         self.state.k2 = clamp(&self.state.k2, design.k2_range);
-        (self.params, self.design, self.limits, self.estimator) =
-            (params, design, limits, estimator);
+        (
+            self.params,
+            self.design,
+            self.limits,
+            self.estimator,
+            self.velocity_filter,
+        ) = (params, design, limits, estimator, velocity_filter);
         Ok(())
     }
 
-    /// The design, the per-joint torque limits and the state estimator of
-    /// `params` on `board` (validating `params`).
+    /// The design, the per-joint torque limits, the state estimator and the
+    /// velocity filter of `params` on `board` (validating `params`).
     #[allow(clippy::type_complexity)]
     fn configure(
         params: &OfastsmcParams<T>,
         model: &M,
         board: &Board<T, N>,
-    ) -> Result<(Design<T>, SVector<T, N>, Option<DifferentiatorGains<T>>), ParamError> {
+    ) -> Result<
+        (
+            Design<T>,
+            SVector<T, N>,
+            Option<DifferentiatorGains<T>>,
+            Option<VelocityFilterGains<T, N>>,
+        ),
+        ParamError,
+    > {
         params.validate()?;
         let mut design = Design::new(params, model)?;
         let none = T::max_value().unwrap_or(T::one());
@@ -166,7 +190,20 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             let omega = bandwidth(r, jerk, p.eso_omega);
             DifferentiatorGains::new(omega, p.ts)
         });
-        Ok((design, limits, estimator))
+        // A measured velocity of stated noise: fused with the positions and
+        // the model (docs/math.md 4d item 7), with the estimator's jerk.
+        let velocity_filter = (digital && board.filters_velocity())
+            .then(|| {
+                VelocityFilterGains::new(
+                    p.ts,
+                    &board.q_resolution,
+                    &board.dq_noise,
+                    p.eso_rate_bound / design.mu,
+                    p.observer_bound / design.mu,
+                )
+            })
+            .flatten();
+        Ok((design, limits, estimator, velocity_filter))
     }
 
     /// Resets the controller for a bumpless takeover of a running arm (from
@@ -320,6 +357,12 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
         &self.board
     }
 
+    /// The velocity filter's gains, when the digital law fuses a measured
+    /// velocity of stated noise.
+    pub fn velocity_filter(&self) -> Option<&VelocityFilterGains<T, N>> {
+        self.velocity_filter.as_ref()
+    }
+
     /// The state estimator's gains, when the digital law estimates its state.
     pub fn estimator(&self) -> Option<&DifferentiatorGains<T>> {
         self.estimator.as_ref()
@@ -334,6 +377,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             eso: EsoState::new(),
             compensation: SVector::zeros(),
             estimate: StateEstimate::zeros(),
+            velocity: VelocityFilterState::zeros(),
             history: TorqueHistory::new(),
             started: false,
         }

@@ -28,7 +28,19 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             Some(Some(e)) => Some(e),
             Some(None) => return StepOutput::safe(Status::NONFINITE_OUTPUT),
         };
-        let (q, dq) = est.as_ref().map_or((inp.q, inp.dq), |e| (e.q_now, e.v_now));
+        // Or a measured velocity of stated noise, fused with the positions
+        // and the model (docs/math.md 4d item 7).
+        let filtered = self.velocity_filter.as_ref().map(|g| {
+            let applied = inp.tau_applied.unwrap_or(self.state.u_prev);
+            let st = &self.state;
+            st.velocity
+                .correct(g, &inp.q, &inp.dq, &applied, !st.started)
+        });
+        let (q, dq) = match (&est, &filtered) {
+            (Some(e), _) => (e.q_now, e.v_now),
+            (None, Some(f)) => (f.q, f.v),
+            (None, None) => (inp.q, inp.dq),
+        };
         let p = &self.params;
         let st = &self.state;
         let one = T::one();
@@ -210,6 +222,9 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             }
             None => (st.estimate, st.history),
         };
+        let velocity = filtered.map_or(st.velocity, |f| {
+            f.with_model(&d.h, &d.bias(&dq), &eso.d_hat)
+        });
         self.state = OfastsmcState {
             k1,
             k2,
@@ -218,6 +233,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             compensation,
             eso,
             estimate,
+            velocity,
             history,
             started: true,
         };

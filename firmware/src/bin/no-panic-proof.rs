@@ -39,8 +39,9 @@ use controllers::{FirmwareController, JOINTS, PAPER_TS_US, RUN_IDS};
 /// written by nobody the compiler can see.
 static mut INPUT: [f32; 1 + 5 * JOINTS] = [0.0; 1 + 5 * JOINTS];
 /// A board (limits and resolutions per joint, delay, differenced
-/// velocity), written by nobody the compiler can see.
-static mut BOARD: [f32; 2 * JOINTS + 2] = [0.0; 2 * JOINTS + 2];
+/// velocity, velocity noise per joint), written by nobody the compiler can
+/// see.
+static mut BOARD: [f32; 3 * JOINTS + 2] = [0.0; 3 * JOINTS + 2];
 /// Outputs (torque and `s` per joint), read by nobody the compiler can
 /// see.
 static mut OUTPUT: [f32; 2 * JOINTS] = [0.0; 2 * JOINTS];
@@ -77,6 +78,7 @@ fn main() -> ! {
         } else {
             VelocitySource::Measured
         },
+        dq_noise: joints(&b, 2 * JOINTS + 2),
     };
     let mut all = RUN_IDS.map(|(_, id)| FirmwareController::build(id, PAPER_TS_US, Board::ideal()));
     let mut on_board = RUN_IDS.map(|(_, id)| FirmwareController::build(id, PAPER_TS_US, board));
