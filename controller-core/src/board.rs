@@ -109,7 +109,9 @@ impl<T: Real, const N: usize> Board<T, N> {
     /// encoders and a measured velocity with noise, the estimator from the
     /// positions gave `ofastsmc-digital` e_max_1s 9.8e-4 rad and tv_1s 3 255
     /// N m/s, the measurements as given 4.5e-4 rad and 1 135 N m/s: a
-    /// measured velocity is better than one differentiated from counts).
+    /// measured velocity is better than one differentiated from counts;
+    /// with a stated `dq_noise` it is fused with the positions instead,
+    /// [`Board::filters_velocity`]).
     pub fn needs_estimation(&self) -> bool {
         self.delay > 0 || self.velocity == VelocitySource::Differenced
     }

@@ -29,7 +29,10 @@ const OTHERS: [RunId; 5] = [
 /// model_mismatch not, at `reach_bound` = 5 N m: ratio 0.35, see there
 /// for what would meet it and what that trades).
 const E_MAX_NOT_MET: [&str; 1] = ["model_mismatch"];
-/// Scenarios where the tv_1s target is not met (see docs/baselines.md).
+/// Scenarios where the tv_1s target is not met (see docs/baselines.md;
+/// sensor_noise at 613 N m/s with the velocity filter of docs/math.md 4d
+/// item 7, limit 148.6: no scaling of its three bandwidths meets both
+/// targets there, tests/tests/noise_frontier.rs).
 const TV_NOT_MET: [&str; 2] = ["actuator_failure", "sensor_noise"];
 /// Whether the "best e_max_1s in at least 12 scenarios" target is met: it
 /// is, in 14 (all but actuator_failure and model_mismatch; ts_2ms and
