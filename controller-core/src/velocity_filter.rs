@@ -166,7 +166,9 @@ impl<T: Real, const N: usize> VelocityFilterState<T, N> {
     /// Predicts over the last sample under the torque `applied` and
     /// corrects with the measured position `y_q` and velocity `y_v`
     /// (module docs); `first`: take the measurement as the estimate.
-    /// Returns the new state.
+    /// Returns the new state. Not inlined: the steps without a filter
+    /// keep their code (measured on the Cortex-M4F, docs/performance.md).
+    #[inline(never)]
     pub fn correct(
         &self,
         g: &VelocityFilterGains<T, N>,
@@ -202,7 +204,9 @@ impl<T: Real, const N: usize> VelocityFilterState<T, N> {
     /// The same estimate with the model terms at it, for the next
     /// prediction: `a_free = H^-1 (d_hat - bias)` and `H^-1`; both zero if
     /// `H` is not invertible there (an absurd state: the filter then
-    /// follows the measurements through `b` alone).
+    /// follows the measurements through `b` alone). Not inlined, as
+    /// [`VelocityFilterState::correct`].
+    #[inline(never)]
     pub fn with_model(
         self,
         h: &SMatrix<T, N, N>,

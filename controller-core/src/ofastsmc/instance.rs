@@ -54,6 +54,10 @@ pub struct Ofastsmc<T: Real, M, const N: usize> {
     /// velocity of stated noise ([`Board::filters_velocity`]).
     pub(super) velocity_filter: Option<VelocityFilterGains<T, N>>,
     pub(super) state: OfastsmcState<T, N>,
+    /// The velocity filter's memory, apart from [`OfastsmcState`] so that
+    /// the steps without a filter do not copy it; meaningful only while
+    /// `state.started` (the first step takes the measurement).
+    pub(super) velocity_state: VelocityFilterState<T, N>,
 }
 
 impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
@@ -73,6 +77,7 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             board,
             estimator,
             velocity_filter,
+            velocity_state: VelocityFilterState::zeros(),
         })
     }
 
@@ -377,7 +382,6 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Ofastsmc<T, M, N> {
             eso: EsoState::new(),
             compensation: SVector::zeros(),
             estimate: StateEstimate::zeros(),
-            velocity: VelocityFilterState::zeros(),
             history: TorqueHistory::new(),
             started: false,
         }

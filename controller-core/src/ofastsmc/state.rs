@@ -6,7 +6,6 @@ use nalgebra::{SMatrix, SVector};
 use crate::controller::StepInput;
 use crate::eso::EsoState;
 use crate::predictor::TorqueHistory;
-use crate::velocity_filter::VelocityFilterState;
 use crate::Real;
 
 /// The mutable state of [`Ofastsmc`](super::Ofastsmc).
@@ -28,8 +27,6 @@ pub struct OfastsmcState<T: Real, const N: usize> {
     pub compensation: SVector<T, N>,
     /// State estimate from the positions ([`Board::needs_estimation`](crate::Board::needs_estimation)).
     pub estimate: StateEstimate<T, N>,
-    /// The velocity filter's memory ([`Board::filters_velocity`](crate::Board::filters_velocity)).
-    pub velocity: VelocityFilterState<T, N>,
     /// The torques sent, newest first (the delay predictor's input).
     pub history: TorqueHistory<T, N>,
     /// `false` until the first valid step (then `s_prev` is meaningful).

@@ -32,9 +32,8 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         // and the model (docs/math.md 4d item 7).
         let filtered = self.velocity_filter.as_ref().map(|g| {
             let applied = inp.tau_applied.unwrap_or(self.state.u_prev);
-            let st = &self.state;
-            st.velocity
-                .correct(g, &inp.q, &inp.dq, &applied, !st.started)
+            let first = !self.state.started;
+            (self.velocity_state).correct(g, &inp.q, &inp.dq, &applied, first)
         });
         let (q, dq) = match (&est, &filtered) {
             (Some(e), _) => (e.q_now, e.v_now),
@@ -222,9 +221,6 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             }
             None => (st.estimate, st.history),
         };
-        let velocity = filtered.map_or(st.velocity, |f| {
-            f.with_model(&d.h, &d.bias(&dq), &eso.d_hat)
-        });
         self.state = OfastsmcState {
             k1,
             k2,
@@ -233,10 +229,12 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             compensation,
             eso,
             estimate,
-            velocity,
             history,
             started: true,
         };
+        if let Some(f) = filtered {
+            self.velocity_state = f.with_model(&d.h, &d.bias(&dq), &eso.d_hat);
+        }
         let mut out = out;
         let at_cap =
             k1.iter().any(|&k| k >= dz.k1_range.1) || k2.iter().any(|&k| k >= dz.k2_range.1);
