@@ -90,8 +90,9 @@ impl<T: Real, const N: usize> VelocityFilterGains<T, N> {
             let k = riccati_gain(ts.to_f64(), r.to_f64(), n.to_f64(), jerk.to_f64())?;
             let set = |pair: &mut (SVector<T, N>, SVector<T, N>), row: usize| {
                 if let (Some(a), Some(b)) = (pair.0.get_mut(j), pair.1.get_mut(j)) {
-                    *a = T::c(k[(row, 0)]);
-                    *b = T::c(k[(row, 1)]);
+                    let at = |col: usize| k.get((row, col)).map_or(0.0, |x: &f64| *x);
+                    *a = T::c(at(0));
+                    *b = T::c(at(1));
                 }
             };
             set(&mut out.q, 0);
