@@ -46,6 +46,11 @@ pub struct Board<T: Real, const N: usize> {
     pub delay: usize,
     /// Whether the board measures velocity.
     pub velocity: VelocitySource,
+    /// Noise of the measured velocity per joint (rad/s RMS, what the board's
+    /// datasheet states), >= 0; 0 on every joint: the velocity is used as
+    /// measured. Used only with [`VelocitySource::Measured`] and no delay,
+    /// by the digital law's velocity filter ([`crate::velocity_filter`]).
+    pub dq_noise: SVector<T, N>,
 }
 
 impl<T: Real, const N: usize> Default for Board<T, N> {
@@ -63,6 +68,7 @@ impl<T: Real, const N: usize> Board<T, N> {
             q_resolution: SVector::zeros(),
             delay: 0,
             velocity: VelocitySource::Measured,
+            dq_noise: SVector::zeros(),
         }
     }
 
@@ -82,6 +88,9 @@ impl<T: Real, const N: usize> Board<T, N> {
         for &r in self.q_resolution.iter() {
             check::non_negative("board.q_resolution", r)?;
         }
+        for &n in self.dq_noise.iter() {
+            check::non_negative("board.dq_noise", n)?;
+        }
         if self.delay > MAX_DELAY {
             return Err(ParamError::OutOfRange {
                 field: "board.delay",
@@ -100,9 +109,19 @@ impl<T: Real, const N: usize> Board<T, N> {
     /// encoders and a measured velocity with noise, the estimator from the
     /// positions gave `ofastsmc-digital` e_max_1s 9.8e-4 rad and tv_1s 3 255
     /// N m/s, the measurements as given 4.5e-4 rad and 1 135 N m/s: a
-    /// measured velocity is better than one differentiated from counts).
+    /// measured velocity is better than one differentiated from counts;
+    /// with a stated `dq_noise` it is fused with the positions instead,
+    /// [`Board::filters_velocity`]).
     pub fn needs_estimation(&self) -> bool {
         self.delay > 0 || self.velocity == VelocitySource::Differenced
+    }
+
+    /// `true` when the velocity is measured, without delay, and its noise
+    /// is stated (`dq_noise` non-zero on some joint): a controller that
+    /// fuses it with the positions and its model does so then
+    /// ([`crate::velocity_filter`]).
+    pub fn filters_velocity(&self) -> bool {
+        !self.needs_estimation() && self.dq_noise.iter().any(|&n| n > T::zero())
     }
 
     /// The per-joint limit vector, `+inf` where there is none.
@@ -118,6 +137,7 @@ impl<T: Real, const N: usize> Board<T, N> {
             q_resolution: self.q_resolution.map(|x| U::c(x.to_f64())),
             delay: self.delay,
             velocity: self.velocity,
+            dq_noise: self.dq_noise.map(|x| U::c(x.to_f64())),
         }
     }
 }

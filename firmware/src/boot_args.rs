@@ -1,6 +1,6 @@
 //! The boot arguments that tell the firmware's controller its hardware and
-//! behaviour: the board (`torque_limit=`, `q_resolution=`, `delay=`,
-//! `velocity=`: [`board_arg`]) and the fault policy and start (`fault=`,
+//! behaviour: the board (`torque_limit=`, `q_resolution=`, `dq_noise=`,
+//! `delay=`, `velocity=`: [`board_arg`]) and the fault policy and start (`fault=`,
 //! `start=`: [`behaviour_arg`], [`Behaviour`]). The protocol has no field
 //! for them, so whoever starts the firmware chooses them, as it chooses
 //! the controller (the semihosting command line on QEMU, `firmware/src/main.rs`;
@@ -19,7 +19,8 @@ use controller_core::board::Board as ArmBoard;
 use controller_core::{FaultPolicy, VelocitySource};
 
 /// Applies one board argument of the boot command line to `board`:
-/// `torque_limit=L1:L2:...` and `q_resolution=R1:R2:...` (`N` values, one
+/// `torque_limit=L1:L2:...`, `q_resolution=R1:R2:...` and
+/// `dq_noise=N1:N2:...` (`N` values, one
 /// per joint, each the bits of an `f32` in hexadecimal, so that the value is
 /// exactly the host's `f32`; colons, since QEMU's `-semihosting-config`
 /// takes commas as its own separator), `delay=N` (samples) and
@@ -54,6 +55,7 @@ pub fn board_arg<const N: usize>(
             board.torque_limit = Some(l.into());
         }
         "q_resolution" => board.q_resolution = per_joint(value).ok_or("q_resolution")?.into(),
+        "dq_noise" => board.dq_noise = per_joint(value).ok_or("dq_noise")?.into(),
         "delay" => board.delay = value.parse().map_err(|_| "delay")?,
         "velocity" => {
             board.velocity = match value {

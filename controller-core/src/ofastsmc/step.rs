@@ -27,7 +27,18 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
             Some(Some(e)) => Some(e),
             Some(None) => return StepOutput::safe(Status::NONFINITE_OUTPUT),
         };
-        let (q, dq) = est.as_ref().map_or((inp.q, inp.dq), |e| (e.q_now, e.v_now));
+        // Or a measured velocity of stated noise, fused with the positions
+        // and the model (docs/math.md 4d item 8).
+        let filtered = self.velocity_filter.as_ref().map(|g| {
+            let applied = inp.tau_applied.unwrap_or(self.state.u_prev);
+            let first = !self.state.started;
+            (self.velocity_state).correct(g, &inp.q, &inp.dq, &applied, first)
+        });
+        let (q, dq) = match (&est, &filtered) {
+            (Some(e), _) => (e.q_now, e.v_now),
+            (None, Some(f)) => (f.q, f.v),
+            (None, None) => (inp.q, inp.dq),
+        };
         let p = &self.params;
         let st = &self.state;
         let one = T::one();
@@ -220,6 +231,9 @@ impl<T: Real, M: Manipulator<T, N>, const N: usize> Controller<T, N> for Ofastsm
         }
         (state.k1, state.k2, state.s_prev, state.u_prev) = (k1, k2, s, torque);
         (state.compensation, state.eso, state.started) = (compensation, eso, true);
+        if let Some(f) = filtered {
+            self.velocity_state = f.with_model(&d.h, &d.bias(&dq), &eso.d_hat);
+        }
         let mut out = out;
         let at_cap =
             k1.iter().any(|&k| k >= dz.k1_range.1) || k2.iter().any(|&k| k >= dz.k2_range.1);
