@@ -32,7 +32,7 @@ const E_MAX_NOT_MET: [&str; 0] = [];
 /// Scenarios where the tv_1s target is not met (see docs/baselines.md;
 /// actuator_failure: where its variation is and the variants measured,
 /// none at 45 N m/s without a trade, in docs/math.md 4d item 7;
-/// sensor_noise at 613 N m/s with the velocity filter of docs/math.md 4d
+/// sensor_noise at 615 N m/s with the velocity filter of docs/math.md 4d
 /// item 8, limit 148.6: no scaling of its three bandwidths meets both
 /// targets there, tests/tests/noise_frontier.rs).
 const TV_NOT_MET: [&str; 2] = ["actuator_failure", "sensor_noise"];
