@@ -112,8 +112,13 @@ fn short_copy(dir: &Path, scenario: &str, name: &str) -> Result<PathBuf, String>
     let mut doc: toml::Table = text
         .parse()
         .map_err(|e| format!("{}: {e}", paper.display()))?;
-    let Some(toml::Value::Table(timing)) = doc.get_mut("timing") else {
-        return Err(format!("{}: no [timing] table", paper.display()));
+    // A scenario without `[timing]` has the paper's timing: the table is
+    // added with the duration alone.
+    let timing = doc
+        .entry("timing")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let Some(timing) = timing.as_table_mut() else {
+        return Err(format!("{}: `timing` is not a table", paper.display()));
     };
     timing.insert("duration".into(), toml::Value::Float(SHORT_PIL_S));
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -279,6 +284,29 @@ pub fn main() -> Result<(), String> {
                 ));
             }
         }
+        // Issue 12: the longest board path (board.toml's board at the
+        // largest delay a controller compensates, 4 samples) on the
+        // Cortex-M4F: fails on a step over the 2 500-instruction budget
+        // (scenario or stress states) or a PIL log that is not the host's
+        // f32 run bit for bit. The same firmware (the board is a boot
+        // argument).
+        let board = crate::qemu::Board::Mps2An386;
+        println!(
+            "==> PIL of the board path on {} (scenarios/pil/board_max_delay.toml cut to {SHORT_PIL_S} s)",
+            board.machine()
+        );
+        crate::pil::main(&crate::pil::Options {
+            board,
+            link: crate::pil::Link::Semihosting,
+            scalar: crate::Scalar::F32,
+            scenario: short_copy(
+                &out,
+                "scenarios/pil/board_max_delay.toml",
+                "short-board-max-delay.toml",
+            )?,
+            controllers: vec![plant_sim::RunId::OFASTSMC_DIGITAL],
+            out: out.join(format!("{}-board-max-delay", board.machine())),
+        })?;
         // Issue 15: the fixed-point controllers on the Cortex-M3 (no FPU),
         // bit-identical to the host's Q32 run.
         let board = crate::qemu::Board::Mps2An385;
