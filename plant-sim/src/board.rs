@@ -76,25 +76,13 @@ impl<const N: usize> BoardSection<N> {
                 format!("= {x} is not allowed: must be in (0, inf)"),
             ));
         }
-        if let Some(x) = self
-            .q_resolution
-            .iter()
-            .find(|r| !(r.is_finite() && **r >= 0.0))
-        {
-            return Err((
-                "q_resolution",
-                format!("= {x} is not allowed: must be in [0, inf)"),
-            ));
-        }
-        if let Some(x) = self
-            .dq_noise
-            .iter()
-            .find(|r| !(r.is_finite() && **r >= 0.0))
-        {
-            return Err((
-                "dq_noise",
-                format!("= {x} is not allowed: must be in [0, inf)"),
-            ));
+        for (key, values) in [
+            ("q_resolution", &self.q_resolution),
+            ("dq_noise", &self.dq_noise),
+        ] {
+            if let Some(x) = values.iter().find(|r| !(r.is_finite() && **r >= 0.0)) {
+                return Err((key, format!("= {x} is not allowed: must be in [0, inf)")));
+            }
         }
         let stated = self.dq_noise.iter().any(|&n| n > 0.0);
         if stated && (self.velocity == VelocitySource::Differenced || self.delay > 0) {

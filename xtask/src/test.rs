@@ -98,6 +98,27 @@ fn check_msrv() -> Result<(), String> {
 /// (4 000 steps) comes on top.
 const SHORT_PIL_S: f64 = 4.0;
 
+/// One PIL run of `ofastsmc-digital` over the semihosting link on `board`
+/// in `scalar`, written to `out/<machine>-<name>`; fails as `cargo xtask
+/// pil` does (a step over the budget, a stress pass that does not repeat,
+/// a log that is not the host's run bit for bit).
+fn semihosted_pil(
+    board: crate::qemu::Board,
+    scalar: crate::Scalar,
+    scenario: PathBuf,
+    out: &Path,
+    name: &str,
+) -> Result<(), String> {
+    crate::pil::main(&crate::pil::Options {
+        board,
+        link: crate::pil::Link::Semihosting,
+        scalar,
+        scenario,
+        controllers: vec![plant_sim::RunId::OFASTSMC_DIGITAL],
+        out: out.join(format!("{}-{name}", board.machine())),
+    })
+}
+
 /// The paper scenario with its duration cut to [`SHORT_PIL_S`], written to
 /// `dir/short.toml`.
 fn short_scenario(dir: &Path) -> Result<PathBuf, String> {
@@ -295,18 +316,12 @@ pub fn main() -> Result<(), String> {
             "==> PIL of the board path on {} (scenarios/pil/board_max_delay.toml cut to {SHORT_PIL_S} s)",
             board.machine()
         );
-        crate::pil::main(&crate::pil::Options {
-            board,
-            link: crate::pil::Link::Semihosting,
-            scalar: crate::Scalar::F32,
-            scenario: short_copy(
-                &out,
-                "scenarios/pil/board_max_delay.toml",
-                "short-board-max-delay.toml",
-            )?,
-            controllers: vec![plant_sim::RunId::OFASTSMC_DIGITAL],
-            out: out.join(format!("{}-board-max-delay", board.machine())),
-        })?;
+        let short = short_copy(
+            &out,
+            "scenarios/pil/board_max_delay.toml",
+            "short-board-max-delay.toml",
+        )?;
+        semihosted_pil(board, crate::Scalar::F32, short, &out, "board-max-delay")?;
         // Issue 15: the fixed-point controllers on the Cortex-M3 (no FPU),
         // bit-identical to the host's Q32 run.
         let board = crate::qemu::Board::Mps2An385;
@@ -314,14 +329,7 @@ pub fn main() -> Result<(), String> {
             "==> PIL on {} in fixed point (the paper scenario cut to {SHORT_PIL_S} s)",
             board.machine()
         );
-        crate::pil::main(&crate::pil::Options {
-            board,
-            link: crate::pil::Link::Semihosting,
-            scalar: crate::Scalar::Fixed,
-            scenario: scenario.clone(),
-            controllers: vec![plant_sim::RunId::OFASTSMC_DIGITAL],
-            out: out.join(format!("{}-fixed", board.machine())),
-        })?;
+        semihosted_pil(board, crate::Scalar::Fixed, scenario.clone(), &out, "fixed")?;
         // Issue 16: the 6-joint PUMA 560 on the Cortex-M4F over the bridge
         // (the firmware's `arm-puma560` build): fails on a step over the
         // 15 000-instruction budget of N = 6 (scenario or stress states), a
@@ -335,14 +343,8 @@ pub fn main() -> Result<(), String> {
             "==> PIL of the 6-joint PUMA 560 on {} (scenarios/arms/puma560.toml cut to {SHORT_PIL_S} s)",
             board.machine()
         );
-        crate::pil::main(&crate::pil::Options {
-            board,
-            link: crate::pil::Link::Semihosting,
-            scalar: crate::Scalar::F32,
-            scenario: short_copy(&out, "scenarios/arms/puma560.toml", "short-puma560.toml")?,
-            controllers: vec![plant_sim::RunId::OFASTSMC_DIGITAL],
-            out: out.join(format!("{}-puma560", board.machine())),
-        })?;
+        let short = short_copy(&out, "scenarios/arms/puma560.toml", "short-puma560.toml")?;
+        semihosted_pil(board, crate::Scalar::F32, short, &out, "puma560")?;
     } else {
         println!(
             "PIL test skipped: qemu-system-arm not found (install: apt-get install -y qemu-system-arm)"
